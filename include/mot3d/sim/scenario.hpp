@@ -1,0 +1,53 @@
+#pragma once
+/// \file
+/// A seeded generator of synthetic driving scenes: ground truth in KITTI tracking label format and noisy
+/// detections in AB3DMOT's format, for demos, tests and benchmarks that need no downloaded data.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mot3d/io/detections.hpp"
+#include "mot3d/io/kitti_tracking.hpp"
+
+namespace mot3d::sim {
+
+/// What to generate. Units: metres, radians, frames (10 Hz, like KITTI).
+struct ScenarioOptions {
+  std::uint64_t seed = 2020;
+  int sequences = 4;
+  int frames = 150;  ///< frames per sequence
+  int cars = 14;     ///< objects of each class appearing over a sequence
+  int pedestrians = 8;
+  int cyclists = 4;
+  int crossing_pairs = 2;     ///< pairs of pedestrians walking through each other (ID-switch traps)
+  double van_fraction = 0.1;  ///< cars labelled Van in the ground truth (detected as Car)
+  double miss_rate = 0.1;     ///< probability that a visible object is not detected in a frame
+  double false_positives_per_frame = 0.6;
+  double position_noise_m = 0.15;  ///< standard deviation of detected centres
+  double size_noise_m = 0.05;      ///< standard deviation of detected sizes
+  double yaw_noise_rad = 0.05;     ///< standard deviation of detected yaw
+  double yaw_flip_rate = 0.03;     ///< probability that a detection's heading is reversed (yaw + pi)
+  double max_range_m = 60.0;       ///< objects farther than this (z) are neither labelled nor detected
+};
+
+/// One generated sequence.
+struct SimulatedSequence {
+  std::string name;                            ///< "0000", "0001", ...
+  std::vector<io::KittiObject> ground_truth;   ///< frame order; track ids per sequence from 0
+  std::vector<io::FrameDetection> detections;  ///< frame order; KITTI class ids (1 Ped, 2 Car, 3 Cyc)
+};
+
+/// Generates the scenes; the same options give the same output on every run and machine of one build.
+/// Throws std::invalid_argument for negative counts or probabilities outside [0, 1].
+[[nodiscard]] std::vector<SimulatedSequence> simulate(const ScenarioOptions& options);
+
+/// Writes `dir/label_02/<seq>.txt` (KITTI labels), `dir/detection/<seq>.txt` (AB3DMOT detections) and
+/// `dir/seqmap.txt`, each file atomically.
+void write_scenario(const std::vector<SimulatedSequence>& sequences, const std::filesystem::path& dir);
+
+/// The KITTI camera P2 the generator projects with (KITTI tracking sequence 0000's), row-major 3x4.
+[[nodiscard]] const std::array<double, 12>& camera_p2() noexcept;
+
+}  // namespace mot3d::sim

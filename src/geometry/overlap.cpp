@@ -1,0 +1,146 @@
+#include "mot3d/geometry/overlap.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace mot3d {
+namespace {
+
+/// A convex polygon with a fixed capacity: clipping a quadrilateral by four half-planes adds at most one
+/// vertex per half-plane, so 8 vertices suffice; 12 leaves room for rounding.
+struct Polygon {
+  std::array<PointBev, 12> v;
+  int n = 0;
+};
+
+double cross(const PointBev& o, const PointBev& a, const PointBev& b) noexcept {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+double signed_area(const PointBev* p, int n) noexcept {
+  double twice = 0.0;
+  for (int i = 0, j = n - 1; i < n; j = i++) twice += p[j].x() * p[i].y() - p[i].x() * p[j].y();
+  return 0.5 * twice;
+}
+
+/// Keeps the part of `in` on the left of (or on) the directed line a -> b.
+void clip_half_plane(const Polygon& in, const PointBev& a, const PointBev& b, Polygon& out) noexcept {
+  out.n = 0;
+  if (in.n == 0) return;
+  const PointBev* prev = &in.v[in.n - 1];
+  double d_prev = cross(a, b, *prev);
+  for (int i = 0; i < in.n; ++i) {
+    const PointBev& cur = in.v[i];
+    const double d_cur = cross(a, b, cur);
+    const bool cur_in = d_cur >= 0.0;
+    const bool prev_in = d_prev >= 0.0;
+    if (cur_in != prev_in && out.n < static_cast<int>(out.v.size())) {
+      // One of d_prev, d_cur is >= 0 and the other < 0, so the denominator is never 0.
+      const double t = d_prev / (d_prev - d_cur);
+      out.v[out.n++] = *prev + t * (cur - *prev);
+    }
+    if (cur_in && out.n < static_cast<int>(out.v.size())) out.v[out.n++] = cur;
+    prev = &cur;
+    d_prev = d_cur;
+  }
+}
+
+}  // namespace
+
+bool may_overlap_bev(const Box3D& a, const Box3D& b) noexcept {
+  const double ra = 0.5 * std::hypot(a.l, a.w);
+  const double rb = 0.5 * std::hypot(b.l, b.w);
+  const double dx = a.x - b.x;
+  const double dz = a.z - b.z;
+  const double r = ra + rb;
+  return dx * dx + dz * dz <= r * r;
+}
+
+double intersection_area_bev(const Box3D& a, const Box3D& b) noexcept {
+  if (a.area_bev() <= 0.0 || b.area_bev() <= 0.0) return 0.0;
+  if (a.x == b.x && a.z == b.z && a.l == b.l && a.w == b.w && a.yaw == b.yaw) return a.area_bev();
+  if (!may_overlap_bev(a, b)) return 0.0;
+  const std::array<PointBev, 4> ca = corners_bev(a);
+  const std::array<PointBev, 4> cb = corners_bev(b);
+  Polygon p0;
+  Polygon p1;
+  std::copy(ca.begin(), ca.end(), p0.v.begin());
+  p0.n = 4;
+  Polygon* cur = &p0;
+  Polygon* next = &p1;
+  for (int i = 0; i < 4 && cur->n > 0; ++i) {
+    clip_half_plane(*cur, cb[i], cb[(i + 1) % 4], *next);
+    std::swap(cur, next);
+  }
+  if (cur->n < 3) return 0.0;
+  const double area = signed_area(cur->v.data(), cur->n);
+  return std::clamp(area, 0.0, std::min(a.area_bev(), b.area_bev()));
+}
+
+double hull_area_bev(const Box3D& a, const Box3D& b) noexcept {
+  std::array<PointBev, 8> pts;
+  const std::array<PointBev, 4> ca = corners_bev(a);
+  const std::array<PointBev, 4> cb = corners_bev(b);
+  std::copy(ca.begin(), ca.end(), pts.begin());
+  std::copy(cb.begin(), cb.end(), pts.begin() + 4);
+  std::sort(pts.begin(), pts.end(),
+            [](const PointBev& p, const PointBev& q) { return p.x() < q.x() || (p.x() == q.x() && p.y() < q.y()); });
+  // Andrew's monotone chain; the hull has at most 8 vertices (+1 for the closing duplicate).
+  std::array<PointBev, 17> hull;
+  int k = 0;
+  for (int i = 0; i < 8; ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0) --k;
+    hull[k++] = pts[i];
+  }
+  for (int i = 6, lower = k + 1; i >= 0; --i) {
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0) --k;
+    hull[k++] = pts[i];
+  }
+  const int n = k - 1;  // the last point repeats the first
+  if (n < 3) return 0.0;
+  return std::max(0.0, signed_area(hull.data(), n));
+}
+
+double vertical_overlap(const Box3D& a, const Box3D& b) noexcept {
+  return std::max(0.0, std::min(a.y_bottom(), b.y_bottom()) - std::max(a.y_top(), b.y_top()));
+}
+
+double vertical_span(const Box3D& a, const Box3D& b) noexcept {
+  return std::max(a.y_bottom(), b.y_bottom()) - std::min(a.y_top(), b.y_top());
+}
+
+double iou_bev(const Box3D& a, const Box3D& b) noexcept {
+  const double inter = intersection_area_bev(a, b);
+  const double uni = a.area_bev() + b.area_bev() - inter;
+  return uni > 0.0 ? std::clamp(inter / uni, 0.0, 1.0) : 0.0;
+}
+
+double iou_3d(const Box3D& a, const Box3D& b) noexcept {
+  const double dy = vertical_overlap(a, b);
+  const double inter = dy > 0.0 ? intersection_area_bev(a, b) * dy : 0.0;
+  const double uni = a.volume() + b.volume() - inter;
+  return uni > 0.0 ? std::clamp(inter / uni, 0.0, 1.0) : 0.0;
+}
+
+double giou_bev(const Box3D& a, const Box3D& b) noexcept {
+  const double inter = intersection_area_bev(a, b);
+  const double uni = a.area_bev() + b.area_bev() - inter;
+  const double iou = uni > 0.0 ? std::clamp(inter / uni, 0.0, 1.0) : 0.0;
+  const double hull = std::max(hull_area_bev(a, b), uni);
+  return hull > 0.0 ? iou - (hull - uni) / hull : iou;
+}
+
+double giou_3d(const Box3D& a, const Box3D& b) noexcept {
+  const double inter = intersection_area_bev(a, b) * vertical_overlap(a, b);
+  const double uni = a.volume() + b.volume() - inter;
+  const double iou = uni > 0.0 ? std::clamp(inter / uni, 0.0, 1.0) : 0.0;
+  const double hull = std::max(hull_area_bev(a, b) * vertical_span(a, b), uni);
+  return hull > 0.0 ? iou - (hull - uni) / hull : iou;
+}
+
+double centre_distance_3d(const Box3D& a, const Box3D& b) noexcept { return (a.centre() - b.centre()).norm(); }
+
+double centre_distance_bev(const Box3D& a, const Box3D& b) noexcept { return std::hypot(a.x - b.x, a.z - b.z); }
+
+}  // namespace mot3d

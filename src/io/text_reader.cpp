@@ -1,0 +1,115 @@
+#include "text_reader.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+namespace mot3d::io::detail {
+namespace {
+
+bool is_blank(char c) noexcept { return c == ' ' || c == '\t' || c == '\r'; }
+
+std::string_view trim(std::string_view s) noexcept {
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::string quoted(std::string_view s) {
+  constexpr std::size_t kMax = 40;
+  return s.size() > kMax ? fmt::format("\"{}...\"", s.substr(0, kMax)) : fmt::format("\"{}\"", s);
+}
+
+}  // namespace
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParseError(path, 0, 0, "cannot open file");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  if (in.bad()) throw ParseError(path, 0, 0, "read error");
+  return std::move(buf).str();
+}
+
+LineScanner::LineScanner(std::string file, std::string_view text, char delimiter)
+    : file_(std::move(file)), text_(text), delimiter_(delimiter) {}
+
+bool LineScanner::next() {
+  while (pos_ < text_.size()) {
+    const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
+    const std::string_view line = text_.substr(pos_, end - pos_);
+    const std::size_t line_start = pos_;
+    pos_ = end + 1;
+    ++line_no_;
+    if (trim(line).empty()) continue;
+    if (line.find('\0') != std::string_view::npos) fail("binary data (NUL byte) in a text file");
+    fields_.clear();
+    std::size_t i = 0;
+    if (delimiter_ == ' ') {
+      while (i < line.size()) {
+        while (i < line.size() && is_blank(line[i])) ++i;
+        if (i >= line.size()) break;
+        const std::size_t start = i;
+        while (i < line.size() && !is_blank(line[i])) ++i;
+        fields_.push_back({line.substr(start, i - start), static_cast<int>(start + 1)});
+      }
+    } else {
+      std::size_t start = 0;
+      while (true) {
+        const std::size_t stop = std::min(line.find(delimiter_, start), line.size());
+        std::string_view raw = line.substr(start, stop - start);
+        std::size_t lead = 0;
+        while (lead < raw.size() && is_blank(raw[lead])) ++lead;
+        fields_.push_back({trim(raw), static_cast<int>(start + lead + 1)});
+        if (stop >= line.size()) break;
+        start = stop + 1;
+      }
+    }
+    (void)line_start;
+    return true;
+  }
+  return false;
+}
+
+void LineScanner::fail(const std::string& message, std::size_t i) const {
+  const int column = i < fields_.size() ? fields_[i].column : 0;
+  throw ParseError(file_, line_no_, column, message);
+}
+
+void LineScanner::expect_fields(std::size_t n) const {
+  if (fields_.size() != n) fail(fmt::format("expected {} fields, got {}", n, fields_.size()));
+}
+
+double LineScanner::number(std::size_t i, std::string_view what) const {
+  const std::string_view s = fields_.at(i).text;
+  double v = 0.0;
+  const char* first = s.data();
+  const char* last = s.data() + s.size();
+  if (!s.empty() && *first == '+') ++first;
+  const auto [ptr, ec] = std::from_chars(first, last, v);
+  if (s.empty() || ec == std::errc::invalid_argument || ptr != last) {
+    fail(fmt::format("expected a number for {}, got {}", what, quoted(s)), i);
+  }
+  if (ec == std::errc::result_out_of_range || !std::isfinite(v)) {
+    fail(fmt::format("{} must be finite, got {}", what, quoted(s)), i);
+  }
+  return v;
+}
+
+long long LineScanner::integer(std::size_t i, std::string_view what) const {
+  const std::string_view s = fields_.at(i).text;
+  long long v = 0;
+  const char* first = s.data();
+  const char* last = s.data() + s.size();
+  if (!s.empty() && *first == '+') ++first;
+  const auto [ptr, ec] = std::from_chars(first, last, v);
+  if (s.empty() || ec != std::errc{} || ptr != last) {
+    fail(fmt::format("expected an integer for {}, got {}", what, quoted(s)), i);
+  }
+  return v;
+}
+
+}  // namespace mot3d::io::detail

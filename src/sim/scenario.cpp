@@ -1,0 +1,331 @@
+#include "mot3d/sim/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "mot3d/io/atomic_file.hpp"
+
+namespace mot3d::sim {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kImageWidth = 1242.0;
+constexpr double kImageHeight = 375.0;
+constexpr double kGroundY = 1.65;  // camera height above the road, metres (y points down)
+
+enum class Kind { kCar, kPedestrian, kCyclist };
+
+struct Agent {
+  Kind kind;
+  bool van = false;
+  int id = 0;
+  int birth = 0;  // first frame
+  double l = 0, w = 0, h = 0;
+  double x = 0, z = 0;    // position at birth
+  double vx = 0, vz = 0;  // metres per frame
+  double turn = 0;        // heading change per frame, radians
+};
+
+int class_id(Kind k) { return k == Kind::kPedestrian ? 1 : k == Kind::kCar ? 2 : 3; }
+const char* class_name(const Agent& a) {
+  if (a.kind == Kind::kCar) return a.van ? "Van" : "Car";
+  return a.kind == Kind::kPedestrian ? "Pedestrian" : "Cyclist";
+}
+
+/// Image box of a 3D box, clipped to the image, and the fraction of the unclipped box outside it.
+std::optional<std::pair<std::array<double, 4>, double>> project(const Box3D& b) {
+  const auto& p = camera_p2();
+  double x1 = 1e18, y1 = 1e18, x2 = -1e18, y2 = -1e18;
+  for (const Eigen::Vector3d& c : corners_3d(b)) {
+    const double u = p[0] * c.x() + p[1] * c.y() + p[2] * c.z() + p[3];
+    const double v = p[4] * c.x() + p[5] * c.y() + p[6] * c.z() + p[7];
+    const double s = p[8] * c.x() + p[9] * c.y() + p[10] * c.z() + p[11];
+    if (s < 0.5) return std::nullopt;  // a corner behind or at the camera
+    x1 = std::min(x1, u / s);
+    x2 = std::max(x2, u / s);
+    y1 = std::min(y1, v / s);
+    y2 = std::max(y2, v / s);
+  }
+  const double area = (x2 - x1) * (y2 - y1);
+  const std::array<double, 4> clipped{std::clamp(x1, 0.0, kImageWidth - 1), std::clamp(y1, 0.0, kImageHeight - 1),
+                                      std::clamp(x2, 0.0, kImageWidth - 1), std::clamp(y2, 0.0, kImageHeight - 1)};
+  const double inside = (clipped[2] - clipped[0]) * (clipped[3] - clipped[1]);
+  if (inside <= 1.0) return std::nullopt;
+  return std::make_pair(clipped, area > 0 ? std::clamp(1.0 - inside / area, 0.0, 1.0) : 0.0);
+}
+
+class Generator {
+ public:
+  Generator(const ScenarioOptions& o, std::uint64_t seed) : o_(o), rng_(seed) {}
+
+  SimulatedSequence run(const std::string& name) {
+    SimulatedSequence seq{name, {}, {}};
+    make_agents();
+    for (int f = 0; f < o_.frames; ++f) {
+      for (const Agent& a : agents_) emit(a, f, seq);
+      emit_false_positives(f, seq);
+    }
+    return seq;
+  }
+
+ private:
+  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng_); }
+  double normal(double sd) { return sd > 0 ? std::normal_distribution<double>(0.0, sd)(rng_) : 0.0; }
+  bool chance(double p) { return uniform(0.0, 1.0) < p; }
+  int birth_frame() { return static_cast<int>(uniform(-0.3, 0.8) * o_.frames); }
+
+  void size(Agent& a) {
+    switch (a.kind) {
+      case Kind::kCar:
+        a.l = uniform(3.6, 4.8) * (a.van ? 1.15 : 1.0);
+        a.w = uniform(1.55, 1.85);
+        a.h = uniform(1.4, 1.6) * (a.van ? 1.4 : 1.0);
+        break;
+      case Kind::kPedestrian:
+        a.l = uniform(0.5, 0.9);
+        a.w = uniform(0.5, 0.7);
+        a.h = uniform(1.5, 1.9);
+        break;
+      case Kind::kCyclist:
+        a.l = uniform(1.6, 1.9);
+        a.w = uniform(0.5, 0.7);
+        a.h = uniform(1.6, 1.8);
+        break;
+    }
+  }
+
+  void make_agents() {
+    agents_.clear();
+    int next_id = 0;
+    const auto add = [&](Agent a) {
+      a.id = next_id++;
+      size(a);
+      agents_.push_back(a);
+    };
+    for (int i = 0; i < o_.cars; ++i) {
+      Agent a{Kind::kCar};
+      a.van = chance(o_.van_fraction);
+      a.birth = birth_frame();
+      const int lane = static_cast<int>(uniform(0, 5));
+      const double speed = uniform(0.6, 1.4);  // 6..14 m/s
+      if (lane < 4) {                          // the road ahead: lanes at x = -5.5, -2, 2, 5.5; near lanes oncoming
+        const double xs[4] = {-5.5, -2.0, 2.0, 5.5};
+        a.x = xs[lane] + normal(0.2);
+        const bool away = lane >= 2;
+        a.z = away ? uniform(4, 20) : uniform(40, o_.max_range_m);
+        a.vz = away ? speed : -speed;
+        a.turn = chance(0.2) ? normal(0.01) : 0.0;
+      } else {  // the cross street at z ~ 30
+        const bool right = chance(0.5);
+        a.x = right ? -30 : 30;
+        a.z = 30 + uniform(-2, 2);
+        a.vx = right ? speed : -speed;
+      }
+      add(a);
+    }
+    for (int i = 0; i < o_.pedestrians; ++i) {
+      Agent a{Kind::kPedestrian};
+      a.birth = birth_frame();
+      const bool left = chance(0.5);
+      a.x = (left ? -9.0 : 9.0) + normal(0.5);
+      a.z = uniform(5, 45);
+      a.vz = (chance(0.5) ? 1 : -1) * uniform(0.08, 0.16);
+      a.vx = normal(0.01);
+      add(a);
+    }
+    for (int i = 0; i < o_.crossing_pairs; ++i) {  // two pedestrians meeting head-on on one line
+      const int birth = birth_frame();
+      const double z = uniform(8, 25);
+      const double speed = uniform(0.1, 0.15);
+      const double meet_after = uniform(20, 40);
+      for (int side = 0; side < 2; ++side) {
+        Agent a{Kind::kPedestrian};
+        a.birth = birth;
+        a.vx = side == 0 ? speed : -speed;
+        a.x = -a.vx * meet_after + (side == 0 ? 0.0 : 0.3);
+        a.z = z + (side == 0 ? 0.0 : 0.4);
+        add(a);
+      }
+    }
+    for (int i = 0; i < o_.cyclists; ++i) {
+      Agent a{Kind::kCyclist};
+      a.birth = birth_frame();
+      a.x = (chance(0.5) ? -7.5 : 7.5) + normal(0.3);
+      a.z = uniform(5, 40);
+      a.vz = (chance(0.5) ? 1 : -1) * uniform(0.3, 0.6);
+      a.turn = chance(0.3) ? normal(0.01) : 0.0;
+      add(a);
+    }
+  }
+
+  /// The agent's box at frame f, or nothing when it does not exist yet.
+  std::optional<Box3D> box_at(const Agent& a, int f) const {
+    const int t = f - a.birth;
+    if (t < 0) return std::nullopt;
+    // Constant speed with a constant turn rate: integrate the heading in closed form.
+    double x = a.x, z = a.z;
+    const double speed = std::hypot(a.vx, a.vz);
+    const double h0 = std::atan2(a.vz, a.vx);  // direction of motion in (x, z)
+    if (std::abs(a.turn) < 1e-9) {
+      x += a.vx * t;
+      z += a.vz * t;
+    } else {
+      x += speed / a.turn * (std::sin(h0 + a.turn * t) - std::sin(h0));
+      z -= speed / a.turn * (std::cos(h0 + a.turn * t) - std::cos(h0));
+    }
+    const double heading = h0 + a.turn * t;
+    Box3D b;
+    b.x = x;
+    b.y = kGroundY;
+    b.z = z;
+    // Box3D's length axis is (cos yaw, -sin yaw) in (x, z): motion direction (cos h, sin h) gives yaw = -h.
+    b.yaw = wrap_angle(-heading);
+    b.l = a.l;
+    b.w = a.w;
+    b.h = a.h;
+    return b;
+  }
+
+  void emit(const Agent& a, int f, SimulatedSequence& seq) {
+    const std::optional<Box3D> b = box_at(a, f);
+    if (!b || b->z > o_.max_range_m || b->z < 2.0) return;
+    const auto proj = project(*b);
+    if (!proj || proj->second > 0.8) return;
+    io::KittiObject gt;
+    gt.frame = f;
+    gt.track_id = a.id;
+    gt.type = class_name(a);
+    gt.truncated = std::round(proj->second * 100.0) / 100.0;
+    gt.occluded = 0;
+    gt.alpha = wrap_angle(b->yaw - std::atan2(b->x, b->z));
+    gt.bbox_2d = proj->first;
+    gt.box = *b;
+    seq.ground_truth.push_back(gt);
+    // Detection, with noise, misses and heading flips; farther objects are detected worse.
+    const double range_factor = 1.0 + b->z / 40.0;
+    if (chance(o_.miss_rate * range_factor)) return;
+    io::FrameDetection det;
+    det.frame = f;
+    Detection& d = det.detection;
+    d.class_id = class_id(a.kind);
+    d.box = *b;
+    d.box.x += normal(o_.position_noise_m * range_factor);
+    d.box.z += normal(o_.position_noise_m * range_factor);
+    d.box.y += normal(0.5 * o_.position_noise_m);
+    d.box.l = std::max(0.2, d.box.l + normal(o_.size_noise_m));
+    d.box.w = std::max(0.2, d.box.w + normal(o_.size_noise_m));
+    d.box.h = std::max(0.2, d.box.h + normal(o_.size_noise_m));
+    d.box.yaw = wrap_angle(d.box.yaw + normal(o_.yaw_noise_rad) + (chance(o_.yaw_flip_rate) ? kPi : 0.0));
+    d.score = std::clamp(0.85 - 0.006 * b->z + normal(0.12), 0.0, 1.0);
+    const auto dproj = project(d.box);
+    d.bbox_2d = dproj ? dproj->first : proj->first;
+    d.alpha = wrap_angle(d.box.yaw - std::atan2(d.box.x, d.box.z));
+    seq.detections.push_back(det);
+  }
+
+  void emit_false_positives(int f, SimulatedSequence& seq) {
+    std::poisson_distribution<int> count(o_.false_positives_per_frame);
+    const int n = o_.false_positives_per_frame > 0 ? count(rng_) : 0;
+    for (int i = 0; i < n; ++i) {
+      Agent a{chance(0.6) ? Kind::kCar : chance(0.5) ? Kind::kPedestrian : Kind::kCyclist};
+      size(a);
+      Box3D b{uniform(-15, 15), kGroundY + normal(0.1), uniform(5, o_.max_range_m), uniform(-kPi, kPi), a.l, a.w, a.h};
+      const auto proj = project(b);
+      if (!proj) continue;
+      io::FrameDetection det;
+      det.frame = f;
+      det.detection.class_id = class_id(a.kind);
+      det.detection.box = b;
+      det.detection.score = std::clamp(0.3 + normal(0.15), 0.0, 1.0);
+      det.detection.bbox_2d = proj->first;
+      det.detection.alpha = wrap_angle(b.yaw - std::atan2(b.x, b.z));
+      seq.detections.push_back(det);
+    }
+  }
+
+  const ScenarioOptions& o_;
+  std::mt19937_64 rng_;
+  std::vector<Agent> agents_;
+};
+
+void check(const ScenarioOptions& o) {
+  const auto prob = [](double p, const char* name) {
+    if (!(p >= 0.0 && p <= 1.0)) throw std::invalid_argument(fmt::format("{} must be in [0, 1], got {}", name, p));
+  };
+  const auto count = [](int n, const char* name) {
+    if (n < 0) throw std::invalid_argument(fmt::format("{} must not be negative, got {}", name, n));
+  };
+  count(o.sequences, "sequences");
+  count(o.frames, "frames");
+  count(o.cars, "cars");
+  count(o.pedestrians, "pedestrians");
+  count(o.cyclists, "cyclists");
+  count(o.crossing_pairs, "crossing_pairs");
+  prob(o.van_fraction, "van_fraction");
+  prob(o.miss_rate, "miss_rate");
+  prob(o.yaw_flip_rate, "yaw_flip_rate");
+  if (!(o.false_positives_per_frame >= 0.0 && o.false_positives_per_frame < 1000.0)) {
+    throw std::invalid_argument("false_positives_per_frame must be in [0, 1000)");
+  }
+  for (double sd : {o.position_noise_m, o.size_noise_m, o.yaw_noise_rad}) {
+    if (!(sd >= 0.0 && sd < 100.0)) throw std::invalid_argument("noise levels must be in [0, 100)");
+  }
+  if (!(o.max_range_m > 2.0 && o.max_range_m < 1000.0)) throw std::invalid_argument("max_range_m must be in (2, 1000)");
+}
+
+}  // namespace
+
+const std::array<double, 12>& camera_p2() noexcept {
+  static constexpr std::array<double, 12> kP2{7.215377e+02, 0.0,          6.095593e+02, 4.485728e+01,
+                                              0.0,          7.215377e+02, 1.728540e+02, 2.163791e-01,
+                                              0.0,          0.0,          1.0,          2.745884e-03};
+  return kP2;
+}
+
+std::vector<SimulatedSequence> simulate(const ScenarioOptions& options) {
+  check(options);
+  std::vector<SimulatedSequence> out;
+  for (int s = 0; s < options.sequences; ++s) {
+    Generator gen(options, options.seed * 1000003ULL + static_cast<std::uint64_t>(s));
+    out.push_back(gen.run(fmt::format("{:04d}", s)));
+  }
+  return out;
+}
+
+void write_scenario(const std::vector<SimulatedSequence>& sequences, const std::filesystem::path& dir) {
+  fmt::memory_buffer seqmap;
+  for (const SimulatedSequence& s : sequences) {
+    fmt::memory_buffer gt;
+    for (const io::KittiObject& o : s.ground_truth) {
+      fmt::format_to(
+          std::back_inserter(gt),
+          "{} {} {} {:.2f} {} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f}\n",
+          o.frame, o.track_id, o.type, o.truncated, o.occluded, o.alpha, o.bbox_2d[0], o.bbox_2d[1], o.bbox_2d[2],
+          o.bbox_2d[3], o.box.h, o.box.w, o.box.l, o.box.x, o.box.y, o.box.z, o.box.yaw);
+    }
+    fmt::memory_buffer det;
+    for (const io::FrameDetection& fd : s.detections) {
+      const Detection& d = fd.detection;
+      fmt::format_to(
+          std::back_inserter(det),
+          "{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
+          fd.frame, d.class_id, d.bbox_2d[0], d.bbox_2d[1], d.bbox_2d[2], d.bbox_2d[3], d.score, d.box.h, d.box.w,
+          d.box.l, d.box.x, d.box.y, d.box.z, d.box.yaw, d.alpha);
+    }
+    io::write_file_atomic(dir / "label_02" / (s.name + ".txt"), fmt::to_string(gt));
+    io::write_file_atomic(dir / "detection" / (s.name + ".txt"), fmt::to_string(det));
+    int last = 0;
+    for (const io::KittiObject& o : s.ground_truth) last = std::max(last, o.frame);
+    for (const io::FrameDetection& fd : s.detections) last = std::max(last, fd.frame);
+    fmt::format_to(std::back_inserter(seqmap), "{} empty {:06d} {:06d}\n", s.name, 0, last + 1);
+  }
+  io::write_file_atomic(dir / "seqmap.txt", fmt::to_string(seqmap));
+}
+
+}  // namespace mot3d::sim

@@ -1,0 +1,123 @@
+#include "mot3d/track/presets.hpp"
+
+#include <algorithm>
+#include <array>
+
+namespace mot3d {
+namespace {
+
+constexpr std::array<ObjectClass, 3> kKittiClasses{{{1, "Pedestrian"}, {2, "Car"}, {3, "Cyclist"}}};
+constexpr std::array<ObjectClass, 7> kNuscenesClasses{
+    {{1, "Pedestrian"}, {2, "Car"}, {3, "Bicycle"}, {4, "Motorcycle"}, {5, "Bus"}, {6, "Trailer"}, {7, "Truck"}}};
+const Dataset kKitti{"kitti", kKittiClasses};
+const Dataset kNuscenes{"nuscenes", kNuscenesClasses};
+
+TrackerConfig make(AffinityMetric metric, double threshold, MatchAlgorithm algorithm, int min_hits, int max_age) {
+  TrackerConfig c;
+  c.metric = metric;
+  c.threshold = threshold;
+  c.algorithm = algorithm;
+  c.min_hits = min_hits;
+  c.max_age = max_age;
+  return c;
+}
+
+ClassConfig entry(const Dataset& d, std::string_view name, const TrackerConfig& config) {
+  return ClassConfig{*d.find(name), config};
+}
+
+std::vector<Preset> make_presets() {
+  using M = AffinityMetric;
+  constexpr MatchAlgorithm kH = MatchAlgorithm::kHungarian;
+  constexpr MatchAlgorithm kG = MatchAlgorithm::kGreedy;
+  std::vector<Preset> out;
+  {
+    const TrackerConfig c = make(M::kIou3d, 0.01, kH, 3, 2);
+    out.push_back({"kitti-2020",
+                   "AB3DMOT 2020 release (the paper's published numbers): iou_3d 0.01 for every class",
+                   &kKitti,
+                   {entry(kKitti, "Pedestrian", c), entry(kKitti, "Car", c), entry(kKitti, "Cyclist", c)}});
+  }
+  out.push_back({"kitti-paper",
+                 "AB3DMOT paper text: Car iou_3d 0.01, Pedestrian dist_3d 1 m, Cyclist dist_3d 6 m",
+                 &kKitti,
+                 {entry(kKitti, "Pedestrian", make(M::kDist3d, 1.0, kH, 3, 2)),
+                  entry(kKitti, "Car", make(M::kIou3d, 0.01, kH, 3, 2)),
+                  entry(kKitti, "Cyclist", make(M::kDist3d, 6.0, kH, 3, 2))}});
+  out.push_back({"kitti-2022",
+                 "AB3DMOT 2022 release: GIoU / distance per class, greedy for pedestrians",
+                 &kKitti,
+                 {entry(kKitti, "Pedestrian", make(M::kGiou3d, -0.4, kG, 1, 4)),
+                  entry(kKitti, "Car", make(M::kGiou3d, -0.2, kH, 3, 2)),
+                  entry(kKitti, "Cyclist", make(M::kDist3d, 2.0, kH, 3, 4))}});
+  out.push_back({"nuscenes-2022",
+                 "AB3DMOT 2022 release for nuScenes Megvii detections (greedy)",
+                 &kNuscenes,
+                 {entry(kNuscenes, "Pedestrian", make(M::kDist3d, 2.0, kG, 1, 2)),
+                  entry(kNuscenes, "Car", make(M::kGiou3d, -0.5, kG, 1, 2)),
+                  entry(kNuscenes, "Bicycle", make(M::kGiou3d, -0.6, kG, 3, 2)),
+                  entry(kNuscenes, "Motorcycle", make(M::kGiou3d, -0.8, kG, 3, 2)),
+                  entry(kNuscenes, "Bus", make(M::kGiou3d, -0.2, kG, 1, 2)),
+                  entry(kNuscenes, "Trailer", make(M::kGiou3d, -0.2, kG, 3, 2)),
+                  entry(kNuscenes, "Truck", make(M::kGiou3d, -0.2, kG, 1, 2))}});
+  return out;
+}
+
+}  // namespace
+
+bool iequals(std::string_view a, std::string_view b) noexcept {
+  const auto lower = [](char ch) { return (ch >= 'A' && ch <= 'Z') ? static_cast<char>(ch - 'A' + 'a') : ch; };
+  return a.size() == b.size() &&
+         std::equal(a.begin(), a.end(), b.begin(), [&](char x, char y) { return lower(x) == lower(y); });
+}
+
+const ObjectClass* Dataset::find(int id) const noexcept {
+  for (const ObjectClass& c : classes) {
+    if (c.id == id) return &c;
+  }
+  return nullptr;
+}
+
+const ObjectClass* Dataset::find(std::string_view class_name) const noexcept {
+  for (const ObjectClass& c : classes) {
+    if (iequals(c.name, class_name)) return &c;
+  }
+  return nullptr;
+}
+
+const Dataset& kitti_dataset() noexcept { return kKitti; }
+const Dataset& nuscenes_dataset() noexcept { return kNuscenes; }
+
+const Dataset* find_dataset(std::string_view name) noexcept {
+  if (iequals(name, "kitti")) return &kKitti;
+  if (iequals(name, "nuscenes")) return &kNuscenes;
+  return nullptr;
+}
+
+const ClassConfig* Preset::find(std::string_view class_name) const noexcept {
+  for (const ClassConfig& c : classes) {
+    if (iequals(c.object_class.name, class_name)) return &c;
+  }
+  return nullptr;
+}
+
+ClassConfig* Preset::find(std::string_view class_name) noexcept {
+  for (ClassConfig& c : classes) {
+    if (iequals(c.object_class.name, class_name)) return &c;
+  }
+  return nullptr;
+}
+
+std::span<const Preset> builtin_presets() {
+  static const std::vector<Preset> kPresets = make_presets();
+  return kPresets;
+}
+
+const Preset* find_preset(std::string_view name) noexcept {
+  for (const Preset& p : builtin_presets()) {
+    if (iequals(p.name, name)) return &p;
+  }
+  return nullptr;
+}
+
+}  // namespace mot3d

@@ -1,0 +1,86 @@
+#include "mot3d/track/tracker_config.hpp"
+
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+#include <fmt/format.h>
+
+namespace mot3d {
+namespace {
+
+constexpr std::array<std::pair<AffinityMetric, std::string_view>, 7> kMetricNames{{
+    {AffinityMetric::kIou3d, "iou_3d"},
+    {AffinityMetric::kGiou3d, "giou_3d"},
+    {AffinityMetric::kIouBev, "iou_bev"},
+    {AffinityMetric::kGiouBev, "giou_bev"},
+    {AffinityMetric::kDist3d, "dist_3d"},
+    {AffinityMetric::kDistBev, "dist_bev"},
+    {AffinityMetric::kMahalanobis, "mahalanobis"},
+}};
+
+[[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument(what); }
+
+void check_variance(double v, std::string_view name) {
+  if (!std::isfinite(v) || v <= 0.0) invalid(fmt::format("noise.{} must be a positive number, got {}", name, v));
+}
+
+}  // namespace
+
+std::string_view to_string(AffinityMetric m) noexcept {
+  for (const auto& [metric, name] : kMetricNames) {
+    if (metric == m) return name;
+  }
+  return "unknown";
+}
+
+std::string_view to_string(MatchAlgorithm a) noexcept {
+  return a == MatchAlgorithm::kHungarian ? "hungarian" : "greedy";
+}
+
+std::optional<AffinityMetric> parse_affinity_metric(std::string_view s) noexcept {
+  for (const auto& [metric, name] : kMetricNames) {
+    if (name == s) return metric;
+  }
+  return std::nullopt;
+}
+
+std::optional<MatchAlgorithm> parse_match_algorithm(std::string_view s) noexcept {
+  if (s == "hungarian") return MatchAlgorithm::kHungarian;
+  if (s == "greedy") return MatchAlgorithm::kGreedy;
+  return std::nullopt;
+}
+
+void validate(const TrackerConfig& c) {
+  const double t = c.threshold;
+  if (!std::isfinite(t)) invalid(fmt::format("threshold must be finite, got {}", t));
+  switch (c.metric) {
+    case AffinityMetric::kIou3d:
+    case AffinityMetric::kIouBev:
+      if (t <= 0.0 || t > 1.0)
+        invalid(fmt::format("threshold for {} must be in (0, 1], got {}", to_string(c.metric), t));
+      break;
+    case AffinityMetric::kGiou3d:
+    case AffinityMetric::kGiouBev:
+      if (t <= -1.0 || t > 1.0) {
+        invalid(fmt::format("threshold for {} must be in (-1, 1], got {}", to_string(c.metric), t));
+      }
+      break;
+    case AffinityMetric::kDist3d:
+    case AffinityMetric::kDistBev:
+    case AffinityMetric::kMahalanobis:
+      if (t <= 0.0)
+        invalid(fmt::format("threshold for {} must be a positive distance, got {}", to_string(c.metric), t));
+      break;
+  }
+  if (c.min_hits < 1) invalid(fmt::format("min_hits must be at least 1, got {}", c.min_hits));
+  if (c.max_age < 1) invalid(fmt::format("max_age must be at least 1, got {}", c.max_age));
+  check_variance(c.noise.initial_variance, "initial_variance");
+  check_variance(c.noise.initial_velocity_variance, "initial_velocity_variance");
+  check_variance(c.noise.process_variance, "process_variance");
+  check_variance(c.noise.process_velocity_variance, "process_velocity_variance");
+  check_variance(c.noise.measurement_variance, "measurement_variance");
+}
+
+}  // namespace mot3d

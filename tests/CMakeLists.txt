@@ -1,0 +1,37 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary per module keeps rebuilds small; each file tests one public header.
+set(MOT3D_TEST_DATA_DEFAULT "${PROJECT_SOURCE_DIR}/../shared/data")
+
+function(mot3d_test name)
+  add_executable(${name} ${ARGN} support/test_support.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_link_libraries(${name} PRIVATE mot3d fmt::fmt GTest::gtest GTest::gtest_main mot3d_warnings)
+  target_compile_definitions(${name} PRIVATE
+    MOT3D_DEFAULT_DATA_DIR="${MOT3D_TEST_DATA_DEFAULT}"
+    MOT3D_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    MOT3D_CLI_PATH="$<$<TARGET_EXISTS:mot3d_cli>:$<TARGET_FILE:mot3d_cli>>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+mot3d_test(geometry_test geometry/box3d_test.cpp geometry/overlap_test.cpp)
+mot3d_test(filter_test filter/kalman_filter_test.cpp filter/motion_model_test.cpp)
+mot3d_test(assign_test assign/linear_assignment_test.cpp)
+mot3d_test(track_test support/alloc_counter.cpp track/tracker_test.cpp track/presets_test.cpp track/tracker_config_test.cpp)
+mot3d_test(io_test io/detections_test.cpp io/kitti_tracking_test.cpp io/seqmap_test.cpp io/config_yaml_test.cpp
+           io/atomic_file_test.cpp)
+mot3d_test(pipeline_test pipeline/track_sequences_test.cpp pipeline/reference_test.cpp sim/scenario_test.cpp)
+if(TARGET mot3d_cli)
+  mot3d_test(cli_test cli/cli_test.cpp)
+  add_dependencies(cli_test mot3d_cli)
+endif()
+
+# House style: every C++ source is clang-formatted (skipped when clang-format is absent).
+find_program(CLANG_FORMAT_EXE clang-format)
+if(CLANG_FORMAT_EXE)
+  file(GLOB_RECURSE MOT3D_FORMAT_SOURCES CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/include/*.hpp ${PROJECT_SOURCE_DIR}/src/*.[ch]pp ${PROJECT_SOURCE_DIR}/apps/*.[ch]pp
+       ${PROJECT_SOURCE_DIR}/tests/*.[ch]pp ${PROJECT_SOURCE_DIR}/bench/*.cpp ${PROJECT_SOURCE_DIR}/fuzz/*.cpp)
+  add_test(NAME clang_format_check COMMAND ${CLANG_FORMAT_EXE} --dry-run -Werror ${MOT3D_FORMAT_SOURCES})
+endif()

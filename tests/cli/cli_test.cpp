@@ -1,0 +1,145 @@
+// End-to-end tests of the mot3d binary: exit codes, messages, outputs.
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace mot3d {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::read_text;
+using testing::run_command;
+using testing::TempDir;
+using testing::write_text;
+
+const std::string kCli = MOT3D_CLI_PATH;
+
+std::string det_line(int frame, double x, double z) {
+  return std::to_string(frame) + ",2,100,100,200,200,0.9,1.5,1.8,4.0," + std::to_string(x) + ",1.6," +
+         std::to_string(z) + ",0.1,0.1\n";
+}
+
+TEST(Cli, HelpAndVersion) {
+  EXPECT_EQ(run_command(kCli + " --help").status, 0);
+  const auto v = run_command(kCli + " --version");
+  EXPECT_EQ(v.status, 0);
+  EXPECT_NE(v.out.find("mot3d 0.1.0"), std::string::npos);
+  EXPECT_EQ(run_command(kCli).status, 2);
+  EXPECT_EQ(run_command(kCli + " track").status, 2);
+}
+
+TEST(Cli, TrackWritesResultsAndAJsonSummary) {
+  TempDir dir;
+  std::string dets;
+  for (int f = 0; f < 10; ++f) dets += det_line(f, 0, 10 + f);
+  write_text(dir / "dets/0000.txt", dets);
+  const auto r = run_command(kCli + " track " + (dir / "dets").string() + " --out " + (dir / "out").string() +
+                             " --classes Car --json " + (dir / "summary.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("frames/s"), std::string::npos);
+  const std::string result = read_text(dir / "out/data/0000.txt");
+  EXPECT_EQ(std::count(result.begin(), result.end(), '\n'), 10);
+  EXPECT_EQ(result.rfind("0 1 Car 0 0 ", 0), 0u);
+  const auto j = nlohmann::json::parse(read_text(dir / "summary.json"));
+  EXPECT_EQ(j["sequences"], 1);
+  EXPECT_EQ(j["frames"], 10);
+  EXPECT_EQ(j["tracks"], 1);
+  for (const char* key : {"tracking_seconds", "fps", "total_seconds"}) EXPECT_TRUE(j[key].is_number()) << key;
+}
+
+TEST(Cli, BadInputExitsTwoNamingFileAndLineAndWritesNothing) {
+  TempDir dir;
+  write_text(dir / "dets/0000.txt", det_line(0, 0, 10));
+  write_text(dir / "dets/0001.txt", det_line(0, 0, 10) + "1,2,100,100,200,200,0.9,1.5,1.8,4.0,nan,1.6,10,0.1,0.1\n");
+  const auto r = run_command(kCli + " track " + (dir / "dets").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("0001.txt:2:37: x must be finite, got \"nan\""), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "out")) << "a failed run must not leave results";
+}
+
+TEST(Cli, EveryKindOfBadInputIsReported) {
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"0,2,100,100,200\n", "0000.txt:1: expected 15 fields, got 5"},
+      {"0,7,100,100,200,200,0.9,1.5,1.8,4.0,0,1.6,10,0.1,0.1\n", "0000.txt:1:3: unknown class id 7"},
+      {"0,2,100,100,200,200,0.9,1.5,-1.8,4.0,0,1.6,10,0.1,0.1\n", "w must be positive, got -1.8"},
+      {"3,2,100,100,200,200,0.9,1.5,1.8,4.0,0,1.6,10,0.1,0.1\n1,2,100,100,200,200,0.9,1.5,1.8,4.0,0,1.6,10,0.1,0.1\n",
+       "0000.txt:2:1: frames out of order: frame 1 after frame 3"},
+      {"0,2,100,100,200,200,high,1.5,1.8,4.0,0,1.6,10,0.1,0.1\n", "expected a number for score, got \"high\""},
+  };
+  for (const auto& [content, message] : cases) {
+    TempDir dir;
+    write_text(dir / "dets/0000.txt", content);
+    const auto r = run_command(kCli + " track " + (dir / "dets").string() + " --out " + (dir / "out").string());
+    EXPECT_EQ(r.status, 2) << message;
+    EXPECT_NE(r.out.find(message), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+  }
+}
+
+TEST(Cli, UnknownPresetClassOrMissingFolder) {
+  TempDir dir;
+  write_text(dir / "dets/0000.txt", det_line(0, 0, 10));
+  const std::string base = kCli + " track " + (dir / "dets").string() + " --out " + (dir / "out").string();
+  auto r = run_command(base + " --preset nope");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("unknown preset \"nope\""), std::string::npos) << r.out;
+  r = run_command(base + " --classes Truck");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("class \"Truck\" is not configured by kitti-2020"), std::string::npos) << r.out;
+  r = run_command(kCli + " track " + (dir / "missing").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2);
+  write_text(dir / "bad.yaml", "preset: kitti-2020\nclasses:\n  Car: {max_age: 0}\n");
+  r = run_command(base + " --config " + (dir / "bad.yaml").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("bad.yaml:3:8: class Car: max_age must be at least 1, got 0"), std::string::npos) << r.out;
+}
+
+TEST(Cli, ThreadCountDoesNotChangeTheOutput) {
+  TempDir dir;
+  ASSERT_EQ(run_command(kCli + " simulate --out " + (dir / "sim").string() + " --sequences 5 --frames 80").status, 0);
+  for (const char* j : {"1", "2", "4"}) {
+    const auto r = run_command(kCli + " track " + (dir / "sim/detection").string() + " --preset kitti-2022 -q -j " + j +
+                               " --out " + (dir / ("out" + std::string(j))).string());
+    ASSERT_EQ(r.status, 0) << r.out;
+  }
+  for (int s = 0; s < 5; ++s) {
+    const std::string name = "data/000" + std::to_string(s) + ".txt";
+    EXPECT_EQ(read_text(dir / ("out1/" + name)), read_text(dir / ("out2/" + name)));
+    EXPECT_EQ(read_text(dir / ("out1/" + name)), read_text(dir / ("out4/" + name)));
+  }
+}
+
+TEST(Cli, DemoRunsWithoutData) {
+  TempDir dir;
+  const auto r = run_command(kCli + " demo --out " + (dir / "demo").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("tracks"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "demo/tracks/data/0000.txt"));
+  EXPECT_TRUE(fs::exists(dir / "demo/label_02/0000.txt"));
+}
+
+TEST(Cli, PresetsListsEveryPreset) {
+  const auto r = run_command(kCli + " presets");
+  ASSERT_EQ(r.status, 0);
+  for (const char* p : {"kitti-2020", "kitti-paper", "kitti-2022", "nuscenes-2022"})
+    EXPECT_NE(r.out.find(p), std::string::npos);
+}
+
+TEST(Cli, TracksRealCarValAgainstTheSeqmap) {
+  MOT3D_REQUIRE_DATA(data);
+  TempDir dir;
+  const auto r =
+      run_command(kCli + " track " + (data / "kitti/detection/pointrcnn_Car_val").string() + " --seqmap " +
+                  (data / "kitti/seqmap_val.txt").string() + " --classes Car --out " + (dir / "out").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("sequences  11"), std::string::npos) << r.out;
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir / "out/data")) ++files;
+  EXPECT_EQ(files, 11);
+  EXPECT_FALSE(fs::exists(dir / "out/data/0000.txt"));  // not in the validation split
+}
+
+}  // namespace
+}  // namespace mot3d

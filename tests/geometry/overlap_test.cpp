@@ -1,0 +1,182 @@
+#include "mot3d/geometry/overlap.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <gtest/gtest.h>
+
+namespace mot3d {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Box3D car(double x, double z, double yaw) { return Box3D{x, 1.6, z, yaw, 4.0, 2.0, 1.5}; }
+
+TEST(Overlap, BoxWithItselfHasIouOne) {
+  const Box3D b{3.2, 1.7, 25.0, 0.4, 4.1, 1.8, 1.5};
+  EXPECT_DOUBLE_EQ(iou_3d(b, b), 1.0);
+  EXPECT_DOUBLE_EQ(iou_bev(b, b), 1.0);
+  EXPECT_DOUBLE_EQ(giou_3d(b, b), 1.0);
+  EXPECT_DOUBLE_EQ(giou_bev(b, b), 1.0);
+  EXPECT_DOUBLE_EQ(intersection_area_bev(b, b), b.area_bev());
+}
+
+TEST(Overlap, CopyWithRoundingNoiseStillHasIouNearOne) {
+  const Box3D a{3.2, 1.7, 25.0, 0.4, 4.1, 1.8, 1.5};
+  Box3D b = a;
+  b.x = std::nextafter(a.x, 10.0);
+  EXPECT_NEAR(iou_3d(a, b), 1.0, 1e-12);
+  EXPECT_NEAR(giou_3d(a, b), 1.0, 1e-12);
+}
+
+TEST(Overlap, RotatedNinetyDegreesAboutTheSameCentre) {
+  // 4 x 2 rectangles crossing at right angles share a 2 x 2 square: I = 4, U = 8 + 8 - 4 = 12.
+  const Box3D a = car(0, 10, 0);
+  const Box3D b = car(0, 10, kPi / 2);
+  EXPECT_NEAR(intersection_area_bev(a, b), 4.0, 1e-12);
+  EXPECT_NEAR(iou_bev(a, b), 1.0 / 3.0, 1e-12);
+  EXPECT_NEAR(iou_3d(a, b), 1.0 / 3.0, 1e-12);  // same heights: the 3D ratio equals the BEV one
+  // Hull of the cross: a 4 x 4 square minus four 1 x 1 corner triangles: 16 - 4 * 0.5 = 14.
+  EXPECT_NEAR(hull_area_bev(a, b), 14.0, 1e-12);
+  EXPECT_NEAR(giou_bev(a, b), 1.0 / 3.0 - (14.0 - 12.0) / 14.0, 1e-12);
+}
+
+TEST(Overlap, SquareAndItsFortyFiveDegreeTurnShareAnOctagon) {
+  // Unit-apothem square (side 2) and its 45-degree rotation: regular octagon of area 8 (sqrt 2 - 1).
+  const Box3D a{0, 0, 0, 0, 2, 2, 1};
+  const Box3D b{0, 0, 0, kPi / 4, 2, 2, 1};
+  const double octagon = 8.0 * (std::sqrt(2.0) - 1.0);
+  EXPECT_NEAR(intersection_area_bev(a, b), octagon, 1e-12);
+  EXPECT_NEAR(iou_3d(a, b), octagon / (8.0 - octagon), 1e-12);
+}
+
+TEST(Overlap, HalfLengthShiftAlongTheHeading) {
+  const Box3D a = car(0, 10, 0.3);
+  Box3D b = a;
+  b.x += 2.0 * std::cos(0.3);
+  b.z -= 2.0 * std::sin(0.3);
+  EXPECT_NEAR(iou_3d(a, b), 4.0 / 12.0, 1e-12);
+}
+
+TEST(Overlap, VerticalOffsetOfHalfAHeight) {
+  const Box3D a = car(0, 10, 0);
+  Box3D b = a;
+  b.y -= 0.75;  // half of h = 1.5, upwards
+  EXPECT_NEAR(vertical_overlap(a, b), 0.75, 1e-12);
+  EXPECT_NEAR(vertical_span(a, b), 2.25, 1e-12);
+  EXPECT_NEAR(iou_3d(a, b), 6.0 / 18.0, 1e-12);
+  EXPECT_DOUBLE_EQ(iou_bev(a, b), 1.0);
+}
+
+TEST(Overlap, SharedEdgeAndDisjointBoxesHaveZeroIou) {
+  const Box3D a = car(0, 10, 0);
+  const Box3D touching = car(4.0, 10, 0);
+  const Box3D far = car(30.0, 10, 0);
+  EXPECT_DOUBLE_EQ(iou_3d(a, touching), 0.0);
+  EXPECT_DOUBLE_EQ(iou_3d(a, far), 0.0);
+  EXPECT_FALSE(may_overlap_bev(a, far));
+  Box3D above = a;
+  above.y -= 3.0;  // entirely above
+  EXPECT_DOUBLE_EQ(iou_3d(a, above), 0.0);
+}
+
+TEST(Overlap, GiouOfDisjointUnitCubes) {
+  // Unit cubes 3 m apart along x: hull 4 x 1 in BEV, union 2: GIoU = 0 - (4 - 2) / 4.
+  const Box3D a{0, 0, 0, 0, 1, 1, 1};
+  const Box3D b{3, 0, 0, 0, 1, 1, 1};
+  EXPECT_NEAR(giou_bev(a, b), -0.5, 1e-12);
+  EXPECT_NEAR(giou_3d(a, b), -0.5, 1e-12);
+  Box3D c = b;
+  c.y -= 1.0;  // also stacked one height up: hull 4 x 2 volume 8, union 2
+  EXPECT_NEAR(giou_3d(a, c), -0.75, 1e-12);
+}
+
+TEST(Overlap, ContainmentGivesTheVolumeRatio) {
+  const Box3D big{0, 2, 10, 0.2, 6, 3, 2};
+  const Box3D small{0.5, 1.5, 10.2, 0.2, 2, 1, 1};
+  EXPECT_NEAR(iou_3d(big, small), 2.0 / 36.0, 1e-12);
+  EXPECT_NEAR(iou_3d(small, big), 2.0 / 36.0, 1e-12);
+  EXPECT_NEAR(giou_3d(big, small), 2.0 / 36.0, 1e-12);  // the hull is the big box: no penalty
+}
+
+TEST(Overlap, ZeroSizesNeverGiveNaN) {
+  const Box3D point{0, 0, 0, 0, 0, 0, 0};
+  const Box3D flat{0, 0, 0, 0, 4, 2, 0};
+  const Box3D b = car(0, 0, 0);
+  for (const Box3D& z : {point, flat}) {
+    for (double v :
+         {iou_3d(z, z), iou_3d(z, b), iou_bev(z, z), giou_3d(z, z), giou_3d(z, b), giou_bev(z, b), giou_bev(z, z)}) {
+      EXPECT_TRUE(std::isfinite(v));
+    }
+    EXPECT_DOUBLE_EQ(iou_3d(z, b), 0.0);
+  }
+  EXPECT_DOUBLE_EQ(iou_3d(point, point), 0.0);
+}
+
+TEST(Overlap, CentreDistances) {
+  const Box3D a{0, 2, 0, 0, 4, 2, 2};
+  const Box3D b{3, 1, 4, 1.0, 4, 2, 0};  // bottom 1 m higher, zero height: centre y 1 vs a's 1
+  EXPECT_DOUBLE_EQ(centre_distance_bev(a, b), 5.0);
+  EXPECT_DOUBLE_EQ(centre_distance_3d(a, b), 5.0);
+}
+
+// ---- properties over random pairs -------------------------------------------------------------------
+
+Box3D random_box(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> pos(-3, 3), yaw(-kPi, kPi), size(0.3, 5), y(-0.5, 0.5);
+  return Box3D{pos(rng), y(rng), pos(rng), yaw(rng), size(rng), size(rng), size(rng)};
+}
+
+Box3D rigid(const Box3D& b, double angle, double tx, double ty, double tz) {
+  // Rotate about the camera y axis by `angle` (R_y as in corners_3d), then translate.
+  const double c = std::cos(angle), s = std::sin(angle);
+  return Box3D{c * b.x + s * b.z + tx, b.y + ty, -s * b.x + c * b.z + tz, wrap_angle(b.yaw + angle), b.l, b.w, b.h};
+}
+
+TEST(OverlapProperties, SymmetricBoundedAndRigidInvariant) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-10, 10);
+  for (int i = 0; i < 2000; ++i) {
+    const Box3D a = random_box(rng);
+    const Box3D b = random_box(rng);
+    const double iou = iou_3d(a, b);
+    EXPECT_GE(iou, 0.0);
+    EXPECT_LE(iou, 1.0);
+    EXPECT_NEAR(iou, iou_3d(b, a), 1e-12);
+    EXPECT_NEAR(giou_3d(a, b), giou_3d(b, a), 1e-12);
+    EXPECT_GE(giou_3d(a, b), -1.0);
+    EXPECT_LE(giou_3d(a, b), iou + 1e-15);
+    EXPECT_NEAR(iou_bev(a, b), iou_bev(b, a), 1e-12);
+    const double ang = u(rng), tx = u(rng), ty = u(rng), tz = u(rng);
+    EXPECT_NEAR(iou, iou_3d(rigid(a, ang, tx, ty, tz), rigid(b, ang, tx, ty, tz)), 1e-9);
+    EXPECT_NEAR(giou_3d(a, b), giou_3d(rigid(a, ang, tx, ty, tz), rigid(b, ang, tx, ty, tz)), 1e-9);
+  }
+}
+
+TEST(OverlapProperties, IntersectionAgreesWithMonteCarlo) {
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Box3D a = random_box(rng);
+    const Box3D b = random_box(rng);
+    const auto inside = [](const Box3D& box, double x, double z) {
+      const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+      const double dx = x - box.x, dz = z - box.z;
+      const double along = c * dx - s * dz;   // projection on the length axis (c, -s)
+      const double across = s * dx + c * dz;  // on the width axis (s, c)
+      return std::abs(along) <= box.l / 2 && std::abs(across) <= box.w / 2;
+    };
+    std::uniform_real_distribution<double> ux(-6, 6);
+    constexpr int kSamples = 200000;
+    int hits = 0;
+    for (int k = 0; k < kSamples; ++k) {
+      const double x = ux(rng), z = ux(rng);
+      hits += inside(a, x, z) && inside(b, x, z);
+    }
+    const double estimate = 144.0 * hits / kSamples;
+    EXPECT_NEAR(intersection_area_bev(a, b), estimate, 0.15) << "trial " << trial;
+  }
+}
+
+}  // namespace
+}  // namespace mot3d

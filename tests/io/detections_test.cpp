@@ -1,0 +1,125 @@
+#include "mot3d/io/detections.hpp"
+
+#include <gtest/gtest.h>
+
+#include "mot3d/io/parse_error.hpp"
+#include "test_support.hpp"
+
+namespace mot3d::io {
+namespace {
+
+const std::string kLine =
+    "0,2,298.3125,165.1800,458.2292,293.4391,8.2981,1.9605,1.8137,4.7549,-4.5720,1.8435,13.5308,-2.1125,-1.7867";
+
+std::string error_of(const std::string& text) {
+  try {
+    (void)parse_ab3dmot_detections(text, "dets/0007.txt", kitti_dataset());
+  } catch (const ParseError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+/// kLine with field i replaced.
+std::string with_field(int i, const std::string& value) {
+  std::vector<std::string> f;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t stop = kLine.find(',', start);
+    f.push_back(kLine.substr(start, stop - start));
+    if (stop == std::string::npos) break;
+    start = stop + 1;
+  }
+  f[i] = value;
+  std::string out;
+  for (std::size_t k = 0; k < f.size(); ++k) out += (k ? "," : "") + f[k];
+  return out;
+}
+
+TEST(Detections, ParsesTheAB3DMOTFormat) {
+  const auto dets = parse_ab3dmot_detections(kLine + "\n" + with_field(0, "1") + "\n", "x", kitti_dataset());
+  ASSERT_EQ(dets.size(), 2u);
+  const Detection& d = dets[0].detection;
+  EXPECT_EQ(dets[0].frame, 0);
+  EXPECT_EQ(dets[1].frame, 1);
+  EXPECT_EQ(d.class_id, 2);
+  EXPECT_DOUBLE_EQ(d.bbox_2d[0], 298.3125);
+  EXPECT_DOUBLE_EQ(d.score, 8.2981);
+  EXPECT_DOUBLE_EQ(d.box.h, 1.9605);
+  EXPECT_DOUBLE_EQ(d.box.w, 1.8137);
+  EXPECT_DOUBLE_EQ(d.box.l, 4.7549);
+  EXPECT_DOUBLE_EQ(d.box.x, -4.5720);
+  EXPECT_DOUBLE_EQ(d.box.y, 1.8435);
+  EXPECT_DOUBLE_EQ(d.box.z, 13.5308);
+  EXPECT_DOUBLE_EQ(d.box.yaw, -2.1125);
+  EXPECT_DOUBLE_EQ(d.alpha, -1.7867);
+}
+
+TEST(Detections, ToleratesCrlfBlankLinesAndSpacesAroundCommas) {
+  const std::string spaced =
+      "0, 2 ,298.3125,165.18,458.2292,293.4391,8.2981,1.9605,1.8137,4.7549,-4.572,1.8435,13.5308,-2.1125,-1.7867";
+  const auto dets = parse_ab3dmot_detections(kLine + "\r\n\n   \r\n" + spaced + "\r\n", "x", kitti_dataset());
+  EXPECT_EQ(dets.size(), 2u);
+}
+
+TEST(Detections, EmptyFileHoldsNoDetections) {
+  EXPECT_TRUE(parse_ab3dmot_detections("", "x", kitti_dataset()).empty());
+  EXPECT_TRUE(parse_ab3dmot_detections("\n\n", "x", kitti_dataset()).empty());
+}
+
+TEST(Detections, WrongFieldCount) {
+  EXPECT_EQ(error_of(kLine + "\n" + kLine + ",1\n"), "dets/0007.txt:2: expected 15 fields, got 16");
+  EXPECT_EQ(error_of("0,2,3\n"), "dets/0007.txt:1: expected 15 fields, got 3");
+}
+
+TEST(Detections, NonNumbersNaNAndInfinity) {
+  EXPECT_EQ(error_of(with_field(6, "abc")), "dets/0007.txt:1:41: expected a number for score, got \"abc\"");
+  EXPECT_EQ(error_of(with_field(10, "nan")), "dets/0007.txt:1:69: x must be finite, got \"nan\"");
+  EXPECT_EQ(error_of(with_field(12, "inf")), "dets/0007.txt:1:84: z must be finite, got \"inf\"");
+  EXPECT_EQ(error_of(with_field(12, "")), "dets/0007.txt:1:84: expected a number for z, got \"\"");
+  EXPECT_EQ(error_of(with_field(12, "1e999")), "dets/0007.txt:1:84: z must be finite, got \"1e999\"");
+  EXPECT_EQ(error_of(with_field(0, "1.5")), "dets/0007.txt:1:1: expected an integer for frame, got \"1.5\"");
+}
+
+TEST(Detections, NegativeAndZeroSizes) {
+  EXPECT_EQ(error_of(with_field(7, "-1.9605")), "dets/0007.txt:1:48: h must be positive, got -1.9605");
+  EXPECT_EQ(error_of(with_field(9, "0")), "dets/0007.txt:1:62: l must be positive, got 0");
+}
+
+TEST(Detections, UnknownClassAndNegativeFrame) {
+  EXPECT_EQ(error_of(with_field(1, "9")),
+            "dets/0007.txt:1:3: unknown class id 9 for dataset kitti (known: 1 Pedestrian, 2 Car, 3 Cyclist)");
+  EXPECT_EQ(error_of(with_field(0, "-1")), "dets/0007.txt:1:1: frame must be in 0..100000000, got -1");
+}
+
+TEST(Detections, FramesOutOfOrder) {
+  EXPECT_EQ(error_of(with_field(0, "2") + "\n" + with_field(0, "2") + "\n" + with_field(0, "1") + "\n"),
+            "dets/0007.txt:3:1: frames out of order: frame 1 after frame 2 (frames must not decrease)");
+}
+
+TEST(Detections, MissingFileIsAnErrorNamingIt) {
+  try {
+    (void)read_ab3dmot_detections("/nonexistent/0001.txt", kitti_dataset());
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_STREQ(e.what(), "/nonexistent/0001.txt: cannot open file");
+    EXPECT_EQ(e.line(), 0);
+  }
+}
+
+TEST(Detections, ReadsEveryRealDetectionFile) {
+  MOT3D_REQUIRE_DATA(data);
+  std::size_t total = 0;
+  for (const char* cls : {"Car", "Pedestrian", "Cyclist"}) {
+    for (const char* split : {"val", "test"}) {
+      const auto dir = data / "kitti" / "detection" / (std::string("pointrcnn_") + cls + "_" + split);
+      for (const auto& e : std::filesystem::directory_iterator(dir)) {
+        total += read_ab3dmot_detections(e.path().string(), kitti_dataset()).size();
+      }
+    }
+  }
+  EXPECT_EQ(total, 193400u);
+}
+
+}  // namespace
+}  // namespace mot3d::io

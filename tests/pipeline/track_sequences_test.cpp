@@ -1,0 +1,105 @@
+#include "mot3d/pipeline/track_sequences.hpp"
+
+#include <set>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "mot3d/io/parse_error.hpp"
+#include "test_support.hpp"
+
+namespace mot3d {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDir;
+using testing::write_text;
+
+std::string det_line(int frame, int type, double x, double z) {
+  return fmt::format("{},{},100,100,200,200,0.9,1.5,1.8,4.0,{},1.6,{},0.1,0.1\n", frame, type, x, z);
+}
+
+TEST(TrackSequences, MergesFoldersAndNumbersIdsAcrossSequencesAndClasses) {
+  TempDir dir;
+  std::string cars_a, cars_b, peds_a;
+  for (int f = 0; f < 6; ++f) {
+    cars_a += det_line(f, 2, 0, 10 + f) + det_line(f, 2, 8, 30 - f);
+    cars_b += det_line(f, 2, -5, 12);
+    peds_a += det_line(f, 1, 3, 5 + 0.1 * f);
+  }
+  write_text(dir / "car/0000.txt", cars_a);
+  write_text(dir / "car/0001.txt", cars_b);
+  write_text(dir / "ped/0000.txt", peds_a);
+  const auto seqs = read_detection_folders({dir / "car", dir / "ped"}, kitti_dataset(), std::nullopt);
+  ASSERT_EQ(seqs.size(), 2u);
+  EXPECT_EQ(seqs[0].detections.size(), 18u);
+  TrackRunOptions options;
+  options.classes = {*find_preset("kitti-2020")->find("Car"), *find_preset("kitti-2020")->find("Pedestrian")};
+  const TrackRunResult r = track_sequences(seqs, options);
+  EXPECT_EQ(r.frames, 12);
+  EXPECT_EQ(r.tracks, 4);
+  // Sequence 0000: cars 1, 2 then the pedestrian 3; sequence 0001: its car 4.
+  std::set<std::pair<int, std::int64_t>> class_ids;
+  for (const auto& o : r.sequences[0].objects) class_ids.emplace(o.class_index, o.id);
+  EXPECT_EQ(class_ids, (std::set<std::pair<int, std::int64_t>>{{0, 1}, {0, 2}, {1, 3}}));
+  for (const auto& o : r.sequences[1].objects) EXPECT_EQ(o.id, 4);
+  const std::string text = format_kitti_results(r.sequences[0], options.classes);
+  EXPECT_NE(text.find(" Pedestrian 0 0 "), std::string::npos);
+}
+
+TEST(TrackSequences, FramesWithoutDetectionsAreTracked) {
+  TempDir dir;
+  write_text(dir / "d/0003.txt", det_line(5, 2, 0, 10) + det_line(9, 2, 0, 10));
+  const auto seqs = read_detection_folders({dir / "d"}, kitti_dataset(), std::nullopt);
+  TrackRunOptions options;
+  options.classes = {*find_preset("kitti-2020")->find("Car")};
+  const TrackRunResult r = track_sequences(seqs, options);
+  EXPECT_EQ(r.sequences[0].first_frame, 5);
+  EXPECT_EQ(r.sequences[0].frames, 5);
+  // Frame 5: the first track (warm-up); frame 6: it coasts; frame 7: dead; frame 9: a second track is born.
+  std::vector<std::pair<int, std::int64_t>> rows;
+  for (const auto& o : r.sequences[0].objects) rows.emplace_back(o.frame, o.id);
+  EXPECT_EQ(rows, (std::vector<std::pair<int, std::int64_t>>{{5, 1}, {6, 1}}));
+}
+
+TEST(TrackSequences, EmptyFileGivesAnEmptyResult) {
+  TempDir dir;
+  write_text(dir / "d/0000.txt", "");
+  const auto seqs = read_detection_folders({dir / "d"}, kitti_dataset(), std::nullopt);
+  TrackRunOptions options;
+  options.classes = find_preset("kitti-2020")->classes;
+  const TrackRunResult r = track_sequences(seqs, options);
+  write_kitti_results(r, options.classes, dir / "out");
+  EXPECT_EQ(testing::read_text(dir / "out/data/0000.txt"), "");
+  EXPECT_EQ(r.frames, 0);
+}
+
+TEST(TrackSequences, SeqmapSelectsSequencesAndChecksRanges) {
+  TempDir dir;
+  write_text(dir / "d/0000.txt", det_line(0, 2, 0, 10));
+  write_text(dir / "d/0001.txt", det_line(50, 2, 0, 10));
+  const std::vector<io::SeqmapEntry> only0{{"0000", 0, 10}};
+  EXPECT_EQ(read_detection_folders({dir / "d"}, kitti_dataset(), only0).size(), 1u);
+  const std::vector<io::SeqmapEntry> short1{{"0001", 0, 10}};
+  try {
+    (void)read_detection_folders({dir / "d"}, kitti_dataset(), short1);
+    FAIL();
+  } catch (const io::ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 50 is outside the seqmap's range 0..9 for sequence 0001"),
+              std::string::npos);
+  }
+  const std::vector<io::SeqmapEntry> missing{{"0042", 0, 10}};
+  EXPECT_THROW((void)read_detection_folders({dir / "d"}, kitti_dataset(), missing), io::ParseError);
+  EXPECT_THROW((void)read_detection_folders({dir / "nothing"}, kitti_dataset(), std::nullopt), io::ParseError);
+}
+
+TEST(TrackSequences, RejectsBadOptions) {
+  TrackRunOptions options;
+  EXPECT_THROW((void)track_sequences({}, options), std::invalid_argument);
+  options.classes = find_preset("kitti-2020")->classes;
+  options.threads = 0;
+  EXPECT_THROW((void)track_sequences({}, options), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mot3d
