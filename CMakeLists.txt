@@ -24,6 +24,8 @@ find_package(fmt REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.9 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 # Warnings and sanitizers for everything this project builds (not for consumers).
 add_library(mot3d_warnings INTERFACE)
@@ -51,6 +53,10 @@ add_library(mot3d
   src/io/config_yaml.cpp
   src/pipeline/track_sequences.cpp
   src/sim/scenario.cpp
+  src/eval/kitti_eval.cpp
+  src/pipeline/evaluate_folders.cpp
+  src/report/eval_report.cpp
+  src/report/plot.cpp
 )
 add_library(mot3d::mot3d ALIAS mot3d)
 target_compile_features(mot3d PUBLIC cxx_std_20)
@@ -59,7 +65,7 @@ target_include_directories(mot3d PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mot3d PUBLIC Eigen3::Eigen PRIVATE fmt::fmt yaml-cpp Threads::Threads
-                      $<BUILD_INTERFACE:mot3d_warnings>)
+                      nlohmann_json::nlohmann_json PkgConfig::CAIRO $<BUILD_INTERFACE:mot3d_warnings>)
 
 # ---- the CLI ----------------------------------------------------------------------------------------
 if(MOT3D_BUILD_APPS)
@@ -69,7 +75,8 @@ if(MOT3D_BUILD_APPS)
     apps/mot3d/track_command.cpp
     apps/mot3d/simulate_command.cpp
     apps/mot3d/demo_command.cpp
-    apps/mot3d/presets_command.cpp)
+    apps/mot3d/presets_command.cpp
+    apps/mot3d/eval_command.cpp)
   set_target_properties(mot3d_cli PROPERTIES OUTPUT_NAME mot3d RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
   target_link_libraries(mot3d_cli PRIVATE mot3d fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json
                         mot3d_warnings)

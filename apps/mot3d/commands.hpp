@@ -18,6 +18,7 @@ Action add_track_command(CLI::App& app);
 Action add_simulate_command(CLI::App& app);
 Action add_demo_command(CLI::App& app);
 Action add_presets_command(CLI::App& app);
+Action add_eval_command(CLI::App& app);
 
 /// The classes to run: the preset's (or config's) classes, or the named subset in the named order.
 /// Throws std::invalid_argument for a class the preset does not configure.

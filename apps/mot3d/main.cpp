@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   const cli::Action simulate = cli::add_simulate_command(app);
   const cli::Action demo = cli::add_demo_command(app);
   const cli::Action presets = cli::add_presets_command(app);
+  const cli::Action evaluate = cli::add_eval_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -54,6 +55,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("simulate")) return simulate();
     if (app.got_subcommand("demo")) return demo();
     if (app.got_subcommand("presets")) return presets();
+    if (app.got_subcommand("eval")) return evaluate();
   } catch (const io::ParseError& e) {
     fmt::print(stderr, "mot3d: error: {}\n", e.what());
     return 2;

@@ -13,6 +13,7 @@ std::vector<KittiObject> parse_kitti_tracking(std::string_view text, const std::
     const std::size_t n = scan.fields().size();
     if (n != 17 && n != 18) scan.fail(fmt::format("expected 17 or 18 fields, got {}", n));
     KittiObject o;
+    o.line = scan.line();
     const long long frame = scan.integer(0, "frame");
     if (frame < 0 || frame > 100'000'000) scan.fail(fmt::format("frame must be in 0..100000000, got {}", frame), 0);
     o.frame = static_cast<int>(frame);

@@ -27,6 +27,7 @@ struct KittiObject {
   std::array<double, 4> bbox_2d{};  ///< x1, y1, x2, y2, pixels
   Box3D box;                        ///< h, w, l, x, y, z, rot_y of the file, in Box3D's fields
   std::optional<double> score;      ///< the 18th field of tracking results
+  int line = 0;                     ///< 1-based line of the file it was read from (0 when not read)
 };
 
 /// Parses a KITTI tracking file (space separated, 17 or 18 fields a line). Throws ParseError for a wrong
