@@ -7,7 +7,8 @@ set(MOT3D_TEST_DATA_DEFAULT "${PROJECT_SOURCE_DIR}/../shared/data")
 function(mot3d_test name)
   add_executable(${name} ${ARGN} support/test_support.cpp)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
-  target_link_libraries(${name} PRIVATE mot3d fmt::fmt GTest::gtest GTest::gtest_main mot3d_warnings)
+  target_link_libraries(${name} PRIVATE mot3d fmt::fmt nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main
+                        mot3d_warnings)
   target_compile_definitions(${name} PRIVATE
     MOT3D_DEFAULT_DATA_DIR="${MOT3D_TEST_DATA_DEFAULT}"
     MOT3D_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -21,6 +22,7 @@ mot3d_test(assign_test assign/linear_assignment_test.cpp)
 mot3d_test(track_test support/alloc_counter.cpp track/tracker_test.cpp track/presets_test.cpp track/tracker_config_test.cpp)
 mot3d_test(io_test io/detections_test.cpp io/kitti_tracking_test.cpp io/seqmap_test.cpp io/config_yaml_test.cpp
            io/atomic_file_test.cpp)
+mot3d_test(eval_test eval/kitti_eval_test.cpp eval/reference_eval_test.cpp report/eval_report_test.cpp)
 mot3d_test(pipeline_test pipeline/track_sequences_test.cpp pipeline/reference_test.cpp sim/scenario_test.cpp)
 if(TARGET mot3d_cli)
   mot3d_test(cli_test cli/cli_test.cpp)
