@@ -7,7 +7,9 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "eval_run.hpp"
 #include "mot3d/pipeline/track_sequences.hpp"
+#include "mot3d/report/eval_report.hpp"
 #include "mot3d/sim/scenario.hpp"
 
 namespace mot3d::cli {
@@ -59,7 +61,21 @@ int run_demo(const DemoArgs& a) {
   fmt::print("  tracks        {} reported", result.tracks);
   for (const auto& [name, n] : per_class) fmt::print(", {} {}", n, name);
   fmt::print(" ({}/tracks/data)\n", a.out);
+  EvalArgs eval_args;
+  eval_args.gt = (fs::path(a.out) / "label_02").string();
+  eval_args.results = (fs::path(a.out) / "tracks").string();
+  eval_args.seqmap = (fs::path(a.out) / "seqmap.txt").string();
+  eval_args.json = (fs::path(a.out) / "eval.json").string();
+  eval_args.curves = (fs::path(a.out) / "curves.csv").string();
+  eval_args.plots = (fs::path(a.out) / "plots").string();
+  std::size_t n_seq = 0;
+  const std::vector<eval::ClassResult> results = run_evaluation(eval_args, &n_seq);
+  write_eval_outputs(eval_args, results, n_seq);
+  fmt::print("  evaluation    3D IoU 0.25 against the generated ground truth ({}/eval.json, {}/plots):\n", a.out,
+             a.out);
+  fmt::print("{}", report::summary_table(results));
   fmt::print("Track your own detections with: mot3d track DETECTION_FOLDER --out RESULTS\n");
+  fmt::print("Evaluate them with:             mot3d eval --gt LABEL_DIR --results RESULTS --seqmap SEQMAP\n");
   return 0;
 }
 

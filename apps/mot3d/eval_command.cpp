@@ -15,14 +15,15 @@
 namespace mot3d::cli {
 
 std::vector<eval::ClassResult> run_evaluation(const EvalArgs& a, std::size_t* sequences) {
-  eval::EvalOptions options = eval_options(a);
+  const eval::EvalOptions options = eval_options(a);
+  std::vector<eval::EvalClass> classes;  // checked before any file is read
+  for (const std::string& c : a.classes) classes.push_back(eval::kitti_eval_class(c));
   std::optional<std::vector<io::SeqmapEntry>> seqmap;
   if (!a.seqmap.empty()) seqmap = io::read_seqmap(a.seqmap);
   const std::vector<eval::EvalSequence> seqs = read_eval_folders(a.gt, a.results, seqmap);
   if (sequences != nullptr) *sequences = seqs.size();
   std::vector<eval::ClassResult> results;
-  for (const std::string& c : a.classes)
-    results.push_back(eval::evaluate_class(seqs, eval::kitti_eval_class(c), options));
+  for (const eval::EvalClass& c : classes) results.push_back(eval::evaluate_class(seqs, c, options));
   return results;
 }
 

@@ -201,7 +201,8 @@ class Generator {
     gt.frame = f;
     gt.track_id = a.id;
     gt.type = class_name(a);
-    gt.truncated = std::round(proj->second * 100.0) / 100.0;
+    // KITTI tracking's truncation levels: 0 (none), 1 (partly), 2 (largely) from the fraction outside the image.
+    gt.truncated = proj->second < 0.05 ? 0.0 : proj->second < 0.4 ? 1.0 : 2.0;
     gt.occluded = 0;
     gt.alpha = wrap_angle(b->yaw - std::atan2(b->x, b->z));
     gt.bbox_2d = proj->first;

@@ -143,3 +143,75 @@ TEST(Cli, TracksRealCarValAgainstTheSeqmap) {
 
 }  // namespace
 }  // namespace mot3d
+
+namespace mot3d {
+namespace {
+
+TEST(CliEval, ReproducesTheReferencePrintoutAndWritesEveryOutput) {
+  MOT3D_REQUIRE_DATA(data);
+  TempDir dir;
+  const auto r = run_command(kCli + " eval --gt " + (data / "kitti/label_02").string() + " --results " +
+                             (data / "reference/ab3dmot_2020_car_val").string() + " --seqmap " +
+                             (data / "kitti/seqmap_val.txt").string() + " --compat ab3dmot-2020 --json " +
+                             (dir / "e.json").string() + " --curves " + (dir / "c.csv").string() + " --plots " +
+                             (dir / "plots").string() + " --ab3dmot-report " + (dir / "report.txt").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("car          0.9328  0.4543  0.7741  0.8624  0.7843     0    15    365    788   9279"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(read_text(dir / "report.txt"), read_text(data / "reference/ab3dmot_2020_car_val/eval_3d_iou0.25.txt"));
+  const auto j = nlohmann::json::parse(read_text(dir / "e.json"));
+  EXPECT_NEAR(j["classes"]["car"]["sAMOTA"].get<double>(), 0.9328, 5e-5);
+  EXPECT_EQ(j["classes"]["car"]["FN"], 788);
+  EXPECT_FALSE(j["classes"]["pedestrian"]["evaluated"].get<bool>());
+  EXPECT_TRUE(fs::exists(dir / "plots/car_sMOTA.png"));
+  const std::string csv = read_text(dir / "c.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 39);  // header + 38 recall points
+}
+
+TEST(CliEval, BadInputExitsTwo) {
+  TempDir dir;
+  write_text(dir / "gt/0000.txt", "0 0 Car 0 0 0 100 100 200 200 1.5 1.8 4 0 1.6 10 0\n");
+  write_text(dir / "res/0000.txt",
+             "0 1 Car 0 0 0 100 100 200 200 1.5 1.8 4 0 1.6 10 0 0.9\n0 1 Car 0 0 0 100 100 200 200 1.5 1.8 4 0 1.6 10 "
+             "0 0.9\n");
+  auto r = run_command(kCli + " eval --gt " + (dir / "gt").string() + " --results " + (dir / "res").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("0000.txt:2: track id 1 appears twice in frame 0"), std::string::npos) << r.out;
+  write_text(dir / "res/0000.txt", "0 1 Car 0 0 0 100 100 200 200 1.5 1.8 4 0 1.6 10 0\n");
+  r = run_command(kCli + " eval --gt " + (dir / "gt").string() + " --results " + (dir / "res").string() +
+                  " --classes car,truck");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("unknown evaluation class \"truck\""), std::string::npos) << r.out;
+  write_text(dir / "res/0000.txt", "0 1 Car 0 0 0 100 100 200 200 1.5 1.8 4 0 1.6 10 x\n");
+  r = run_command(kCli + " eval --gt " + (dir / "gt").string() + " --results " + (dir / "res").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("0000.txt:1:"), std::string::npos) << r.out;
+  r = run_command(kCli + " eval --gt " + (dir / "nope").string() + " --results " + (dir / "res").string());
+  EXPECT_EQ(r.status, 2);
+}
+
+TEST(CliEval, MissingResultFileMeansNoTracks) {
+  TempDir dir;
+  write_text(dir / "gt/0000.txt", "0 0 Car 0 0 0 100 100 200 200 1.5 1.8 4 0 1.6 10 0\n");
+  write_text(dir / "gt/0001.txt", "0 0 Car 0 0 0 100 100 200 200 1.5 1.8 4 0 1.6 10 0\n");
+  write_text(dir / "res/0000.txt", "0 1 Car 0 0 0 100 100 200 200 1.5 1.8 4 0 1.6 10 0 0.9\n");
+  const auto r = run_command(kCli + " eval --gt " + (dir / "gt").string() + " --results " + (dir / "res").string() +
+                             " --classes car --json " + (dir / "e.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(read_text(dir / "e.json"));
+  EXPECT_EQ(j["classes"]["car"]["TP"], 1);
+  EXPECT_EQ(j["classes"]["car"]["FN"], 1);  // sequence 0001 has no results file: its car is missed
+}
+
+TEST(CliEval, DemoEvaluatesItsRun) {
+  TempDir dir;
+  const auto r = run_command(kCli + " demo --out " + (dir / "demo").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("sAMOTA"), std::string::npos);
+  const auto j = nlohmann::json::parse(read_text(dir / "demo/eval.json"));
+  EXPECT_GT(j["classes"]["car"]["sAMOTA"].get<double>(), 0.5);
+}
+
+}  // namespace
+}  // namespace mot3d

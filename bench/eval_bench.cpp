@@ -1,0 +1,47 @@
+// The 3D evaluation of KITTI val Car (all 40 recall points), as `mot3d eval` runs it.
+
+#include <cstdlib>
+#include <filesystem>
+
+#include <benchmark/benchmark.h>
+
+#include "mot3d/io/seqmap.hpp"
+#include "mot3d/pipeline/evaluate_folders.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path data_dir() {
+  const char* env = std::getenv("MOT3D_DATA");
+  return (env != nullptr && *env != '\0') ? fs::path(env) : fs::path(MOT3D_DEFAULT_DATA_DIR);
+}
+
+void run(benchmark::State& state, mot3d::eval::MatchMode mode, bool include_reading) {
+  const fs::path d = data_dir();
+  if (!fs::is_directory(d / "reference/ab3dmot_2020_car_val")) {
+    state.SkipWithError("KITTI data not found: set MOT3D_DATA");
+    return;
+  }
+  const auto seqmap = mot3d::io::read_seqmap((d / "kitti/seqmap_val.txt").string());
+  auto seqs = mot3d::read_eval_folders(d / "kitti/label_02", d / "reference/ab3dmot_2020_car_val", seqmap);
+  mot3d::eval::EvalOptions o;
+  o.mode = mode;
+  o.threshold = mot3d::eval::default_threshold(mode);
+  o.compat = mot3d::eval::Compat::kAb3dmot2020;
+  for (auto _ : state) {
+    if (include_reading) {
+      seqs = mot3d::read_eval_folders(d / "kitti/label_02", d / "reference/ab3dmot_2020_car_val", seqmap);
+    }
+    benchmark::DoNotOptimize(mot3d::eval::evaluate_class(seqs, mot3d::eval::kitti_eval_class("car"), o));
+  }
+}
+
+void BM_EvalCarVal3d(benchmark::State& state) { run(state, mot3d::eval::MatchMode::kIou3d, false); }
+void BM_EvalCarVal3dWithReading(benchmark::State& state) { run(state, mot3d::eval::MatchMode::kIou3d, true); }
+void BM_EvalCarVal2d(benchmark::State& state) { run(state, mot3d::eval::MatchMode::kIou2d, false); }
+BENCHMARK(BM_EvalCarVal3d)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EvalCarVal3dWithReading)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EvalCarVal2d)->Unit(benchmark::kMillisecond);
+
+}  // namespace
