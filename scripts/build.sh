@@ -16,5 +16,5 @@ fi
 
 scripts/install-deps.sh
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" -DMOT3D_SANITIZERS="$sanitize" -DMOT3D_WERROR=ON \
-  -DMOT3D_BUILD_TESTS=ON -DMOT3D_BUILD_BENCH=ON -DMOT3D_BUILD_FUZZ=ON "$@" >/dev/null
+  -DMOT3D_BUILD_TESTS=ON -DMOT3D_BUILD_BENCH=ON -DMOT3D_BUILD_FUZZ=ON -DMOT3D_BUILD_PYTHON=ON "$@" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"

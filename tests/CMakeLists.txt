@@ -34,6 +34,7 @@ find_program(CLANG_FORMAT_EXE clang-format)
 if(CLANG_FORMAT_EXE)
   file(GLOB_RECURSE MOT3D_FORMAT_SOURCES CONFIGURE_DEPENDS
        ${PROJECT_SOURCE_DIR}/include/*.hpp ${PROJECT_SOURCE_DIR}/src/*.[ch]pp ${PROJECT_SOURCE_DIR}/apps/*.[ch]pp
-       ${PROJECT_SOURCE_DIR}/tests/*.[ch]pp ${PROJECT_SOURCE_DIR}/bench/*.cpp ${PROJECT_SOURCE_DIR}/fuzz/*.cpp)
+       ${PROJECT_SOURCE_DIR}/tests/*.[ch]pp ${PROJECT_SOURCE_DIR}/bench/*.cpp ${PROJECT_SOURCE_DIR}/fuzz/*.cpp
+       ${PROJECT_SOURCE_DIR}/python/src/*.[ch]pp)
   add_test(NAME clang_format_check COMMAND ${CLANG_FORMAT_EXE} --dry-run -Werror ${MOT3D_FORMAT_SOURCES})
 endif()

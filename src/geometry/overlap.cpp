@@ -46,6 +46,13 @@ void clip_half_plane(const Polygon& in, const PointBev& a, const PointBev& b, Po
   }
 }
 
+/// The enclosing hull is never smaller than the union; a hull that exceeds it by rounding noise only (the
+/// hull's corners are computed, the union's areas are products) is taken as the union, so identical and
+/// nested boxes have GIoU = IoU exactly.
+double hull_not_below(double hull, double uni) noexcept {
+  return hull - uni <= 1e-12 * std::max(hull, uni) ? uni : hull;
+}
+
 }  // namespace
 
 bool may_overlap_bev(const Box3D& a, const Box3D& b) noexcept {
@@ -127,7 +134,7 @@ double giou_bev(const Box3D& a, const Box3D& b) noexcept {
   const double inter = intersection_area_bev(a, b);
   const double uni = a.area_bev() + b.area_bev() - inter;
   const double iou = uni > 0.0 ? std::clamp(inter / uni, 0.0, 1.0) : 0.0;
-  const double hull = std::max(hull_area_bev(a, b), uni);
+  const double hull = hull_not_below(hull_area_bev(a, b), uni);
   return hull > 0.0 ? iou - (hull - uni) / hull : iou;
 }
 
@@ -135,7 +142,7 @@ double giou_3d(const Box3D& a, const Box3D& b) noexcept {
   const double inter = intersection_area_bev(a, b) * vertical_overlap(a, b);
   const double uni = a.volume() + b.volume() - inter;
   const double iou = uni > 0.0 ? std::clamp(inter / uni, 0.0, 1.0) : 0.0;
-  const double hull = std::max(hull_area_bev(a, b) * vertical_span(a, b), uni);
+  const double hull = hull_not_below(hull_area_bev(a, b) * vertical_span(a, b), uni);
   return hull > 0.0 ? iou - (hull - uni) / hull : iou;
 }
 

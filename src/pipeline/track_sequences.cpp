@@ -150,6 +150,7 @@ TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences,
     for (std::size_t c = 0; c < options.classes.size(); ++c) {
       base[c] = offset;
       offset += started[i][c];
+      result.sequences[i].ids_used += started[i][c];
     }
     for (TrackedObject& o : result.sequences[i].objects) {
       o.id += base[o.class_index];

@@ -43,8 +43,9 @@ struct TrackedObject {
 /// The tracks of one sequence, frame by frame (classes in the run's order within a frame).
 struct SequenceTracks {
   std::string name;
-  int first_frame = 0;  ///< first frame with a detection (0 and frames 0 when the sequence has none)
-  int frames = 0;       ///< frames tracked: last - first + 1
+  int first_frame = 0;        ///< first frame with a detection (0 and frames 0 when the sequence has none)
+  int frames = 0;             ///< frames tracked: last - first + 1
+  std::int64_t ids_used = 0;  ///< IDs allocated in this sequence (reported or not), all classes
   std::vector<TrackedObject> objects;
 };
 

@@ -21,6 +21,7 @@ struct Detection {
   int class_id = 0;                               ///< the dataset's class id (see Dataset)
   std::array<double, 4> bbox_2d{-1, -1, -1, -1};  ///< image box x1, y1, x2, y2, pixels (-1 when unknown)
   double alpha = -10.0;                           ///< KITTI observation angle, radians (-10 when unknown)
+  std::int64_t tag = -1;  ///< the caller's own value (an index, say), carried unchanged to the tracks it feeds
 };
 
 /// Life-cycle stage of a track in the current frame.

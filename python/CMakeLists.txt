@@ -1,0 +1,38 @@
+# The Python module: `import mot3d`. Built against Debian's /usr/bin/python3 by default.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the module is built for")
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
+find_package(pybind11 2.6 CONFIG REQUIRED)
+
+pybind11_add_module(mot3d_python MODULE NO_EXTRAS
+  src/module.cpp
+  src/geometry.cpp
+  src/track.cpp
+  src/eval.cpp)
+set_target_properties(mot3d_python PROPERTIES OUTPUT_NAME _mot3d
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/mot3d)
+target_link_libraries(mot3d_python PRIVATE mot3d fmt::fmt mot3d_warnings)
+
+# The pure-Python part of the package sits beside the extension in the build tree, so
+# PYTHONPATH=build/python imports the package as it will be installed.
+set(MOT3D_PY_FILES __init__.py __init__.pyi py.typed)
+foreach(f ${MOT3D_PY_FILES})
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/mot3d/${f} ${CMAKE_BINARY_DIR}/python/mot3d/${f} COPYONLY)
+endforeach()
+
+if(NOT MOT3D_PYTHON_INSTALL_DIR)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib'))"
+                  OUTPUT_VARIABLE MOT3D_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+endif()
+install(TARGETS mot3d_python LIBRARY DESTINATION ${MOT3D_PYTHON_INSTALL_DIR}/mot3d COMPONENT python)
+foreach(f ${MOT3D_PY_FILES})
+  install(FILES mot3d/${f} DESTINATION ${MOT3D_PYTHON_INSTALL_DIR}/mot3d COMPONENT python)
+endforeach()
+
+if(MOT3D_BUILD_TESTS)
+  add_test(NAME python_tests
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
+                   ${PROJECT_SOURCE_DIR}/examples/tests)
+  set_tests_properties(python_tests PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MOT3D_CLI=$<TARGET_FILE:mot3d_cli>;MOT3D_DEFAULT_DATA=${PROJECT_SOURCE_DIR}/../shared/data;MOT3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    TIMEOUT 900)
+endif()

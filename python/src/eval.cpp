@@ -1,0 +1,60 @@
+// Bindings of the evaluation: evaluate folders, get the same figures as `mot3d eval --json`.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "bindings.hpp"
+#include "mot3d/io/seqmap.hpp"
+#include "mot3d/pipeline/evaluate_folders.hpp"
+#include "mot3d/report/eval_report.hpp"
+
+namespace mot3d::python {
+
+void bind_eval(py::module_& m) {
+  m.def(
+      "_evaluate_json",
+      [](const std::filesystem::path& gt, const std::filesystem::path& results,
+         const std::optional<std::string>& seqmap_path, const std::vector<std::string>& classes,
+         const std::string& mode, std::optional<double> threshold, const std::optional<std::string>& compat) {
+        eval::EvalOptions o;
+        if (mode == "3d") {
+          o.mode = eval::MatchMode::kIou3d;
+        } else if (mode == "2d") {
+          o.mode = eval::MatchMode::kIou2d;
+        } else if (mode == "dist") {
+          o.mode = eval::MatchMode::kDistance;
+        } else {
+          throw py::value_error(fmt::format("unknown mode \"{}\" (3d, 2d, dist)", mode));
+        }
+        o.threshold = threshold ? *threshold : eval::default_threshold(o.mode);
+        if (compat) {
+          if (*compat != "ab3dmot-2020")
+            throw py::value_error(fmt::format("unknown compat \"{}\" (ab3dmot-2020)", *compat));
+          o.compat = eval::Compat::kAb3dmot2020;
+        }
+        std::vector<eval::EvalClass> cls;
+        for (const std::string& c : classes) {
+          try {
+            cls.push_back(eval::kitti_eval_class(c));
+          } catch (const std::invalid_argument& e) {
+            throw py::value_error(e.what());
+          }
+        }
+        py::gil_scoped_release release;
+        std::optional<std::vector<io::SeqmapEntry>> seqmap;
+        if (seqmap_path) seqmap = io::read_seqmap(*seqmap_path);
+        const auto seqs = read_eval_folders(gt, results, seqmap);
+        std::vector<eval::ClassResult> out;
+        for (const auto& c : cls) out.push_back(eval::evaluate_class(seqs, c, o));
+        return report::to_json(out, o);
+      },
+      py::arg("gt"), py::arg("results"), py::arg("seqmap"), py::arg("classes"), py::arg("mode"), py::arg("threshold"),
+      py::arg("compat"));
+}
+
+}  // namespace mot3d::python

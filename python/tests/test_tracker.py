@@ -1,0 +1,166 @@
+"""The Python tracker: same tracks as the CLI, input handling, reuse, threads."""
+
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+import mot3d
+
+
+def load_dets(path):
+    d = np.loadtxt(path, delimiter=",", ndmin=2)
+    return d
+
+
+def run_python(dets, **tracker_args):
+    """Tracks an AB3DMOT detection array frame by frame; returns KITTI result rows as tuples."""
+    t = mot3d.Tracker(**tracker_args)
+    rows = []
+    first, last = int(dets[:, 0].min()), int(dets[:, 0].max())
+    for frame in range(first, last + 1):
+        sel = dets[dets[:, 0] == frame]
+        info = np.concatenate([sel[:, 14:15], sel[:, 2:6]], axis=1)  # alpha, 2D box
+        r = t.update(sel[:, 7:14], scores=sel[:, 6], info=info)
+        for k in range(len(r)):
+            rows.append((frame, int(r.ids[k]), *np.round(r.info[k], 6), *np.round(r.boxes[k], 6), round(r.scores[k], 6)))
+    return rows
+
+
+def read_results(path):
+    rows = []
+    for line in open(path):
+        f = line.split()
+        vals = [float(x) for x in f[5:]]
+        rows.append((int(f[0]), int(f[1]), *vals[:5], *vals[5:12], vals[12]))
+    return rows
+
+
+def test_same_tracks_as_the_cli(data_dir, cli, tmp_path):
+    seqmap = tmp_path / "seqmap.txt"
+    seqmap.write_text("0001 empty 000000 000447\n")
+    dets_dir = data_dir / "kitti/detection/pointrcnn_Car_val"
+    subprocess.run([cli, "track", str(dets_dir), "--seqmap", str(seqmap), "--classes", "Car", "--out",
+                    str(tmp_path / "out"), "-q"], check=True)
+    expected = read_results(tmp_path / "out/data/0001.txt")
+    got = run_python(load_dets(dets_dir / "0001.txt"), preset="kitti-2020", category="Car")
+    assert len(got) == len(expected)
+    for a, b in zip(got, expected):
+        assert a[:2] == b[:2]
+        np.testing.assert_allclose(a[2:], b[2:], atol=2e-6)
+
+
+def test_boxes_in_both_orders_and_dtypes():
+    hwl = np.array([[1.5, 1.6, 3.9, 2.0, 1.6, 20.0, 0.1], [1.4, 1.7, 4.2, -6.0, 1.7, 30.0, -1.2]])
+    xyz = hwl[:, [3, 4, 5, 6, 2, 1, 0]]
+    results = []
+    for boxes, order in ((hwl, "hwlxyzr"), (hwl.astype(np.float32), "hwlxyzr"), (xyz, "xyzylwh")):
+        t = mot3d.Tracker(preset="kitti-2020", category="Car")
+        r = t.update(boxes, box_order=order)
+        assert r.ids.dtype == np.int64 and r.ids.shape == (2,)
+        assert r.boxes.shape == (2, 7) and r.boxes.dtype == np.float64
+        back = r.boxes if order == "hwlxyzr" else r.boxes[:, [6, 5, 4, 0, 1, 2, 3]]
+        results.append(back)
+    np.testing.assert_allclose(results[0], hwl[::-1])  # newest first, as AB3DMOT reports
+    np.testing.assert_allclose(results[1], hwl[::-1], rtol=1e-6)
+    np.testing.assert_allclose(results[2], hwl[::-1])
+
+
+def test_non_contiguous_input():
+    wide = np.zeros((3, 14))
+    wide[:, ::2] = [[1.5, 1.6, 3.9, 2.0, 1.6, 20.0, 0.1]] * 3
+    wide[1, ::2][3] = 10.0
+    wide[2, ::2][3] = -10.0
+    boxes = wide[:, ::2]
+    assert not boxes.flags["C_CONTIGUOUS"]
+    t = mot3d.Tracker(preset="kitti-2020", category="Car")
+    r = t.update(boxes)
+    assert sorted(r.boxes[:, 3].tolist()) == [-10.0, 2.0, 10.0]
+
+
+def test_empty_frames():
+    t = mot3d.Tracker(preset="kitti-2020", category="Car")
+    for empty in (np.zeros((0, 7)), np.array([]), []):
+        r = t.update(empty)
+        assert len(r) == 0 and r.boxes.shape == (0, 7)
+    assert t.frame_count == 3
+
+
+def test_bad_input_is_a_clear_value_error():
+    t = mot3d.Tracker(preset="kitti-2020", category="Car")
+    bad = np.array([[1.5, 1.6, 3.9, np.nan, 1.6, 20.0, 0.1]])
+    with pytest.raises(ValueError, match="detection 0 is not finite"):
+        t.update(bad)
+    with pytest.raises(ValueError, match=r"boxes must have shape \(N, 7\), got \(2, 6\)"):
+        t.update(np.zeros((2, 6)))
+    with pytest.raises(ValueError, match=r"scores must have shape \(1,\)"):
+        t.update(np.ones((1, 7)), scores=np.ones(2))
+    with pytest.raises(ValueError, match="negative size"):
+        t.update(np.array([[-1.0, 1.6, 3.9, 0, 1.6, 20.0, 0.1]]))
+    with pytest.raises(ValueError, match="unknown preset"):
+        mot3d.Tracker(preset="kitti-1999", category="Car")
+    with pytest.raises(ValueError, match="min_hits must be at least 1"):
+        mot3d.Tracker(min_hits=0)
+    assert t.frame_count == 0  # nothing was processed
+
+
+def test_keyword_config_and_tracks_state():
+    t = mot3d.Tracker(metric="dist_3d", threshold=2.0, algorithm="greedy", min_hits=1, max_age=3,
+                      angular_velocity=True, noise={"measurement_variance": 0.5})
+    assert t.config["metric"] == "dist_3d" and t.config["max_age"] == 3
+    for f in range(5):
+        t.update(np.array([[1.5, 1.6, 3.9, 0.0, 1.6, 10.0 + f, 0.0]]))
+    (track,) = t.tracks
+    assert track["state"].shape == (11,)
+    assert track["covariance"].shape == (11, 11)
+    np.testing.assert_allclose(track["covariance"], track["covariance"].T)
+    assert track["velocity"][2] == pytest.approx(1.0, abs=0.1)
+    assert track["status"] == "confirmed"
+
+
+def test_reuse_after_reset(data_dir):
+    dets = load_dets(data_dir / "kitti/detection/pointrcnn_Car_val/0006.txt")
+    t = mot3d.Tracker(preset="kitti-2020", category="Car")
+
+    def run():
+        out = []
+        for frame in range(int(dets[:, 0].max()) + 1):
+            sel = dets[dets[:, 0] == frame]
+            r = t.update(sel[:, 7:14], scores=sel[:, 6])
+            out.append((r.ids.copy(), r.boxes.copy()))
+        return out
+
+    first = run()
+    t.reset()
+    second = run()
+    assert len(first) == len(second)
+    for (i1, b1), (i2, b2) in zip(first, second):
+        np.testing.assert_array_equal(i1, i2)
+        np.testing.assert_array_equal(b1, b2)
+
+
+def test_two_trackers_in_two_threads(data_dir):
+    dets = load_dets(data_dir / "kitti/detection/pointrcnn_Car_val/0019.txt")
+    expected = run_python(dets, preset="kitti-2020", category="Car")
+    results = [None, None]
+
+    def work(k):
+        results[k] = run_python(dets, preset="kitti-2020", category="Car")
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(2)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert results[0] == expected and results[1] == expected
+
+
+def test_info_follows_coasting_tracks():
+    t = mot3d.Tracker(preset="kitti-2020", category="Car")
+    box = np.array([[1.5, 1.6, 3.9, 0.0, 1.6, 10.0, 0.0]])
+    for f in range(4):
+        r = t.update(box, info=np.array([[float(f), 7.0]]))
+    r = t.update(np.zeros((0, 7)), info=np.zeros((0, 2)))
+    assert len(r) == 1
+    np.testing.assert_array_equal(r.info, [[3.0, 7.0]])  # the last matched detection's row
