@@ -5,7 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 sanitize=OFF
-if [ "${1:-}" = "--sanitize" ]; then sanitize=ON; shift; fi
+python=ON
+if [ "${1:-}" = "--sanitize" ]; then sanitize=ON; python=OFF; shift; fi  # an ASan module cannot load into python3
 if [ "$sanitize" = ON ]; then
   build_dir=${BUILD_DIR:-build-asan}
   build_type=Debug
@@ -16,5 +17,5 @@ fi
 
 scripts/install-deps.sh
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" -DMOT3D_SANITIZERS="$sanitize" -DMOT3D_WERROR=ON \
-  -DMOT3D_BUILD_TESTS=ON -DMOT3D_BUILD_BENCH=ON -DMOT3D_BUILD_FUZZ=ON -DMOT3D_BUILD_PYTHON=ON "$@" >/dev/null
+  -DMOT3D_BUILD_TESTS=ON -DMOT3D_BUILD_BENCH=ON -DMOT3D_BUILD_FUZZ=ON -DMOT3D_BUILD_PYTHON="$python" "$@" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"
