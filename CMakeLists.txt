@@ -55,6 +55,11 @@ add_library(mot3d
   src/pipeline/track_sequences.cpp
   src/sim/scenario.cpp
   src/eval/kitti_eval.cpp
+  src/eval/matched_sequence.cpp
+  src/eval/hota.cpp
+  src/eval/identity.cpp
+  src/eval/clear_mot.cpp
+  src/eval/metric_families.cpp
   src/pipeline/evaluate_folders.cpp
   src/report/eval_report.cpp
   src/report/plot.cpp

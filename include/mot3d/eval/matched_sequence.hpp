@@ -1,0 +1,44 @@
+#pragma once
+/// \file
+/// A sequence prepared for identity-aware metrics (HOTA, CLEAR MOT, Identity): per timestep the GT and
+/// tracker IDs that take part and their similarity matrix, after TrackEval's KITTI preprocessing.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mot3d/eval/kitti_eval.hpp"
+
+namespace mot3d::eval {
+
+/// One sequence after preprocessing. IDs are relabelled 0..num_gt_ids-1 and 0..num_tracker_ids-1.
+/// Invariant: similarity[t] has gt_ids[t].size() rows and tracker_ids[t].size() columns, values in [0, 1].
+struct MatchedSequence {
+  std::string name;
+  int num_timesteps = 0;
+  int num_gt_ids = 0;
+  int num_tracker_ids = 0;
+  std::int64_t num_gt_dets = 0;
+  std::int64_t num_tracker_dets = 0;
+  std::vector<std::vector<int>> gt_ids;
+  std::vector<std::vector<int>> tracker_ids;
+  std::vector<std::vector<double>> similarity;  ///< row-major gt x tracker per timestep
+};
+
+/// TrackEval's distractor class for a KITTI class: van for car, person for pedestrian, none for cyclist.
+[[nodiscard]] std::string trackeval_distractor(const EvalClass& cls);
+
+/// The similarity threshold a mode's match uses: the IoU threshold, or (distance mode, where the similarity
+/// is 1 - d / T) any positive similarity.
+[[nodiscard]] double similarity_threshold(const EvalOptions& options) noexcept;
+
+/// TrackEval's KITTI preprocessing (trackeval/datasets/kitti_2d_box.py), with the similarity of the mode
+/// (image IoU, 3D IoU, or 1 - BEV distance / T): GT of the class and its distractor class, tracker rows of
+/// the class only; tracker boxes matched (optimally, similarity >= the match threshold) to a distractor,
+/// truncated (> 0) or occluded (> 2) GT are removed, as are unmatched ones 25 px tall or less or more than
+/// half inside a DontCare region; then the distractor, truncated and occluded GT are removed. Timesteps run
+/// over the seqmap's frames. Throws io::ParseError for duplicate IDs in one frame or frames out of range.
+[[nodiscard]] MatchedSequence preprocess_kitti(const EvalSequence& seq, const EvalClass& cls,
+                                               const EvalOptions& options);
+
+}  // namespace mot3d::eval
