@@ -60,6 +60,7 @@ add_library(mot3d
   src/eval/identity.cpp
   src/eval/clear_mot.cpp
   src/eval/metric_families.cpp
+  src/eval/evaluation.cpp
   src/pipeline/evaluate_folders.cpp
   src/report/eval_report.cpp
   src/report/plot.cpp

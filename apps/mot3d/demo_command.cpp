@@ -67,9 +67,9 @@ int run_demo(const DemoArgs& a) {
   eval_args.seqmap = (fs::path(a.out) / "seqmap.txt").string();
   eval_args.json = (fs::path(a.out) / "eval.json").string();
   eval_args.curves = (fs::path(a.out) / "curves.csv").string();
-  eval_args.plots = (fs::path(a.out) / "plots").string();
+  eval_args.report = (fs::path(a.out) / "report").string();
   std::size_t n_seq = 0;
-  const std::vector<eval::ClassResult> results = run_evaluation(eval_args, &n_seq);
+  const std::vector<eval::ClassEvaluation> results = run_evaluation(eval_args, &n_seq);
   write_eval_outputs(eval_args, results, n_seq);
   fmt::print("  evaluation    3D IoU 0.25 against the generated ground truth ({}/eval.json, {}/plots):\n", a.out,
              a.out);

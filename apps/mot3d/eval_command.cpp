@@ -14,7 +14,7 @@
 
 namespace mot3d::cli {
 
-std::vector<eval::ClassResult> run_evaluation(const EvalArgs& a, std::size_t* sequences) {
+std::vector<eval::ClassEvaluation> run_evaluation(const EvalArgs& a, std::size_t* sequences) {
   const eval::EvalOptions options = eval_options(a);
   std::vector<eval::EvalClass> classes;  // checked before any file is read
   for (const std::string& c : a.classes) classes.push_back(eval::kitti_eval_class(c));
@@ -22,8 +22,9 @@ std::vector<eval::ClassResult> run_evaluation(const EvalArgs& a, std::size_t* se
   if (!a.seqmap.empty()) seqmap = io::read_seqmap(a.seqmap);
   const std::vector<eval::EvalSequence> seqs = read_eval_folders(a.gt, a.results, seqmap);
   if (sequences != nullptr) *sequences = seqs.size();
-  std::vector<eval::ClassResult> results;
-  for (const eval::EvalClass& c : classes) results.push_back(eval::evaluate_class(seqs, c, options));
+  std::vector<eval::ClassEvaluation> results;
+  const bool per_sequence = a.per_sequence || !a.report.empty();
+  for (const eval::EvalClass& c : classes) results.push_back(eval::evaluate_all(seqs, c, options, per_sequence));
   return results;
 }
 
@@ -49,13 +50,17 @@ eval::EvalOptions eval_options(const EvalArgs& a) {
   return o;
 }
 
-void write_eval_outputs(const EvalArgs& a, const std::vector<eval::ClassResult>& results, std::size_t sequences) {
+void write_eval_outputs(const EvalArgs& a, const std::vector<eval::ClassEvaluation>& results, std::size_t sequences) {
   const eval::EvalOptions options = eval_options(a);
-  if (!a.json.empty()) io::write_file_atomic(a.json, report::to_json(results, options));
+  if (!a.json.empty()) io::write_file_atomic(a.json, report::to_json(results, options, a.per_sequence));
   if (!a.curves.empty()) io::write_file_atomic(a.curves, report::curves_csv(results));
   if (!a.plots.empty()) report::plot_curves(results, a.plots);
-  if (!a.ab3dmot_text.empty())
-    io::write_file_atomic(a.ab3dmot_text, report::ab3dmot_report(results, options.mode, sequences));
+  if (!a.report.empty()) report::html_report(results, options, a.report, "mot3d evaluation: " + a.results);
+  if (!a.ab3dmot_text.empty()) {
+    std::vector<eval::ClassResult> kitti;
+    for (const auto& r : results) kitti.push_back(r.kitti);
+    io::write_file_atomic(a.ab3dmot_text, report::ab3dmot_report(kitti, options.mode, sequences));
+  }
 }
 
 void add_eval_options(CLI::App& cmd, EvalArgs& a) {
@@ -73,6 +78,8 @@ void add_eval_options(CLI::App& cmd, EvalArgs& a) {
   cmd.add_option("--curves", a.curves, "Write each recall point's figures as CSV");
   cmd.add_option("--plots", a.plots, "Draw MOTA, sMOTA, FP and FN against recall as PNG files into this folder");
   cmd.add_option("--ab3dmot-report", a.ab3dmot_text, "Write AB3DMOT's own printout layout to this file");
+  cmd.add_option("--report", a.report, "Write an HTML report (index.html and its PNG plots) into this folder");
+  cmd.add_flag("--per-sequence", a.per_sequence, "Break every metric down per sequence, in the table and the JSON");
 }
 
 namespace {
@@ -80,20 +87,20 @@ namespace {
 int run_eval(const EvalArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t sequences = 0;
-  const std::vector<eval::ClassResult> results = run_evaluation(a, &sequences);
+  const std::vector<eval::ClassEvaluation> results = run_evaluation(a, &sequences);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_eval_outputs(a, results, sequences);
   const eval::EvalOptions o = eval_options(a);
   if (a.verbose) {
     for (const auto& r : results) {
-      if (r.evaluated)
-        fmt::print("{} ({})\n{}", r.cls.name, o.compat == eval::Compat::kNone ? "mot3d" : a.compat,
-                   report::ab3dmot_class_report(r));
+      if (r.kitti.evaluated)
+        fmt::print("{} ({})\n{}", r.kitti.cls.name, o.compat == eval::Compat::kNone ? "mot3d" : a.compat,
+                   report::ab3dmot_class_report(r.kitti));
     }
   }
   fmt::print("mot3d eval: {} sequences, mode {} threshold {}{}, {} recall points, {:.3f} s\n", sequences, a.mode,
              o.threshold, o.compat == eval::Compat::kNone ? "" : ", compat " + a.compat, o.recall_points, seconds);
-  fmt::print("{}", report::summary_table(results));
+  fmt::print("{}", report::summary_table(results, a.per_sequence));
   return 0;
 }
 

@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "mot3d/eval/kitti_eval.hpp"
+#include "mot3d/eval/evaluation.hpp"
 
 namespace mot3d::cli {
 
@@ -16,13 +16,14 @@ struct EvalArgs {
   std::string mode = "3d";
   double threshold = 0.0;  // 0: the mode's default
   std::string compat;
-  std::string json, curves, plots, ab3dmot_text;
+  std::string json, curves, plots, ab3dmot_text, report;
   bool verbose = false;
+  bool per_sequence = false;
 };
 
 void add_eval_options(CLI::App& cmd, EvalArgs& a);
 eval::EvalOptions eval_options(const EvalArgs& a);
-std::vector<eval::ClassResult> run_evaluation(const EvalArgs& a, std::size_t* sequences);
-void write_eval_outputs(const EvalArgs& a, const std::vector<eval::ClassResult>& results, std::size_t sequences);
+std::vector<eval::ClassEvaluation> run_evaluation(const EvalArgs& a, std::size_t* sequences);
+void write_eval_outputs(const EvalArgs& a, const std::vector<eval::ClassEvaluation>& results, std::size_t sequences);
 
 }  // namespace mot3d::cli

@@ -89,12 +89,14 @@ def evaluate(
     mode: str = "3d",
     threshold: Optional[float] = None,
     compat: Optional[str] = None,
+    per_sequence: bool = False,
 ) -> dict:
     """Evaluates KITTI tracking results, as ``mot3d eval`` does, and returns the same figures as its
     ``--json``: ``{"classes": {"car": {"sAMOTA": ..., "MOTA": ..., "curve": [...]}, ...}, "summary": ...}``.
 
     mode: "3d" (3D IoU, default threshold 0.25), "2d" (image IoU, 0.5) or "dist" (BEV centre distance,
-    2 m). compat="ab3dmot-2020" reproduces AB3DMOT's arithmetic exactly, defects included.
+    2 m). compat="ab3dmot-2020" reproduces AB3DMOT's arithmetic exactly, defects included. Every class also
+    has HOTA, DetA, AssA, LocA, IDF1, ... (TrackEval's definitions); per_sequence=True adds "sequences".
     """
     text = _mot3d._evaluate_json(
         _os.fspath(gt_dir),
@@ -104,5 +106,6 @@ def evaluate(
         mode,
         threshold,
         compat,
+        bool(per_sequence),
     )
     return _json.loads(text)

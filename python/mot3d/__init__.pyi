@@ -94,4 +94,5 @@ def evaluate(
     mode: str = "3d",
     threshold: Optional[float] = None,
     compat: Optional[str] = None,
+    per_sequence: bool = False,
 ) -> Dict[str, Any]: ...

@@ -9,6 +9,7 @@
 #include <pybind11/stl/filesystem.h>
 
 #include "bindings.hpp"
+#include "mot3d/eval/evaluation.hpp"
 #include "mot3d/io/seqmap.hpp"
 #include "mot3d/pipeline/evaluate_folders.hpp"
 #include "mot3d/report/eval_report.hpp"
@@ -20,7 +21,8 @@ void bind_eval(py::module_& m) {
       "_evaluate_json",
       [](const std::filesystem::path& gt, const std::filesystem::path& results,
          const std::optional<std::string>& seqmap_path, const std::vector<std::string>& classes,
-         const std::string& mode, std::optional<double> threshold, const std::optional<std::string>& compat) {
+         const std::string& mode, std::optional<double> threshold, const std::optional<std::string>& compat,
+         bool per_sequence) {
         eval::EvalOptions o;
         if (mode == "3d") {
           o.mode = eval::MatchMode::kIou3d;
@@ -49,12 +51,12 @@ void bind_eval(py::module_& m) {
         std::optional<std::vector<io::SeqmapEntry>> seqmap;
         if (seqmap_path) seqmap = io::read_seqmap(*seqmap_path);
         const auto seqs = read_eval_folders(gt, results, seqmap);
-        std::vector<eval::ClassResult> out;
-        for (const auto& c : cls) out.push_back(eval::evaluate_class(seqs, c, o));
-        return report::to_json(out, o);
+        std::vector<eval::ClassEvaluation> out;
+        for (const auto& c : cls) out.push_back(eval::evaluate_all(seqs, c, o, per_sequence));
+        return report::to_json(out, o, per_sequence);
       },
       py::arg("gt"), py::arg("results"), py::arg("seqmap"), py::arg("classes"), py::arg("mode"), py::arg("threshold"),
-      py::arg("compat"));
+      py::arg("compat"), py::arg("per_sequence"));
 }
 
 }  // namespace mot3d::python

@@ -97,7 +97,8 @@ HotaResult hota(const MatchedSequence& seq) {
     const auto& s = seq.similarity[t];
     score.resize(n * m);
     for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = 0; j < m; ++j) score[i * m + j] = global[static_cast<std::size_t>(gi[i]) * nt + ti[j]] * s[i * m + j];
+      for (std::size_t j = 0; j < m; ++j)
+        score[i * m + j] = global[static_cast<std::size_t>(gi[i]) * nt + ti[j]] * s[i * m + j];
     }
     r2c.assign(n, -1);
     solver.solve({score.data(), static_cast<int>(n), static_cast<int>(m)}, /*maximize=*/true, r2c);

@@ -135,7 +135,8 @@ MatchedSequence preprocess_kitti(const EvalSequence& s, const EvalClass& cls, co
       if (matched[j]) continue;
       const auto& b = k[j]->bbox_2d;
       bool drop = b[3] - b[1] <= o.min_height + kEps;
-      for (std::size_t d = 0; !drop && d < dc[t].size(); ++d) drop = box_iou_2d(b, dc[t][d]->bbox_2d, true) > 0.5 + kEps;
+      for (std::size_t d = 0; !drop && d < dc[t].size(); ++d)
+        drop = box_iou_2d(b, dc[t][d]->bbox_2d, true) > 0.5 + kEps;
       if (drop) remove[j] = 1;
     }
     std::vector<std::size_t> keep_rows, keep_cols;
@@ -151,7 +152,8 @@ MatchedSequence preprocess_kitti(const EvalSequence& s, const EvalClass& cls, co
     simt.resize(keep_rows.size() * keep_cols.size());
     for (std::size_t a = 0; a < keep_rows.size(); ++a) {
       kept_gt[t].push_back(g[keep_rows[a]]->track_id);
-      for (std::size_t b = 0; b < keep_cols.size(); ++b) simt[a * keep_cols.size() + b] = sim[keep_rows[a] * nk + keep_cols[b]];
+      for (std::size_t b = 0; b < keep_cols.size(); ++b)
+        simt[a * keep_cols.size() + b] = sim[keep_rows[a] * nk + keep_cols[b]];
     }
     for (std::size_t b = 0; b < keep_cols.size(); ++b) kept_trk[t].push_back(k[keep_cols[b]]->track_id);
     raw_gt_ids.insert(raw_gt_ids.end(), kept_gt[t].begin(), kept_gt[t].end());

@@ -2,7 +2,8 @@
 
 namespace mot3d::eval {
 
-FamilyResult evaluate_families(const std::vector<EvalSequence>& sequences, const EvalClass& cls,
+FamilyResult evaluate_families(const std::vector<EvalSequence>& sequences,
+                               const EvalClass& cls,
                                const EvalOptions& options) {
   FamilyResult r;
   r.cls = cls;

@@ -1,7 +1,9 @@
 #include "plot.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include <cairo.h>
@@ -27,9 +29,16 @@ double tick_step(double range) {
   return 10.0 * p;
 }
 
+constexpr std::array<std::array<double, 3>, 6> kColours{{{0.12, 0.35, 0.75},
+                                                         {0.85, 0.35, 0.10},
+                                                         {0.15, 0.60, 0.25},
+                                                         {0.55, 0.25, 0.70},
+                                                         {0.60, 0.45, 0.10},
+                                                         {0.10, 0.55, 0.60}}};
+
 }  // namespace
 
-void write_png(const LinePlot& plot, const std::filesystem::path& path) {
+void write_png(const Plot& plot, const std::filesystem::path& path) {
   constexpr int kW = 720, kH = 480;
   constexpr double kLeft = 80, kRight = 24, kTop = 44, kBottom = 60;
   cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, kW, kH);
@@ -40,10 +49,11 @@ void write_png(const LinePlot& plot, const std::filesystem::path& path) {
   double y_max = 1.0;
   if (!plot.unit_y) {
     y_max = 0.0;
-    for (double v : plot.y) y_max = std::max(y_max, v);
+    for (const Series& s : plot.series) {
+      for (double v : s.y) y_max = std::max(y_max, v);
+    }
     if (y_max <= 0.0) y_max = 1.0;
-    const double step = tick_step(y_max);
-    y_max = std::ceil(y_max / step) * step;
+    y_max = std::ceil(y_max / tick_step(y_max)) * tick_step(y_max);
   }
   const double pw = kW - kLeft - kRight, ph = kH - kTop - kBottom;
   const auto px = [&](double x) { return kLeft + std::clamp(x, 0.0, 1.0) * pw; };
@@ -52,8 +62,6 @@ void write_png(const LinePlot& plot, const std::filesystem::path& path) {
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, 13);
   cairo_set_line_width(cr, 1.0);
-  // Grid and ticks.
-  const double y_step = plot.unit_y ? 0.2 : tick_step(y_max);
   for (int i = 0; i <= 5; ++i) {
     const double x = 0.2 * i;
     cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
@@ -65,6 +73,7 @@ void write_png(const LinePlot& plot, const std::filesystem::path& path) {
     cairo_move_to(cr, px(x) - 10, kTop + ph + 18);
     cairo_show_text(cr, label.c_str());
   }
+  const double y_step = plot.unit_y ? 0.2 : tick_step(y_max);
   for (double y = 0.0; y <= y_max * (1 + 1e-9); y += y_step) {
     cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
     cairo_move_to(cr, kLeft, py(y));
@@ -77,37 +86,82 @@ void write_png(const LinePlot& plot, const std::filesystem::path& path) {
     cairo_move_to(cr, kLeft - 8 - ext.width, py(y) + 4);
     cairo_show_text(cr, label.c_str());
   }
-  // Axes.
+  // Iso-HOTA curves y = h^2 / x.
+  for (double h : plot.iso_hota) {
+    cairo_set_source_rgb(cr, 0.75, 0.75, 0.75);
+    const double dashes[] = {4.0, 4.0};
+    cairo_set_dash(cr, dashes, 2, 0);
+    bool started = false;
+    for (int i = 0; i <= 200; ++i) {
+      const double x = h * h + (1.0 - h * h) * i / 200.0;
+      const double y = h * h / x;
+      if (!started) {
+        cairo_move_to(cr, px(x), py(y));
+        started = true;
+      } else {
+        cairo_line_to(cr, px(x), py(y));
+      }
+    }
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+    const std::string label = fmt::format("HOTA {:.1f}", h);
+    cairo_move_to(cr, px(1.0) - 62, py(h * h) - 4);
+    cairo_show_text(cr, label.c_str());
+  }
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_rectangle(cr, kLeft, kTop, pw, ph);
   cairo_stroke(cr);
-  // The curve; past the last recall reached it drops to 0, as in the paper's figures.
-  cairo_set_source_rgb(cr, 0.12, 0.35, 0.75);
-  cairo_set_line_width(cr, 2.2);
-  for (std::size_t i = 0; i < plot.x.size(); ++i) {
-    if (i == 0) {
-      cairo_move_to(cr, px(plot.x[i]), py(plot.y[i]));
+
+  double legend_y = kTop + 18;
+  for (std::size_t k = 0; k < plot.series.size(); ++k) {
+    const Series& s = plot.series[k];
+    const auto& c = kColours[k % kColours.size()];
+    cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+    if (s.points) {
+      for (std::size_t i = 0; i < s.x.size(); ++i) {
+        cairo_arc(cr, px(s.x[i]), py(s.y[i]), 4.5, 0, 2 * std::numbers::pi);
+        cairo_fill(cr);
+        if (i < s.labels.size()) {
+          cairo_move_to(cr, px(s.x[i]) + 6, py(s.y[i]) - 4);
+          cairo_show_text(cr, s.labels[i].c_str());
+        }
+      }
     } else {
-      cairo_line_to(cr, px(plot.x[i]), py(plot.y[i]));
+      cairo_set_line_width(cr, 2.2);
+      for (std::size_t i = 0; i < s.x.size(); ++i) {
+        if (i == 0) {
+          cairo_move_to(cr, px(s.x[i]), py(s.y[i]));
+        } else {
+          cairo_line_to(cr, px(s.x[i]), py(s.y[i]));
+        }
+      }
+      if (s.drop_to_zero && !s.x.empty() && s.x.back() < 1.0) {
+        cairo_line_to(cr, px(s.x.back()), py(0.0));
+        cairo_line_to(cr, px(1.0), py(0.0));
+      }
+      cairo_stroke(cr);
+      cairo_set_line_width(cr, 1.0);
+    }
+    if (s.mark_max && !s.y.empty()) {
+      const auto it = std::max_element(s.y.begin(), s.y.end());
+      const std::size_t i = static_cast<std::size_t>(it - s.y.begin());
+      cairo_set_source_rgb(cr, 0.85, 0.1, 0.1);
+      cairo_arc(cr, px(s.x[i]), py(*it), 5, 0, 2 * std::numbers::pi);
+      cairo_fill(cr);
+      const std::string label = fmt::format("{:.2f}", *it * 100);
+      cairo_move_to(cr, px(s.x[i]) - 18, py(*it) - 10);
+      cairo_show_text(cr, label.c_str());
+    }
+    if (plot.series.size() > 1 && !s.name.empty()) {
+      cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+      cairo_rectangle(cr, kLeft + 12, legend_y - 9, 14, 10);
+      cairo_fill(cr);
+      cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+      cairo_move_to(cr, kLeft + 32, legend_y);
+      cairo_show_text(cr, s.name.c_str());
+      legend_y += 18;
     }
   }
-  if (!plot.x.empty() && plot.x.back() < 1.0 && plot.unit_y) {
-    cairo_line_to(cr, px(plot.x.back()), py(0.0));
-    cairo_line_to(cr, px(1.0), py(0.0));
-  }
-  cairo_stroke(cr);
-  // Best point for MOTA-like curves.
-  if (plot.unit_y && !plot.y.empty()) {
-    const auto it = std::max_element(plot.y.begin(), plot.y.end());
-    const std::size_t k = static_cast<std::size_t>(it - plot.y.begin());
-    cairo_set_source_rgb(cr, 0.85, 0.1, 0.1);
-    cairo_arc(cr, px(plot.x[k]), py(*it), 5, 0, 2 * M_PI);
-    cairo_fill(cr);
-    const std::string label = fmt::format("{:.2f}", *it * 100);
-    cairo_move_to(cr, px(plot.x[k]) - 18, py(*it) - 10);
-    cairo_show_text(cr, label.c_str());
-  }
-  // Labels.
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_font_size(cr, 16);
   cairo_move_to(cr, kLeft, 28);
@@ -117,7 +171,7 @@ void write_png(const LinePlot& plot, const std::filesystem::path& path) {
   cairo_show_text(cr, plot.x_label.c_str());
   cairo_save(cr);
   cairo_move_to(cr, 22, kTop + ph / 2 + 20);
-  cairo_rotate(cr, -M_PI / 2);
+  cairo_rotate(cr, -std::numbers::pi / 2);
   cairo_show_text(cr, plot.y_label.c_str());
   cairo_restore(cr);
 
@@ -125,8 +179,9 @@ void write_png(const LinePlot& plot, const std::filesystem::path& path) {
   const cairo_status_t st = cairo_surface_write_to_png_stream(surface, append_bytes, &png);
   cairo_destroy(cr);
   cairo_surface_destroy(surface);
-  if (st != CAIRO_STATUS_SUCCESS)
+  if (st != CAIRO_STATUS_SUCCESS) {
     throw std::runtime_error(fmt::format("{}: cannot encode PNG: {}", path.string(), cairo_status_to_string(st)));
+  }
   io::write_file_atomic(path, png);
 }
 

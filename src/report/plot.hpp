@@ -1,5 +1,5 @@
 #pragma once
-// A small line plot drawn with cairo (internal to report).
+// Small line and scatter plots drawn with cairo (internal to report).
 
 #include <filesystem>
 #include <string>
@@ -7,13 +7,23 @@
 
 namespace mot3d::report {
 
-struct LinePlot {
+struct Series {
+  std::string name;
+  std::vector<double> x, y;
+  bool points = false;              // scatter instead of a line
+  bool drop_to_zero = false;        // recall curves: fall to 0 after the last point, to x = 1
+  bool mark_max = false;            // mark and label the maximum (x100, as the paper's figures)
+  std::vector<std::string> labels;  // per point labels (scatter)
+};
+
+struct Plot {
   std::string title, x_label, y_label;
-  std::vector<double> x, y;  // x in [0, 1] (recall)
-  bool unit_y = true;        // y axis 0..1, else 0..max(y)
+  std::vector<Series> series;
+  bool unit_y = true;            // y axis 0..1, else 0..max(y)
+  std::vector<double> iso_hota;  // draw curves sqrt(x * y) = h (the DetA / AssA plane)
 };
 
 /// Renders `plot` as a 720 x 480 PNG at `path` (written atomically). Throws std::runtime_error on failure.
-void write_png(const LinePlot& plot, const std::filesystem::path& path);
+void write_png(const Plot& plot, const std::filesystem::path& path);
 
 }  // namespace mot3d::report

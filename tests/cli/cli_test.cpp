@@ -156,7 +156,7 @@ TEST(CliEval, ReproducesTheReferencePrintoutAndWritesEveryOutput) {
                              (dir / "e.json").string() + " --curves " + (dir / "c.csv").string() + " --plots " +
                              (dir / "plots").string() + " --ab3dmot-report " + (dir / "report.txt").string());
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_NE(r.out.find("car          0.9328  0.4543  0.7741  0.8624  0.7843     0    15    365    788   9279"),
+  EXPECT_NE(r.out.find("car           93.28   45.43   77.41   86.24   78.43     0    15    365    788   9279"),
             std::string::npos)
       << r.out;
   EXPECT_EQ(read_text(dir / "report.txt"), read_text(data / "reference/ab3dmot_2020_car_val/eval_3d_iou0.25.txt"));
@@ -166,7 +166,8 @@ TEST(CliEval, ReproducesTheReferencePrintoutAndWritesEveryOutput) {
   EXPECT_FALSE(j["classes"]["pedestrian"]["evaluated"].get<bool>());
   EXPECT_TRUE(fs::exists(dir / "plots/car_sMOTA.png"));
   const std::string csv = read_text(dir / "c.csv");
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 39);  // header + 38 recall points
+  // header + 38 recall points x 9 figures + 19 alphas x 8 figures
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 38 * 9 + 19 * 8);
 }
 
 TEST(CliEval, BadInputExitsTwo) {

@@ -1,7 +1,13 @@
 // The evaluation against AB3DMOT's own printouts, and end to end from detections to the published figures.
 
+#include <array>
+#include <cmath>
+#include <map>
+#include <sstream>
+
 #include <gtest/gtest.h>
 
+#include "mot3d/eval/metric_families.hpp"
 #include "mot3d/io/seqmap.hpp"
 #include "mot3d/pipeline/evaluate_folders.hpp"
 #include "mot3d/pipeline/track_sequences.hpp"
@@ -89,6 +95,149 @@ TEST(ReferenceEval, TrackThenEvaluateGivesThePublishedFigures) {
     EXPECT_TRUE(rt[0].evaluated);
     EXPECT_LT(rt[0].sAMOTA, d[0].sAMOTA) << "a stricter IoU threshold cannot score higher";
   }
+}
+
+}  // namespace
+}  // namespace mot3d
+
+namespace mot3d {
+namespace {
+
+/// TrackEval's printed summary: "name value" pairs from its two lines.
+std::map<std::string, double> trackeval_summary(const std::filesystem::path& file) {
+  std::istringstream in(testing::read_text(file));
+  std::string header, values;
+  std::getline(in, header);
+  std::getline(in, values);
+  std::istringstream h(header), v(values);
+  std::map<std::string, double> out;
+  std::string key;
+  double x = 0;
+  while (h >> key && v >> x) out[key] = x;
+  return out;
+}
+
+/// TrackEval prints 5 significant digits.
+double sig5(double v) {
+  if (v == 0.0) return 0.0;
+  const double scale = std::pow(10.0, 4 - std::floor(std::log10(std::abs(v))));
+  return std::round(v * scale) / scale;
+}
+
+TEST(ReferenceEval, HotaClearIdentityEqualTrackEvalIn2d) {
+  MOT3D_REQUIRE_DATA(data);
+  const fs::path ref = data / "reference/trackeval_2020_car_val";
+  const auto seqmap = io::read_seqmap((data / "kitti/seqmap_val.txt").string());
+  const auto seqs = read_eval_folders(data / "kitti/label_02", data / "reference/ab3dmot_2020_car_val", seqmap);
+  eval::EvalOptions o;
+  o.mode = eval::MatchMode::kIou2d;
+  o.threshold = 0.5;
+  const eval::FamilyResult r = eval::evaluate_families(seqs, eval::kitti_eval_class("car"), o);
+  const auto& c = r.combined;
+  using H = eval::HotaResult;
+  const std::map<std::string, double> got{{"HOTA", 100 * H::mean(c.hota.HOTA)},
+                                          {"DetA", 100 * H::mean(c.hota.DetA)},
+                                          {"AssA", 100 * H::mean(c.hota.AssA)},
+                                          {"DetRe", 100 * H::mean(c.hota.DetRe)},
+                                          {"DetPr", 100 * H::mean(c.hota.DetPr)},
+                                          {"AssRe", 100 * H::mean(c.hota.AssRe)},
+                                          {"AssPr", 100 * H::mean(c.hota.AssPr)},
+                                          {"LocA", 100 * H::mean(c.hota.LocA)},
+                                          {"OWTA", 100 * H::mean(c.hota.OWTA)},
+                                          {"HOTA(0)", 100 * c.hota.HOTA0},
+                                          {"LocA(0)", 100 * c.hota.LocA0},
+                                          {"HOTALocA(0)", 100 * c.hota.HOTALocA0},
+                                          {"MOTA", 100 * c.clear.MOTA},
+                                          {"MOTP", 100 * c.clear.MOTP},
+                                          {"MODA", 100 * c.clear.MODA},
+                                          {"CLR_Re", 100 * c.clear.recall},
+                                          {"CLR_Pr", 100 * c.clear.precision},
+                                          {"MTR", 100 * c.clear.MTR},
+                                          {"PTR", 100 * c.clear.PTR},
+                                          {"MLR", 100 * c.clear.MLR},
+                                          {"CLR_TP", double(c.clear.TP)},
+                                          {"CLR_FN", double(c.clear.FN)},
+                                          {"CLR_FP", double(c.clear.FP)},
+                                          {"IDSW", double(c.clear.IDSW)},
+                                          {"MT", double(c.clear.MT)},
+                                          {"PT", double(c.clear.PT)},
+                                          {"ML", double(c.clear.ML)},
+                                          {"Frag", double(c.clear.Frag)},
+                                          {"sMOTA", 100 * c.clear.sMOTA},
+                                          {"IDF1", 100 * c.identity.IDF1},
+                                          {"IDR", 100 * c.identity.IDR},
+                                          {"IDP", 100 * c.identity.IDP},
+                                          {"IDTP", double(c.identity.IDTP)},
+                                          {"IDFN", double(c.identity.IDFN)},
+                                          {"IDFP", double(c.identity.IDFP)},
+                                          {"Dets", double(c.dets)},
+                                          {"GT_Dets", double(c.gt_dets)},
+                                          {"IDs", double(c.ids)},
+                                          {"GT_IDs", double(c.gt_ids)}};
+  const auto expected = trackeval_summary(ref / "car_summary.txt");
+  ASSERT_EQ(expected.size(), got.size());
+  for (const auto& [key, value] : expected) {
+    ASSERT_TRUE(got.contains(key)) << key;
+    EXPECT_EQ(sig5(got.at(key)), value) << key;
+  }
+  // The per-sequence, per-alpha CSV at full precision.
+  std::istringstream csv(testing::read_text(ref / "car_detailed.csv"));
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> cols;
+  for (std::size_t p = 0, q; p != std::string::npos; p = q == std::string::npos ? q : q + 1) {
+    q = line.find(',', p);
+    cols.push_back(line.substr(p, q == std::string::npos ? q : q - p));
+  }
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    for (std::size_t p = 0, q; p != std::string::npos; p = q == std::string::npos ? q : q + 1) {
+      q = line.find(',', p);
+      f.push_back(line.substr(p, q == std::string::npos ? q : q - p));
+    }
+    const eval::FamilyScores* s = &r.combined;
+    for (const auto& ps : r.per_sequence) {
+      if (ps.sequence == f[0]) s = &ps;
+    }
+    for (std::size_t k = 1; k < cols.size(); ++k) {
+      const std::string& name = cols[k];
+      const auto sep = name.find("___");
+      double mine = 0;
+      if (sep == std::string::npos) {
+        if (name == "HOTA(0)")
+          mine = s->hota.HOTA0;
+        else if (name == "LocA(0)")
+          mine = s->hota.LocA0;
+        else if (name == "HOTALocA(0)")
+          mine = s->hota.HOTALocA0;
+        else
+          continue;
+      } else {
+        const std::string metric = name.substr(0, sep);
+        const std::string at = name.substr(sep + 3);
+        const std::array<double, eval::kHotaAlphas>* arr = metric == "HOTA"    ? &s->hota.HOTA
+                                                           : metric == "DetA"  ? &s->hota.DetA
+                                                           : metric == "AssA"  ? &s->hota.AssA
+                                                           : metric == "DetRe" ? &s->hota.DetRe
+                                                           : metric == "DetPr" ? &s->hota.DetPr
+                                                           : metric == "AssRe" ? &s->hota.AssRe
+                                                           : metric == "AssPr" ? &s->hota.AssPr
+                                                           : metric == "LocA"  ? &s->hota.LocA
+                                                           : metric == "OWTA"  ? &s->hota.OWTA
+                                                                               : nullptr;
+        if (arr == nullptr) continue;
+        if (at == "AUC") {
+          mine = H::mean(*arr);
+        } else {
+          mine = (*arr)[static_cast<std::size_t>(std::stoi(at) / 5 - 1)];
+        }
+      }
+      EXPECT_NEAR(mine, std::stod(f[k]), 1e-9) << f[0] << " " << name;
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, 12);  // 11 sequences and COMBINED
 }
 
 }  // namespace

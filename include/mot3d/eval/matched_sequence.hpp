@@ -38,7 +38,8 @@ struct MatchedSequence {
 /// truncated (> 0) or occluded (> 2) GT are removed, as are unmatched ones 25 px tall or less or more than
 /// half inside a DontCare region; then the distractor, truncated and occluded GT are removed. Timesteps run
 /// over the seqmap's frames. Throws io::ParseError for duplicate IDs in one frame or frames out of range.
-[[nodiscard]] MatchedSequence preprocess_kitti(const EvalSequence& seq, const EvalClass& cls,
+[[nodiscard]] MatchedSequence preprocess_kitti(const EvalSequence& seq,
+                                               const EvalClass& cls,
                                                const EvalOptions& options);
 
 }  // namespace mot3d::eval

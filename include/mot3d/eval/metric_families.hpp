@@ -29,7 +29,8 @@ struct FamilyResult {
 
 /// Runs preprocess_kitti then HOTA, CLEAR MOT and Identity on every sequence and combines them.
 /// With the 2D mode and threshold 0.5 these are TrackEval's KITTI 2D box figures.
-[[nodiscard]] FamilyResult evaluate_families(const std::vector<EvalSequence>& sequences, const EvalClass& cls,
+[[nodiscard]] FamilyResult evaluate_families(const std::vector<EvalSequence>& sequences,
+                                             const EvalClass& cls,
                                              const EvalOptions& options);
 
 }  // namespace mot3d::eval

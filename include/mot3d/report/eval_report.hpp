@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "mot3d/eval/kitti_eval.hpp"
+#include "mot3d/eval/evaluation.hpp"
 
 namespace mot3d::report {
 
@@ -19,20 +19,37 @@ namespace mot3d::report {
                                          eval::MatchMode mode,
                                          std::size_t sequences);
 
-/// A compact table: one line per class (sAMOTA AMOTA AMOTP and the best-MOTA figures), then the summary
-/// over classes (sAMOTA, AMOTA, AMOTP, MOTA, MOTP averaged; IDS, FRAG, FP, FN summed).
-[[nodiscard]] std::string summary_table(const std::vector<eval::ClassResult>& results);
+/// A compact table: one line per class (sAMOTA AMOTA AMOTP and the best-MOTA figures, HOTA, DetA, AssA,
+/// LocA, IDF1), then the summary over classes (rates averaged, counts summed); with `per_sequence` a
+/// second table per class and sequence.
+[[nodiscard]] std::string summary_table(const std::vector<eval::ClassEvaluation>& results, bool per_sequence = false);
 
-/// Every figure per class under the names printed (fractions), each recall point's figures under "curve",
-/// and the summary over classes. Non-finite values (MOTA of a class without GT) are null.
-[[nodiscard]] std::string to_json(const std::vector<eval::ClassResult>& results, const eval::EvalOptions& options);
+/// Every figure per class under its conventional name (fractions): the KITTI / AB3DMOT ones as printed
+/// (sAMOTA, AMOTA, AMOTP, MOTA, MOTP, MODA, IDS, FRAG, FP, FN, TP, MT, PT, ML, precision, recall, F1,
+/// num_gt, ...) with each recall point under "curve"; HOTA, DetA, AssA, DetRe, DetPr, AssRe, AssPr, LocA,
+/// OWTA, HOTA(0), LocA(0), HOTALocA(0) (means over alpha; per alpha under "hota_alpha"); IDF1, IDR, IDP,
+/// IDTP, IDFN, IDFP; TrackEval's all-box CLEAR under "clear_all_boxes"; with `per_sequence` the same per
+/// sequence under "sequences". Non-finite values are null.
+[[nodiscard]] std::string to_json(const std::vector<eval::ClassEvaluation>& results,
+                                  const eval::EvalOptions& options,
+                                  bool per_sequence = false);
 
-/// CSV: class, threshold, recall, MOTA, sMOTA, MOTP, FP, FN, IDS, precision, F1 for every recall point.
-[[nodiscard]] std::string curves_csv(const std::vector<eval::ClassResult>& results);
+/// Long-format CSV `class,curve,x,metric,value`: curve "recall" (x the nominal recall; MOTA, sMOTA, MOTP,
+/// FP, FN, IDS, precision, F1, threshold) and curve "hota_alpha" (x = alpha; HOTA, DetA, AssA, DetRe, DetPr,
+/// AssRe, AssPr, LocA).
+[[nodiscard]] std::string curves_csv(const std::vector<eval::ClassEvaluation>& results);
 
-/// Draws MOTA, sMOTA, FP and FN against recall (the paper's Fig. 3) for every class, as PNG files
-/// `<dir>/<class>_<metric>.png`. Returns the files written.
-std::vector<std::filesystem::path> plot_curves(const std::vector<eval::ClassResult>& results,
+/// Draws, for every class, MOTA, sMOTA, FP, FN, precision and F1 against recall (the paper's Fig. 3),
+/// HOTA / DetA / AssA against alpha, and the DetA-AssA plane (one point a sequence), as PNG files
+/// `<dir>/<class>_<name>.png`. Returns the files written.
+std::vector<std::filesystem::path> plot_curves(const std::vector<eval::ClassEvaluation>& results,
                                                const std::filesystem::path& dir);
+
+/// A self-contained HTML page `<dir>/index.html` (no JavaScript, readable offline) with the summary
+/// table, per-class and per-sequence tables and every plot of plot_curves (written into `dir`).
+void html_report(const std::vector<eval::ClassEvaluation>& results,
+                 const eval::EvalOptions& options,
+                 const std::filesystem::path& dir,
+                 const std::string& title);
 
 }  // namespace mot3d::report
