@@ -61,6 +61,7 @@ add_library(mot3d
   src/eval/clear_mot.cpp
   src/eval/metric_families.cpp
   src/eval/evaluation.cpp
+  src/eval/nuscenes_protocol.cpp
   src/pipeline/evaluate_folders.cpp
   src/report/eval_report.cpp
   src/report/plot.cpp

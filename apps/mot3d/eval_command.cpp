@@ -80,11 +80,36 @@ void add_eval_options(CLI::App& cmd, EvalArgs& a) {
   cmd.add_option("--ab3dmot-report", a.ab3dmot_text, "Write AB3DMOT's own printout layout to this file");
   cmd.add_option("--report", a.report, "Write an HTML report (index.html and its PNG plots) into this folder");
   cmd.add_flag("--per-sequence", a.per_sequence, "Break every metric down per sequence, in the table and the JSON");
+  cmd.add_option("--protocol", a.protocol,
+                 "kitti (the paper's sAMOTA/AMOTA/AMOTP, HOTA, IDF1) or nuscenes (nuScenes-style AMOTA/AMOTP: "
+                 "2 m BEV distance, MOTAR over recall 0.1..1; --threshold sets the distance)")
+      ->check(CLI::IsMember({"kitti", "nuscenes"}))
+      ->capture_default_str();
 }
 
 namespace {
 
+int run_nuscenes(const EvalArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  eval::NuscenesOptions options;
+  if (a.threshold > 0) options.distance_threshold_m = a.threshold;
+  std::vector<eval::EvalClass> classes;
+  for (const std::string& c : a.classes) classes.push_back(eval::kitti_eval_class(c));
+  std::optional<std::vector<io::SeqmapEntry>> seqmap;
+  if (!a.seqmap.empty()) seqmap = io::read_seqmap(a.seqmap);
+  const std::vector<eval::EvalSequence> seqs = read_eval_folders(a.gt, a.results, seqmap);
+  std::vector<eval::NuscenesResult> results;
+  for (const auto& c : classes) results.push_back(eval::evaluate_nuscenes(seqs, c, options));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!a.json.empty()) io::write_file_atomic(a.json, report::nuscenes_json(results, options));
+  fmt::print("mot3d eval: {} sequences, protocol nuscenes, distance threshold {} m, {:.3f} s\n", seqs.size(),
+             options.distance_threshold_m, seconds);
+  fmt::print("{}", report::nuscenes_table(results));
+  return 0;
+}
+
 int run_eval(const EvalArgs& a) {
+  if (a.protocol == "nuscenes") return run_nuscenes(a);
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t sequences = 0;
   const std::vector<eval::ClassEvaluation> results = run_evaluation(a, &sequences);

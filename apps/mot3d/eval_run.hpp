@@ -19,6 +19,7 @@ struct EvalArgs {
   std::string json, curves, plots, ab3dmot_text, report;
   bool verbose = false;
   bool per_sequence = false;
+  std::string protocol = "kitti";
 };
 
 void add_eval_options(CLI::App& cmd, EvalArgs& a);

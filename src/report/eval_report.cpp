@@ -602,4 +602,61 @@ LocA, IDF1 and MOTA<sub>all</sub> (every box, no score threshold) follow TrackEv
   io::write_file_atomic(dir / "index.html", fmt::to_string(out));
 }
 
+std::string nuscenes_table(const std::vector<eval::NuscenesResult>& results) {
+  fmt::memory_buffer out;
+  auto o = std::back_inserter(out);
+  fmt::format_to(o, "{:<11} {:>7} {:>9} {:>7} {:>7} {:>9} {:>7} {:>5} {:>6} {:>6}\n", "", "AMOTA", "AMOTP(m)", "MOTA",
+                 "MOTAR", "MOTP(m)", "recall", "IDS", "FP", "FN");
+  for (const eval::NuscenesResult& r : results) {
+    if (!r.evaluated) {
+      fmt::format_to(o, "{:<11} (no ground truth of this class: not evaluated)\n", r.cls.name);
+      continue;
+    }
+    const eval::NuscenesPoint& b = r.best;
+    fmt::format_to(o, "{:<11} {:7.2f} {:9.3f} {:7.2f} {:7.2f} {:9.3f} {:7.2f} {:5d} {:6d} {:6d}\n", r.cls.name,
+                   pct(r.AMOTA), r.AMOTP_m, pct(b.MOTA), pct(std::isfinite(b.MOTAR) ? b.MOTAR : 0.0), b.MOTP_m,
+                   pct(b.recall), b.switches, b.FP, b.FN);
+  }
+  fmt::format_to(o,
+                 "(nuScenes protocol: BEV centre distance matching; AMOTA averages MOTAR over the recall grid "
+                 "0.1 .. 1; AMOTP in metres, lower is better)\n");
+  return fmt::to_string(out);
+}
+
+std::string nuscenes_json(const std::vector<eval::NuscenesResult>& results, const eval::NuscenesOptions& options) {
+  const auto point = [](const eval::NuscenesPoint& p) {
+    return nlohmann::json{{"recall_target", number(p.recall_target)},
+                          {"threshold", number(p.threshold)},
+                          {"reached", p.reached},
+                          {"MOTAR", number(p.MOTAR)},
+                          {"MOTA", number(p.MOTA)},
+                          {"MOTP", number(p.MOTP_m)},
+                          {"recall", number(p.recall)},
+                          {"matches", p.matches},
+                          {"switches", p.switches},
+                          {"FP", p.FP},
+                          {"FN", p.FN}};
+  };
+  nlohmann::json classes = nlohmann::json::object();
+  for (const eval::NuscenesResult& r : results) {
+    if (!r.evaluated) {
+      classes[r.cls.name] = {{"evaluated", false}};
+      continue;
+    }
+    nlohmann::json c = point(r.best);
+    c["evaluated"] = true;
+    c["AMOTA"] = number(r.AMOTA);
+    c["AMOTP"] = number(r.AMOTP_m);
+    nlohmann::json curve = nlohmann::json::array();
+    for (const auto& p : r.points) curve.push_back(point(p));
+    c["curve"] = std::move(curve);
+    classes[r.cls.name] = std::move(c);
+  }
+  nlohmann::json j;
+  j["protocol"] = "nuscenes";
+  j["distance_threshold_m"] = options.distance_threshold_m;
+  j["classes"] = std::move(classes);
+  return j.dump(2) + "\n";
+}
+
 }  // namespace mot3d::report

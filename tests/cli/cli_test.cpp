@@ -216,3 +216,41 @@ TEST(CliEval, DemoEvaluatesItsRun) {
 
 }  // namespace
 }  // namespace mot3d
+
+namespace mot3d {
+namespace {
+
+TEST(CliEval, NuscenesProtocolOnKittiAndSyntheticData) {
+  TempDir dir;
+  ASSERT_EQ(run_command(kCli + " demo --out " + (dir / "demo").string()).status, 0);
+  auto r = run_command(kCli + " eval --gt " + (dir / "demo/label_02").string() + " --results " +
+                       (dir / "demo/tracks").string() + " --protocol nuscenes --json " + (dir / "n.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("AMOTP(m)"), std::string::npos);
+  const auto j = nlohmann::json::parse(read_text(dir / "n.json"));
+  EXPECT_EQ(j["protocol"], "nuscenes");
+  EXPECT_GT(j["classes"]["car"]["AMOTA"].get<double>(), 0.3);
+  EXPECT_EQ(j["classes"]["car"]["curve"].size(), 36u);
+  MOT3D_REQUIRE_DATA(data);
+  r = run_command(kCli + " eval --gt " + (data / "kitti/label_02").string() + " --results " +
+                  (data / "reference/ab3dmot_2020_car_val").string() + " --seqmap " +
+                  (data / "kitti/seqmap_val.txt").string() + " --protocol nuscenes --classes car");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("car "), std::string::npos);
+}
+
+TEST(CliEval, HtmlReportAndPerSequence) {
+  TempDir dir;
+  ASSERT_EQ(run_command(kCli + " demo --out " + (dir / "demo").string()).status, 0);
+  EXPECT_TRUE(fs::exists(dir / "demo/report/index.html"));
+  const auto r = run_command(kCli + " eval --gt " + (dir / "demo/label_02").string() + " --results " +
+                             (dir / "demo/tracks").string() + " --per-sequence --json " + (dir / "e.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("car per sequence"), std::string::npos);
+  const auto j = nlohmann::json::parse(read_text(dir / "e.json"));
+  EXPECT_TRUE(j["classes"]["car"]["sequences"].contains("0002"));
+  EXPECT_TRUE(j["classes"]["car"]["sequences"]["0002"].contains("HOTA"));
+}
+
+}  // namespace
+}  // namespace mot3d

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mot3d/eval/evaluation.hpp"
+#include "mot3d/eval/nuscenes_protocol.hpp"
 
 namespace mot3d::report {
 
@@ -51,5 +52,14 @@ void html_report(const std::vector<eval::ClassEvaluation>& results,
                  const eval::EvalOptions& options,
                  const std::filesystem::path& dir,
                  const std::string& title);
+
+/// The nuScenes-style figures: a line per class (AMOTA, AMOTP in metres, and MOTA, MOTAR, MOTP, recall,
+/// IDS, FP, FN at the best-MOTA point).
+[[nodiscard]] std::string nuscenes_table(const std::vector<eval::NuscenesResult>& results);
+
+/// The nuScenes-style figures as JSON: per class AMOTA, AMOTP (metres), the best point and every point
+/// under "curve" (recall_target, threshold, reached, MOTAR, MOTA, MOTP, recall, matches, switches, FP, FN).
+[[nodiscard]] std::string nuscenes_json(const std::vector<eval::NuscenesResult>& results,
+                                        const eval::NuscenesOptions& options);
 
 }  // namespace mot3d::report

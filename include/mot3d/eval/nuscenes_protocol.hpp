@@ -1,0 +1,70 @@
+#pragma once
+/// \file
+/// nuScenes-style AMOTA / AMOTP (Caesar et al., CVPR 2020; the nuScenes devkit's tracking evaluation) on
+/// any data mot3d reads.
+///
+/// How it differs from the paper's AMOTA / sAMOTA (kitti_eval.hpp):
+///  - matching: BEV centre distance below 2 m (not 3D IoU); pairs matched in the previous frame are kept
+///    while still valid, as py-motmetrics does; no ignored GT or DontCare regions;
+///  - recall grid: linspace(0, 1, 40) restricted to >= 0.1 (36 points), thresholds interpolated linearly
+///    from the TPs' box scores (np.interp, right = 0); the paper: 40 points 1/40 .. 1 from the TPs' scores;
+///  - MOTAR_r uses the *measured* recall r = matches / P of the pass: max(0, 1 - (IDS + FP + FN - (1 - r) P)
+///    / (r P)); the paper's sMOTA uses the nominal recall of the point;
+///  - AMOTA averages MOTAR (unreached points count 0); AMOTP averages the mean matched distance in metres
+///    (lower is better; unreached points count 2 m), where the paper's AMOTP averages 3D IoU (higher is
+///    better).
+
+#include <cstdint>
+#include <vector>
+
+#include "mot3d/eval/kitti_eval.hpp"
+
+namespace mot3d::eval {
+
+struct NuscenesOptions {
+  double distance_threshold_m = 2.0;  ///< a match needs a BEV centre distance below this, metres
+  int num_thresholds = 40;            ///< recall grid linspace(0, 1, num_thresholds)
+  double min_recall = 0.1;            ///< grid points below this are dropped
+};
+
+struct NuscenesPoint {
+  double recall_target = 0.0;  ///< the grid recall
+  double threshold = 0.0;      ///< the interpolated score threshold (NaN when the recall is never reached)
+  bool reached = false;
+  double MOTAR = 0.0, MOTA = 0.0, MOTP_m = 0.0, recall = 0.0;
+  std::int64_t matches = 0, switches = 0, FP = 0, FN = 0, num_objects = 0;
+};
+
+struct NuscenesResult {
+  EvalClass cls;
+  bool evaluated = false;  ///< false without GT of the class
+  std::vector<NuscenesPoint> points;
+  double AMOTA = 0.0;
+  double AMOTP_m = 0.0;  ///< metres, lower is better
+  NuscenesPoint best;    ///< the reached point with the highest MOTA
+};
+
+/// MOTAR of one pass: max(0, 1 - (misses + switches + FP - (1 - r) P) / (r P)) with r = matches / P;
+/// NaN when r P = 0.
+[[nodiscard]] double motar(std::int64_t matches,
+                           std::int64_t misses,
+                           std::int64_t switches,
+                           std::int64_t fp,
+                           std::int64_t num_objects) noexcept;
+
+/// np.interp(x, xp, fp, right = right): linear interpolation on increasing xp, fp[0] left of xp[0].
+[[nodiscard]] double interp(double x,
+                            const std::vector<double>& xp,
+                            const std::vector<double>& fp,
+                            double right) noexcept;
+
+/// The score thresholds of the recall grid from the TPs' scores (any order) and the GT count.
+[[nodiscard]] std::vector<NuscenesPoint> nuscenes_recall_grid(std::vector<double> tp_scores,
+                                                              std::int64_t gt_count,
+                                                              const NuscenesOptions& options);
+
+[[nodiscard]] NuscenesResult evaluate_nuscenes(const std::vector<EvalSequence>& sequences,
+                                               const EvalClass& cls,
+                                               const NuscenesOptions& options = {});
+
+}  // namespace mot3d::eval
