@@ -5,6 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "mot3d/eval/evaluation.hpp"
 #include "mot3d/io/seqmap.hpp"
 #include "mot3d/pipeline/evaluate_folders.hpp"
 
@@ -43,5 +44,44 @@ void BM_EvalCarVal2d(benchmark::State& state) { run(state, mot3d::eval::MatchMod
 BENCHMARK(BM_EvalCarVal3d)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EvalCarVal3dWithReading)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EvalCarVal2d)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+namespace {
+
+// HOTA + CLEAR MOT + Identity (TrackEval's work) for car and pedestrian in 2D, on the reference tracks.
+void BM_FamiliesCarPedVal2d(benchmark::State& state) {
+  const fs::path d = data_dir();
+  if (!fs::is_directory(d / "reference/ab3dmot_2020_car_val")) {
+    state.SkipWithError("KITTI data not found: set MOT3D_DATA");
+    return;
+  }
+  const auto seqmap = mot3d::io::read_seqmap((d / "kitti/seqmap_val.txt").string());
+  const auto seqs = mot3d::read_eval_folders(d / "kitti/label_02", d / "reference/ab3dmot_2020_car_val", seqmap);
+  mot3d::eval::EvalOptions o;
+  o.mode = mot3d::eval::MatchMode::kIou2d;
+  o.threshold = 0.5;
+  for (auto _ : state) {
+    for (const char* c : {"car", "pedestrian"}) {
+      benchmark::DoNotOptimize(mot3d::eval::evaluate_families(seqs, mot3d::eval::kitti_eval_class(c), o));
+    }
+  }
+}
+BENCHMARK(BM_FamiliesCarPedVal2d)->Unit(benchmark::kMillisecond);
+
+// Every family (CLEAR at all 40 recall points, HOTA, Identity) for Car in 3D, files read included.
+void BM_AllFamiliesCarVal3dWithReading(benchmark::State& state) {
+  const fs::path d = data_dir();
+  if (!fs::is_directory(d / "reference/ab3dmot_2020_car_val")) {
+    state.SkipWithError("KITTI data not found: set MOT3D_DATA");
+    return;
+  }
+  const auto seqmap = mot3d::io::read_seqmap((d / "kitti/seqmap_val.txt").string());
+  for (auto _ : state) {
+    const auto seqs = mot3d::read_eval_folders(d / "kitti/label_02", d / "reference/ab3dmot_2020_car_val", seqmap);
+    benchmark::DoNotOptimize(mot3d::eval::evaluate_all(seqs, mot3d::eval::kitti_eval_class("car"), {}, false));
+  }
+}
+BENCHMARK(BM_AllFamiliesCarVal3dWithReading)->Unit(benchmark::kMillisecond);
 
 }  // namespace
