@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "lower.hpp"
 #include "mot3d/assign/linear_assignment.hpp"
 #include "mot3d/geometry/overlap.hpp"
 #include "mot3d/io/parse_error.hpp"
@@ -20,13 +21,7 @@ namespace {
 
 constexpr double kMaxCost = 1e9;  // the devkit's cost of a pair that cannot match
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) {
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  }
-  return out;
-}
+using detail::lower;
 
 bool known_type(const std::string& t) {
   static const std::set<std::string, std::less<>> kTypes{"car",     "van",  "truck", "pedestrian", "person_sitting",

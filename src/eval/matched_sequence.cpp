@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "lower.hpp"
 #include "mot3d/assign/linear_assignment.hpp"
 #include "mot3d/geometry/overlap.hpp"
 #include "mot3d/io/parse_error.hpp"
@@ -17,13 +18,7 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();  // numpy's finfo('float').eps
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) {
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  }
-  return out;
-}
+using detail::lower;
 
 /// TrackEval's box IoU (x0 y0 x1 y1, no +1 pixel), or with `ioa` intersection over a's area.
 double box_iou_2d(const std::array<double, 4>& a, const std::array<double, 4>& b, bool ioa) {

@@ -6,6 +6,7 @@
 #include <map>
 #include <unordered_map>
 
+#include "lower.hpp"
 #include "mot3d/assign/linear_assignment.hpp"
 #include "mot3d/geometry/overlap.hpp"
 
@@ -14,13 +15,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) {
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  }
-  return out;
-}
+using detail::lower;
 
 struct Frame {
   std::vector<const io::KittiObject*> gt, pred;

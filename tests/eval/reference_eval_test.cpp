@@ -117,6 +117,14 @@ std::map<std::string, double> trackeval_summary(const std::filesystem::path& fil
   return out;
 }
 
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::istringstream in(line);
+  std::string field;
+  while (std::getline(in, field, ',')) out.push_back(field);
+  return out;
+}
+
 /// TrackEval prints 5 significant digits.
 double sig5(double v) {
   if (v == 0.0) return 0.0;
@@ -184,18 +192,10 @@ TEST(ReferenceEval, HotaClearIdentityEqualTrackEvalIn2d) {
   std::istringstream csv(testing::read_text(ref / "car_detailed.csv"));
   std::string line;
   std::getline(csv, line);
-  std::vector<std::string> cols;
-  for (std::size_t p = 0, q; p != std::string::npos; p = q == std::string::npos ? q : q + 1) {
-    q = line.find(',', p);
-    cols.push_back(line.substr(p, q == std::string::npos ? q : q - p));
-  }
+  const std::vector<std::string> cols = split_csv(line);
   int rows = 0;
   while (std::getline(csv, line)) {
-    std::vector<std::string> f;
-    for (std::size_t p = 0, q; p != std::string::npos; p = q == std::string::npos ? q : q + 1) {
-      q = line.find(',', p);
-      f.push_back(line.substr(p, q == std::string::npos ? q : q - p));
-    }
+    const std::vector<std::string> f = split_csv(line);
     const eval::FamilyScores* s = &r.combined;
     for (const auto& ps : r.per_sequence) {
       if (ps.sequence == f[0]) s = &ps;

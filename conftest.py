@@ -1,4 +1,4 @@
-"""Shared fixtures: where the real data and the CLI are."""
+"""Shared pytest fixtures for python/tests and examples/tests: where the real data and the CLI are."""
 
 import os
 import pathlib
