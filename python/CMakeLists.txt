@@ -19,10 +19,10 @@ foreach(f ${MOT3D_PY_FILES})
   configure_file(${CMAKE_CURRENT_SOURCE_DIR}/mot3d/${f} ${CMAKE_BINARY_DIR}/python/mot3d/${f} COPYONLY)
 endforeach()
 
-if(NOT MOT3D_PYTHON_INSTALL_DIR)
-  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib'))"
-                  OUTPUT_VARIABLE MOT3D_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
-endif()
+# Relative to CMAKE_INSTALL_PREFIX: with the default /usr/local this is on Debian python3's sys.path
+# (/usr/local/lib/python3.X/dist-packages); with another prefix, add PREFIX/<this> to PYTHONPATH.
+set(MOT3D_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+    CACHE STRING "Where `cmake --install` puts the mot3d Python package (relative to the prefix, or absolute)")
 install(TARGETS mot3d_python LIBRARY DESTINATION ${MOT3D_PYTHON_INSTALL_DIR}/mot3d COMPONENT python)
 foreach(f ${MOT3D_PY_FILES})
   install(FILES mot3d/${f} DESTINATION ${MOT3D_PYTHON_INSTALL_DIR}/mot3d COMPONENT python)
