@@ -90,6 +90,7 @@ def evaluate(
     threshold: Optional[float] = None,
     compat: Optional[str] = None,
     per_sequence: bool = False,
+    protocol: str = "kitti",
 ) -> dict:
     """Evaluates KITTI tracking results, as ``mot3d eval`` does, and returns the same figures as its
     ``--json``: ``{"classes": {"car": {"sAMOTA": ..., "MOTA": ..., "curve": [...]}, ...}, "summary": ...}``.
@@ -97,7 +98,23 @@ def evaluate(
     mode: "3d" (3D IoU, default threshold 0.25), "2d" (image IoU, 0.5) or "dist" (BEV centre distance,
     2 m). compat="ab3dmot-2020" reproduces AB3DMOT's arithmetic exactly, defects included. Every class also
     has HOTA, DetA, AssA, LocA, IDF1, ... (TrackEval's definitions); per_sequence=True adds "sequences".
+    protocol="nuscenes" returns nuScenes-style AMOTA / AMOTP instead (``threshold`` is then the matching
+    distance in metres, default 2), as ``mot3d eval --protocol nuscenes --json``.
     """
+    if protocol == "nuscenes":
+        if compat is not None or per_sequence or mode != "3d":
+            raise ValueError("protocol='nuscenes' takes no compat, per_sequence or mode")
+        return _json.loads(
+            _mot3d._evaluate_nuscenes_json(
+                _os.fspath(gt_dir),
+                _os.fspath(results_dir),
+                None if seqmap is None else _os.fspath(seqmap),
+                list(classes),
+                threshold,
+            )
+        )
+    if protocol != "kitti":
+        raise ValueError(f"protocol must be 'kitti' or 'nuscenes', got {protocol!r}")
     text = _mot3d._evaluate_json(
         _os.fspath(gt_dir),
         _os.fspath(results_dir),

@@ -95,4 +95,5 @@ def evaluate(
     threshold: Optional[float] = None,
     compat: Optional[str] = None,
     per_sequence: bool = False,
+    protocol: str = "kitti",
 ) -> Dict[str, Any]: ...

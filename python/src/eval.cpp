@@ -57,6 +57,33 @@ void bind_eval(py::module_& m) {
       },
       py::arg("gt"), py::arg("results"), py::arg("seqmap"), py::arg("classes"), py::arg("mode"), py::arg("threshold"),
       py::arg("compat"), py::arg("per_sequence"));
+  m.def(
+      "_evaluate_nuscenes_json",
+      [](const std::filesystem::path& gt, const std::filesystem::path& results,
+         const std::optional<std::string>& seqmap_path, const std::vector<std::string>& classes,
+         std::optional<double> distance) {
+        eval::NuscenesOptions o;
+        if (distance) {
+          if (!(*distance > 0.0)) throw py::value_error("the distance threshold must be positive");
+          o.distance_threshold_m = *distance;
+        }
+        std::vector<eval::EvalClass> cls;
+        for (const std::string& c : classes) {
+          try {
+            cls.push_back(eval::kitti_eval_class(c));
+          } catch (const std::invalid_argument& e) {
+            throw py::value_error(e.what());
+          }
+        }
+        py::gil_scoped_release release;
+        std::optional<std::vector<io::SeqmapEntry>> seqmap;
+        if (seqmap_path) seqmap = io::read_seqmap(*seqmap_path);
+        const auto seqs = read_eval_folders(gt, results, seqmap);
+        std::vector<eval::NuscenesResult> out;
+        for (const auto& c : cls) out.push_back(eval::evaluate_nuscenes(seqs, c, o));
+        return report::nuscenes_json(out, o);
+      },
+      py::arg("gt"), py::arg("results"), py::arg("seqmap"), py::arg("classes"), py::arg("distance"));
 }
 
 }  // namespace mot3d::python

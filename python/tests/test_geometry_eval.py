@@ -79,3 +79,16 @@ def test_track_and_evaluate_give_the_cli_figures(data_dir, cli, tmp_path):
     assert got == json.loads((tmp_path / "e.json").read_text())
     assert round(got["classes"]["car"]["sAMOTA"] * 100, 2) == 93.28
     assert got["classes"]["car"]["FN"] == 788
+
+
+def test_nuscenes_protocol_equals_the_cli(data_dir, cli, tmp_path):
+    seqmap = data_dir / "kitti/seqmap_val.txt"
+    ref = data_dir / "reference/ab3dmot_2020_car_val"
+    got = mot3d.evaluate(data_dir / "kitti/label_02", ref, seqmap=seqmap, classes=["car"], protocol="nuscenes")
+    subprocess.run([cli, "eval", "--gt", str(data_dir / "kitti/label_02"), "--results", str(ref), "--seqmap",
+                    str(seqmap), "--classes", "car", "--protocol", "nuscenes", "--json", str(tmp_path / "n.json")],
+                   check=True, stdout=subprocess.DEVNULL)
+    assert got == json.loads((tmp_path / "n.json").read_text())
+    assert 0 < got["classes"]["car"]["AMOTA"] <= 1
+    with pytest.raises(ValueError, match="protocol must be"):
+        mot3d.evaluate(data_dir / "kitti/label_02", ref, seqmap=seqmap, protocol="mot17")
