@@ -14,13 +14,22 @@
 
 namespace mot3d::cli {
 
-std::vector<eval::ClassEvaluation> run_evaluation(const EvalArgs& a, std::size_t* sequences) {
-  const eval::EvalOptions options = eval_options(a);
-  std::vector<eval::EvalClass> classes;  // checked before any file is read
+namespace {
+
+/// The classes (checked before any file is read) and the sequences of the GT / results folders.
+std::vector<eval::EvalSequence> load_inputs(const EvalArgs& a, std::vector<eval::EvalClass>& classes) {
   for (const std::string& c : a.classes) classes.push_back(eval::kitti_eval_class(c));
   std::optional<std::vector<io::SeqmapEntry>> seqmap;
   if (!a.seqmap.empty()) seqmap = io::read_seqmap(a.seqmap);
-  const std::vector<eval::EvalSequence> seqs = read_eval_folders(a.gt, a.results, seqmap);
+  return read_eval_folders(a.gt, a.results, seqmap);
+}
+
+}  // namespace
+
+std::vector<eval::ClassEvaluation> run_evaluation(const EvalArgs& a, std::size_t* sequences) {
+  const eval::EvalOptions options = eval_options(a);
+  std::vector<eval::EvalClass> classes;
+  const std::vector<eval::EvalSequence> seqs = load_inputs(a, classes);
   if (sequences != nullptr) *sequences = seqs.size();
   std::vector<eval::ClassEvaluation> results;
   const bool per_sequence = a.per_sequence || !a.report.empty();
@@ -94,10 +103,7 @@ int run_nuscenes(const EvalArgs& a) {
   eval::NuscenesOptions options;
   if (a.threshold > 0) options.distance_threshold_m = a.threshold;
   std::vector<eval::EvalClass> classes;
-  for (const std::string& c : a.classes) classes.push_back(eval::kitti_eval_class(c));
-  std::optional<std::vector<io::SeqmapEntry>> seqmap;
-  if (!a.seqmap.empty()) seqmap = io::read_seqmap(a.seqmap);
-  const std::vector<eval::EvalSequence> seqs = read_eval_folders(a.gt, a.results, seqmap);
+  const std::vector<eval::EvalSequence> seqs = load_inputs(a, classes);
   std::vector<eval::NuscenesResult> results;
   for (const auto& c : classes) results.push_back(eval::evaluate_nuscenes(seqs, c, options));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -15,6 +15,24 @@
 #include "mot3d/report/eval_report.hpp"
 
 namespace mot3d::python {
+namespace {
+
+/// The evaluation classes by name; std::invalid_argument (ValueError in Python) for an unknown one.
+std::vector<eval::EvalClass> classes_of(const std::vector<std::string>& names) {
+  std::vector<eval::EvalClass> out;
+  for (const std::string& c : names) out.push_back(eval::kitti_eval_class(c));
+  return out;
+}
+
+std::vector<eval::EvalSequence> load(const std::filesystem::path& gt,
+                                     const std::filesystem::path& results,
+                                     const std::optional<std::string>& seqmap_path) {
+  std::optional<std::vector<io::SeqmapEntry>> seqmap;
+  if (seqmap_path) seqmap = io::read_seqmap(*seqmap_path);
+  return read_eval_folders(gt, results, seqmap);
+}
+
+}  // namespace
 
 void bind_eval(py::module_& m) {
   m.def(
@@ -39,18 +57,9 @@ void bind_eval(py::module_& m) {
             throw py::value_error(fmt::format("unknown compat \"{}\" (ab3dmot-2020)", *compat));
           o.compat = eval::Compat::kAb3dmot2020;
         }
-        std::vector<eval::EvalClass> cls;
-        for (const std::string& c : classes) {
-          try {
-            cls.push_back(eval::kitti_eval_class(c));
-          } catch (const std::invalid_argument& e) {
-            throw py::value_error(e.what());
-          }
-        }
+        const std::vector<eval::EvalClass> cls = classes_of(classes);  // checked before any file is read
         py::gil_scoped_release release;
-        std::optional<std::vector<io::SeqmapEntry>> seqmap;
-        if (seqmap_path) seqmap = io::read_seqmap(*seqmap_path);
-        const auto seqs = read_eval_folders(gt, results, seqmap);
+        const std::vector<eval::EvalSequence> seqs = load(gt, results, seqmap_path);
         std::vector<eval::ClassEvaluation> out;
         for (const auto& c : cls) out.push_back(eval::evaluate_all(seqs, c, o, per_sequence));
         return report::to_json(out, o, per_sequence);
@@ -67,18 +76,9 @@ void bind_eval(py::module_& m) {
           if (!(*distance > 0.0)) throw py::value_error("the distance threshold must be positive");
           o.distance_threshold_m = *distance;
         }
-        std::vector<eval::EvalClass> cls;
-        for (const std::string& c : classes) {
-          try {
-            cls.push_back(eval::kitti_eval_class(c));
-          } catch (const std::invalid_argument& e) {
-            throw py::value_error(e.what());
-          }
-        }
+        const std::vector<eval::EvalClass> cls = classes_of(classes);  // checked before any file is read
         py::gil_scoped_release release;
-        std::optional<std::vector<io::SeqmapEntry>> seqmap;
-        if (seqmap_path) seqmap = io::read_seqmap(*seqmap_path);
-        const auto seqs = read_eval_folders(gt, results, seqmap);
+        const std::vector<eval::EvalSequence> seqs = load(gt, results, seqmap_path);
         std::vector<eval::NuscenesResult> out;
         for (const auto& c : cls) out.push_back(eval::evaluate_nuscenes(seqs, c, o));
         return report::nuscenes_json(out, o);
