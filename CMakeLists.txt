@@ -42,6 +42,7 @@ add_library(mot3d
   src/geometry/box3d.cpp
   src/geometry/overlap.cpp
   src/assign/linear_assignment.cpp
+  src/assign/sparse_matching.cpp
   src/track/tracker_config.cpp
   src/track/presets.cpp
   src/track/tracker.cpp
@@ -53,7 +54,9 @@ add_library(mot3d
   src/io/atomic_file.cpp
   src/io/config_yaml.cpp
   src/pipeline/track_sequences.cpp
+  src/pipeline/track_run.cpp
   src/sim/scenario.cpp
+  src/eval/eval_class.cpp
   src/eval/kitti_eval.cpp
   src/eval/matched_sequence.cpp
   src/eval/hota.cpp
@@ -63,6 +66,7 @@ add_library(mot3d
   src/eval/evaluation.cpp
   src/eval/nuscenes_protocol.cpp
   src/pipeline/evaluate_folders.cpp
+  src/pipeline/eval_run.cpp
   src/report/eval_report.cpp
   src/report/plot.cpp
 )

@@ -34,7 +34,7 @@ void run(benchmark::State& state, mot3d::eval::MatchMode mode, bool include_read
     if (include_reading) {
       seqs = mot3d::read_eval_folders(d / "kitti/label_02", d / "reference/ab3dmot_2020_car_val", seqmap);
     }
-    benchmark::DoNotOptimize(mot3d::eval::evaluate_class(seqs, mot3d::eval::kitti_eval_class("car"), o));
+    benchmark::DoNotOptimize(mot3d::eval::evaluate_class(seqs, mot3d::eval::eval_class("car"), o));
   }
 }
 
@@ -63,7 +63,7 @@ void BM_FamiliesCarPedVal2d(benchmark::State& state) {
   o.threshold = 0.5;
   for (auto _ : state) {
     for (const char* c : {"car", "pedestrian"}) {
-      benchmark::DoNotOptimize(mot3d::eval::evaluate_families(seqs, mot3d::eval::kitti_eval_class(c), o));
+      benchmark::DoNotOptimize(mot3d::eval::evaluate_families(seqs, mot3d::eval::eval_class(c), o));
     }
   }
 }
@@ -79,7 +79,7 @@ void BM_AllFamiliesCarVal3dWithReading(benchmark::State& state) {
   const auto seqmap = mot3d::io::read_seqmap((d / "kitti/seqmap_val.txt").string());
   for (auto _ : state) {
     const auto seqs = mot3d::read_eval_folders(d / "kitti/label_02", d / "reference/ab3dmot_2020_car_val", seqmap);
-    benchmark::DoNotOptimize(mot3d::eval::evaluate_all(seqs, mot3d::eval::kitti_eval_class("car"), {}, false));
+    benchmark::DoNotOptimize(mot3d::eval::evaluate_all(seqs, mot3d::eval::eval_class("car"), {}, false));
   }
 }
 BENCHMARK(BM_AllFamiliesCarVal3dWithReading)->Unit(benchmark::kMillisecond);

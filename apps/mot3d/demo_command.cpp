@@ -7,9 +7,9 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "eval_run.hpp"
-#include "mot3d/pipeline/track_sequences.hpp"
-#include "mot3d/report/eval_report.hpp"
+#include "mot3d/eval/eval_class.hpp"
+#include "mot3d/pipeline/eval_run.hpp"
+#include "mot3d/pipeline/track_run.hpp"
 #include "mot3d/sim/scenario.hpp"
 
 namespace mot3d::cli {
@@ -25,11 +25,23 @@ struct DemoArgs {
   sim::ScenarioOptions scenario;
 };
 
-int run_demo(const DemoArgs& a) {
+/// The classes of the scenario that the preset tracks, as evaluation classes (car, pedestrian, then the
+/// dataset's class 3: cyclist for KITTI, bicycle for nuScenes).
+std::vector<std::string> demo_eval_classes(const Preset& preset) {
+  std::vector<std::string> out;
+  for (const int id : {2, 1, 3}) {
+    const ObjectClass* c = preset.dataset->find(id);
+    if (c != nullptr && preset.find(c->name) != nullptr) out.push_back(eval::eval_class(c->name).name);
+  }
+  return out;
+}
+
+int run_demo(DemoArgs a) {
   namespace fs = std::filesystem;
+  const Preset preset = resolve_preset(a.preset, std::nullopt);
+  a.scenario.dataset = preset.dataset;
   const std::vector<sim::SimulatedSequence> seqs = sim::simulate(a.scenario);
   sim::write_scenario(seqs, a.out);
-  const Preset preset = resolve_preset(a.preset, "");
   TrackRunOptions options;
   options.classes = select_classes(preset, {});
   options.threads = a.threads;
@@ -61,19 +73,21 @@ int run_demo(const DemoArgs& a) {
   fmt::print("  tracks        {} reported", result.tracks);
   for (const auto& [name, n] : per_class) fmt::print(", {} {}", n, name);
   fmt::print(" ({}/tracks/data)\n", a.out);
-  EvalArgs eval_args;
-  eval_args.gt = (fs::path(a.out) / "label_02").string();
-  eval_args.results = (fs::path(a.out) / "tracks").string();
-  eval_args.seqmap = (fs::path(a.out) / "seqmap.txt").string();
-  eval_args.json = (fs::path(a.out) / "eval.json").string();
-  eval_args.curves = (fs::path(a.out) / "curves.csv").string();
-  eval_args.report = (fs::path(a.out) / "report").string();
-  std::size_t n_seq = 0;
-  const std::vector<eval::ClassEvaluation> results = run_evaluation(eval_args, &n_seq);
-  write_eval_outputs(eval_args, results, n_seq);
-  fmt::print("  evaluation    3D IoU 0.25 against the generated ground truth ({}/eval.json, {}/plots):\n", a.out,
-             a.out);
-  fmt::print("{}", report::summary_table(results));
+  EvalRequest eval;
+  eval.gt_dir = fs::path(a.out) / "label_02";
+  eval.results_dir = fs::path(a.out) / "tracks";
+  eval.seqmap = fs::path(a.out) / "seqmap.txt";
+  eval.classes = demo_eval_classes(preset);
+  eval.json = fs::path(a.out) / "eval.json";
+  eval.curves = fs::path(a.out) / "curves.csv";
+  eval.report = fs::path(a.out) / "report";
+  const EvalRun run = run_evaluation(eval);
+  write_eval_outputs(eval, run);
+  fmt::print(
+      "  evaluation    3D IoU 0.25 against the generated ground truth ({0}/eval.json, {0}/curves.csv, "
+      "{0}/report/index.html):\n",
+      a.out);
+  fmt::print("{}", eval_table(run, false));
   fmt::print("Track your own detections with: mot3d track DETECTION_FOLDER --out RESULTS\n");
   fmt::print("Evaluate them with:             mot3d eval --gt LABEL_DIR --results RESULTS --seqmap SEQMAP\n");
   return 0;

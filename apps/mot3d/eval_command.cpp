@@ -1,153 +1,118 @@
-// mot3d eval: KITTI 3D MOT evaluation (CLEAR, sAMOTA / AMOTA / AMOTP) of tracking results.
-
-#include <chrono>
-#include <filesystem>
+// mot3d eval: 3D MOT evaluation of tracking results (KITTI / AB3DMOT rules with HOTA and IDF1, or the
+// nuScenes-style protocol). A thin layer over pipeline/eval_run.hpp.
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "eval_run.hpp"
-#include "mot3d/io/atomic_file.hpp"
-#include "mot3d/io/seqmap.hpp"
-#include "mot3d/pipeline/evaluate_folders.hpp"
+#include "mot3d/pipeline/eval_run.hpp"
 #include "mot3d/report/eval_report.hpp"
 
 namespace mot3d::cli {
-
 namespace {
 
-/// The classes (checked before any file is read) and the sequences of the GT / results folders.
-std::vector<eval::EvalSequence> load_inputs(const EvalArgs& a, std::vector<eval::EvalClass>& classes) {
-  for (const std::string& c : a.classes) classes.push_back(eval::kitti_eval_class(c));
-  std::optional<std::vector<io::SeqmapEntry>> seqmap;
-  if (!a.seqmap.empty()) seqmap = io::read_seqmap(a.seqmap);
-  return read_eval_folders(a.gt, a.results, seqmap);
+struct EvalArgs {
+  std::string gt, results, seqmap;
+  std::vector<std::string> classes{"car", "pedestrian", "cyclist"};
+  std::string mode = "3d";
+  double threshold = 0.0;
+  std::string compat, protocol = "kitti";
+  std::string json, curves, plots, ab3dmot_text, report;
+  bool verbose = false, per_sequence = false, quiet = false;
+  // The options whose presence matters (given at all, whatever the value).
+  CLI::Option *mode_opt = nullptr, *threshold_opt = nullptr, *compat_opt = nullptr;
+};
+
+std::optional<std::filesystem::path> path_if(const std::string& s) {
+  if (s.empty()) return std::nullopt;
+  return std::filesystem::path(s);
 }
 
-}  // namespace
-
-std::vector<eval::ClassEvaluation> run_evaluation(const EvalArgs& a, std::size_t* sequences) {
-  const eval::EvalOptions options = eval_options(a);
-  std::vector<eval::EvalClass> classes;
-  const std::vector<eval::EvalSequence> seqs = load_inputs(a, classes);
-  if (sequences != nullptr) *sequences = seqs.size();
-  std::vector<eval::ClassEvaluation> results;
-  const bool per_sequence = a.per_sequence || !a.report.empty();
-  for (const eval::EvalClass& c : classes) results.push_back(eval::evaluate_all(seqs, c, options, per_sequence));
-  return results;
-}
-
-eval::EvalOptions eval_options(const EvalArgs& a) {
-  eval::EvalOptions o;
-  if (a.mode == "3d") {
-    o.mode = eval::MatchMode::kIou3d;
-  } else if (a.mode == "2d") {
-    o.mode = eval::MatchMode::kIou2d;
-  } else if (a.mode == "dist") {
-    o.mode = eval::MatchMode::kDistance;
-  } else {
-    throw std::invalid_argument(fmt::format("unknown mode \"{}\" (3d, 2d, dist)", a.mode));
-  }
-  o.threshold = a.threshold > 0 ? a.threshold : eval::default_threshold(o.mode);
-  if (a.compat.empty()) {
-    o.compat = eval::Compat::kNone;
-  } else if (a.compat == "ab3dmot-2020") {
-    o.compat = eval::Compat::kAb3dmot2020;
-  } else {
-    throw std::invalid_argument(fmt::format("unknown compatibility mode \"{}\" (ab3dmot-2020)", a.compat));
-  }
-  return o;
-}
-
-void write_eval_outputs(const EvalArgs& a, const std::vector<eval::ClassEvaluation>& results, std::size_t sequences) {
-  const eval::EvalOptions options = eval_options(a);
-  if (!a.json.empty()) io::write_file_atomic(a.json, report::to_json(results, options, a.per_sequence));
-  if (!a.curves.empty()) io::write_file_atomic(a.curves, report::curves_csv(results));
-  if (!a.plots.empty()) report::plot_curves(results, a.plots);
-  if (!a.report.empty()) report::html_report(results, options, a.report, "mot3d evaluation: " + a.results);
-  if (!a.ab3dmot_text.empty()) {
-    std::vector<eval::ClassResult> kitti;
-    for (const auto& r : results) kitti.push_back(r.kitti);
-    io::write_file_atomic(a.ab3dmot_text, report::ab3dmot_report(kitti, options.mode, sequences));
-  }
-}
-
-void add_eval_options(CLI::App& cmd, EvalArgs& a) {
-  cmd.add_option("--classes", a.classes, "Classes to evaluate, comma separated: car, pedestrian, cyclist")
-      ->delimiter(',')
-      ->capture_default_str();
-  cmd.add_option("--mode", a.mode, "Matching: 3d (3D IoU), 2d (image IoU) or dist (BEV centre distance)")
-      ->check(CLI::IsMember({"3d", "2d", "dist"}))
-      ->capture_default_str();
-  cmd.add_option("--threshold", a.threshold,
-                 "Match threshold: IoU (default 0.25 in 3d, 0.5 in 2d) or metres (dist, 2)");
-  cmd.add_option("--compat", a.compat, "Reproduce a reference's arithmetic exactly: ab3dmot-2020")
-      ->check(CLI::IsMember({"ab3dmot-2020"}));
-  cmd.add_option("--json", a.json, "Write every figure per class as JSON");
-  cmd.add_option("--curves", a.curves, "Write each recall point's figures as CSV");
-  cmd.add_option("--plots", a.plots, "Draw MOTA, sMOTA, FP and FN against recall as PNG files into this folder");
-  cmd.add_option("--ab3dmot-report", a.ab3dmot_text, "Write AB3DMOT's own printout layout to this file");
-  cmd.add_option("--report", a.report, "Write an HTML report (index.html and its PNG plots) into this folder");
-  cmd.add_flag("--per-sequence", a.per_sequence, "Break every metric down per sequence, in the table and the JSON");
-  cmd.add_option("--protocol", a.protocol,
-                 "kitti (the paper's sAMOTA/AMOTA/AMOTP, HOTA, IDF1) or nuscenes (nuScenes-style AMOTA/AMOTP: "
-                 "2 m BEV distance, MOTAR over recall 0.1..1; --threshold sets the distance)")
-      ->check(CLI::IsMember({"kitti", "nuscenes"}))
-      ->capture_default_str();
-}
-
-namespace {
-
-int run_nuscenes(const EvalArgs& a) {
-  const auto t0 = std::chrono::steady_clock::now();
-  eval::NuscenesOptions options;
-  if (a.threshold > 0) options.distance_threshold_m = a.threshold;
-  std::vector<eval::EvalClass> classes;
-  const std::vector<eval::EvalSequence> seqs = load_inputs(a, classes);
-  std::vector<eval::NuscenesResult> results;
-  for (const auto& c : classes) results.push_back(eval::evaluate_nuscenes(seqs, c, options));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!a.json.empty()) io::write_file_atomic(a.json, report::nuscenes_json(results, options));
-  fmt::print("mot3d eval: {} sequences, protocol nuscenes, distance threshold {} m, {:.3f} s\n", seqs.size(),
-             options.distance_threshold_m, seconds);
-  fmt::print("{}", report::nuscenes_table(results));
-  return 0;
+EvalRequest request_of(const EvalArgs& a) {
+  EvalRequest r;
+  r.gt_dir = a.gt;
+  r.results_dir = a.results;
+  r.seqmap = path_if(a.seqmap);
+  r.classes = a.classes;
+  r.protocol = a.protocol == "nuscenes" ? EvalProtocol::kNuscenes : EvalProtocol::kKitti;
+  if (a.mode_opt->count() > 0) r.mode = a.mode;
+  if (a.threshold_opt->count() > 0) r.threshold = a.threshold;
+  if (a.compat_opt->count() > 0) r.compat = a.compat;
+  r.per_sequence = a.per_sequence;
+  r.json = path_if(a.json);
+  r.curves = path_if(a.curves);
+  r.plots = path_if(a.plots);
+  r.report = path_if(a.report);
+  r.ab3dmot_report = path_if(a.ab3dmot_text);
+  return r;
 }
 
 int run_eval(const EvalArgs& a) {
-  if (a.protocol == "nuscenes") return run_nuscenes(a);
-  const auto t0 = std::chrono::steady_clock::now();
-  std::size_t sequences = 0;
-  const std::vector<eval::ClassEvaluation> results = run_evaluation(a, &sequences);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  write_eval_outputs(a, results, sequences);
-  const eval::EvalOptions o = eval_options(a);
-  if (a.verbose) {
-    for (const auto& r : results) {
-      if (r.kitti.evaluated)
-        fmt::print("{} ({})\n{}", r.kitti.cls.name, o.compat == eval::Compat::kNone ? "mot3d" : a.compat,
-                   report::ab3dmot_class_report(r.kitti));
-    }
+  const EvalRequest request = request_of(a);
+  if (a.verbose && request.protocol == EvalProtocol::kNuscenes) {
+    throw std::invalid_argument("the nuscenes protocol does not support --verbose (AB3DMOT's printout)");
   }
-  fmt::print("mot3d eval: {} sequences, mode {} threshold {}{}, {} recall points, {:.3f} s\n", sequences, a.mode,
-             o.threshold, o.compat == eval::Compat::kNone ? "" : ", compat " + a.compat, o.recall_points, seconds);
-  fmt::print("{}", report::summary_table(results, a.per_sequence));
+  (void)plan_evaluation(request);  // every option checked before any file is read
+  const EvalRun run = run_evaluation(request);
+  write_eval_outputs(request, run);
+  if (a.quiet) return 0;
+  if (run.plan.protocol == EvalProtocol::kNuscenes) {
+    fmt::print("mot3d eval: {} sequences, protocol nuscenes, distance threshold {} m, {:.3f} s\n", run.sequences,
+               run.plan.nuscenes.distance_threshold_m, run.seconds);
+  } else {
+    const eval::EvalOptions& o = run.plan.kitti;
+    if (a.verbose) {
+      for (const auto& r : run.kitti) {
+        if (r.kitti.has_tracks)
+          fmt::print("{} ({})\n{}", r.kitti.cls.name, o.compat == eval::Compat::kNone ? "mot3d" : a.compat,
+                     report::ab3dmot_class_report(r.kitti));
+      }
+    }
+    fmt::print("mot3d eval: {} sequences, mode {} threshold {}{}, {} recall points, {:.3f} s\n", run.sequences,
+               request.mode.value_or("3d"), o.threshold, o.compat == eval::Compat::kNone ? "" : ", compat " + a.compat,
+               o.recall_points, run.seconds);
+  }
+  fmt::print("{}", eval_table(run, a.per_sequence));
   return 0;
 }
 
 }  // namespace
 
 Action add_eval_command(CLI::App& app) {
-  auto args = std::make_shared<EvalArgs>();
-  CLI::App* cmd = app.add_subcommand("eval", "Evaluate KITTI tracking results in 3D (CLEAR MOT, sAMOTA, AMOTA, AMOTP)");
-  cmd->add_option("--gt", args->gt, "Folder of KITTI tracking labels <seq>.txt (label_02)")->required();
-  cmd->add_option("--results", args->results, "Folder of results <seq>.txt, or what `mot3d track --out` wrote")
+  auto a = std::make_shared<EvalArgs>();
+  CLI::App* cmd =
+      app.add_subcommand("eval", "Evaluate tracking results in 3D (CLEAR MOT, sAMOTA, AMOTA, AMOTP, HOTA, IDF1)");
+  cmd->add_option("--gt", a->gt, "Folder of KITTI tracking labels <seq>.txt (label_02)")->required();
+  cmd->add_option("--results", a->results, "Folder of results <seq>.txt, or what `mot3d track --out` wrote")
       ->required();
-  cmd->add_option("--seqmap", args->seqmap, "KITTI seqmap of the sequences and frames to evaluate")
+  cmd->add_option("--seqmap", a->seqmap, "KITTI seqmap of the sequences and frames to evaluate")
       ->check(CLI::ExistingFile);
-  add_eval_options(*cmd, *args);
-  cmd->add_flag("--verbose,-v", args->verbose, "Print every recall point, in AB3DMOT's layout");
-  return [args] { return run_eval(*args); };
+  std::string classes_help = "Classes to evaluate, comma separated (";
+  for (const std::string_view c : eval::eval_class_names())
+    classes_help += fmt::format("{}{}", classes_help.back() == '(' ? "" : ", ", c);
+  cmd->add_option("--classes", a->classes, classes_help + ")")->delimiter(',')->capture_default_str();
+  a->mode_opt =
+      cmd->add_option("--mode", a->mode, "Matching: 3d (3D IoU), 2d (image IoU) or dist (BEV centre distance)")
+          ->check(CLI::IsMember({"3d", "2d", "dist"}))
+          ->capture_default_str();
+  a->threshold_opt = cmd->add_option("--threshold", a->threshold,
+                                     "Match threshold: IoU in (0, 1] (default 0.25 in 3d, 0.5 in 2d) or metres (dist "
+                                     "and --protocol nuscenes, default 2)");
+  a->compat_opt = cmd->add_option("--compat", a->compat, "Reproduce a reference's arithmetic exactly: ab3dmot-2020")
+                      ->check(CLI::IsMember({"ab3dmot-2020"}));
+  cmd->add_option("--json", a->json, "Write every figure per class as JSON");
+  cmd->add_option("--curves", a->curves, "Write each recall point's figures and the HOTA-alpha curves as CSV");
+  cmd->add_option("--plots", a->plots, "Draw the recall and HOTA curves as PNG files into this folder");
+  cmd->add_option("--ab3dmot-report", a->ab3dmot_text, "Write AB3DMOT's own printout layout to this file");
+  cmd->add_option("--report", a->report, "Write an HTML report (index.html and its PNG plots) into this folder");
+  cmd->add_flag("--per-sequence", a->per_sequence, "Break every metric down per sequence, in the table and the JSON");
+  cmd->add_option("--protocol", a->protocol,
+                  "kitti (the paper's sAMOTA/AMOTA/AMOTP, HOTA, IDF1) or nuscenes (nuScenes-style AMOTA/AMOTP: "
+                  "2 m BEV distance, MOTAR over recall 0.1..1; --threshold sets the distance; table and --json only)")
+      ->check(CLI::IsMember({"kitti", "nuscenes"}))
+      ->capture_default_str();
+  cmd->add_flag("--verbose,-v", a->verbose, "Print every recall point, in AB3DMOT's layout");
+  cmd->add_flag("--quiet,-q", a->quiet, "Print nothing on success (outputs are still written)");
+  return [a] { return run_eval(*a); };
 }
 
 }  // namespace mot3d::cli

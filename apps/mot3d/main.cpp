@@ -3,36 +3,26 @@
 #include <cstdio>
 #include <exception>
 #include <stdexcept>
+#include <string_view>
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
 #include "mot3d/io/parse_error.hpp"
 
-namespace mot3d::cli {
+namespace {
 
-std::vector<ClassConfig> select_classes(const Preset& preset, const std::vector<std::string>& names) {
-  if (names.empty()) return preset.classes;
-  std::vector<ClassConfig> out;
-  for (const std::string& n : names) {
-    const ClassConfig* c = preset.find(n);
-    if (c == nullptr) {
-      std::string known;
-      for (const ClassConfig& k : preset.classes)
-        known += fmt::format("{}{}", known.empty() ? "" : ", ", k.object_class.name);
-      throw std::invalid_argument(
-          fmt::format("class \"{}\" is not configured by {} (it has: {})", n, preset.name, known));
-    }
-    for (const ClassConfig& o : out) {
-      if (o.object_class.id == c->object_class.id)
-        throw std::invalid_argument(fmt::format("class \"{}\" given twice", n));
-    }
-    out.push_back(*c);
+/// Flushes stdout and reports a write error (a full disk, a closed pipe): output that did not arrive is a
+/// failure, not a success.
+int finish(int code) {
+  if (std::fflush(stdout) != 0 || std::ferror(stdout) != 0) {
+    fmt::print(stderr, "mot3d: error: cannot write to standard output\n");
+    return code == 0 ? 1 : code;
   }
-  return out;
+  return code;
 }
 
-}  // namespace mot3d::cli
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace mot3d;
@@ -44,18 +34,30 @@ int main(int argc, char** argv) {
   const cli::Action demo = cli::add_demo_command(app);
   const cli::Action presets = cli::add_presets_command(app);
   const cli::Action evaluate = cli::add_eval_command(app);
+  if (argc > 1 && argv[1][0] != '-') {  // CLI11 would only say that a subcommand is required
+    std::string known;
+    bool found = false;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known += fmt::format("{}{}", known.empty() ? "" : ", ", sub->get_name());
+      found = found || sub->get_name() == argv[1];
+    }
+    if (!found) {
+      fmt::print(stderr, "mot3d: error: unknown subcommand \"{}\" (known: {}; see mot3d --help)\n", argv[1], known);
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    return finish(code == 0 ? 0 : 2);
   }
   try {
-    if (app.got_subcommand("track")) return track();
-    if (app.got_subcommand("simulate")) return simulate();
-    if (app.got_subcommand("demo")) return demo();
-    if (app.got_subcommand("presets")) return presets();
-    if (app.got_subcommand("eval")) return evaluate();
+    if (app.got_subcommand("track")) return finish(track());
+    if (app.got_subcommand("simulate")) return finish(simulate());
+    if (app.got_subcommand("demo")) return finish(demo());
+    if (app.got_subcommand("presets")) return finish(presets());
+    if (app.got_subcommand("eval")) return finish(evaluate());
   } catch (const io::ParseError& e) {
     fmt::print(stderr, "mot3d: error: {}\n", e.what());
     return 2;

@@ -1,35 +1,56 @@
-// mot3d presets: lists the built-in presets and their per-class settings.
+// mot3d presets: lists the built-in presets, or one preset or config, with every per-class setting.
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "mot3d/io/config_yaml.hpp"
+#include "mot3d/pipeline/track_run.hpp"
 
 namespace mot3d::cli {
+namespace {
 
-Preset resolve_preset(const std::string& preset_name, const std::string& config_path) {
-  if (!config_path.empty()) return io::read_tracker_config(config_path);
-  const Preset* p = find_preset(preset_name);
-  if (p == nullptr) {
-    std::string known;
-    for (const Preset& k : builtin_presets()) known += fmt::format("{}{}", known.empty() ? "" : ", ", k.name);
-    throw std::invalid_argument(fmt::format("unknown preset \"{}\" (known: {})", preset_name, known));
-  }
-  return *p;
-}
-
-Action add_presets_command(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("presets", "List the built-in tracker presets and their per-class settings");
-  (void)cmd;
-  return [] {
-    for (const Preset& p : builtin_presets()) {
-      fmt::print("{}  ({}): {}\n", p.name, p.dataset->name, p.description);
-      for (const ClassConfig& c : p.classes) {
-        const TrackerConfig& k = c.config;
-        fmt::print("  {:<11} {:<8} {:>6} {:<9} min_hits {} max_age {}\n", c.object_class.name, to_string(k.metric),
-                   k.threshold, to_string(k.algorithm), k.min_hits, k.max_age);
+void print_preset(const Preset& p, bool full) {
+  fmt::print("{}  ({}): {}\n", p.name, p.dataset->name, p.description);
+  for (const ClassConfig& c : p.classes) {
+    const TrackerConfig& k = c.config;
+    fmt::print("  {:<11} {:<11} {:>6} {:<9} min_hits {} max_age {}", c.object_class.name, to_string(k.metric),
+               k.threshold, to_string(k.algorithm), k.min_hits, k.max_age);
+    if (full) {
+      const MotionNoise& n = k.noise;
+      fmt::print(
+          " orientation_correction {} angular_velocity {}\n"
+          "              noise: initial_variance {} initial_velocity_variance {} process_variance {} "
+          "process_velocity_variance {} measurement_variance {}",
+          k.orientation_correction, k.angular_velocity, n.initial_variance, n.initial_velocity_variance,
+          n.process_variance, n.process_velocity_variance, n.measurement_variance);
+      try {
+        validate(k);
+      } catch (const std::invalid_argument& e) {
+        fmt::print("\n              (not usable: {})", e.what());
       }
     }
+    fmt::print("\n");
+  }
+}
+
+}  // namespace
+
+Action add_presets_command(CLI::App& app) {
+  auto preset = std::make_shared<std::string>();
+  auto config = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand(
+      "presets", "List the built-in tracker presets, or print every setting of one preset or config file");
+  auto* p = cmd->add_option("--preset", *preset, "Print every setting of this preset");
+  cmd->add_option("--config", *config, "Print every setting of this YAML config, as `mot3d track` resolves it")
+      ->check(CLI::ExistingFile)
+      ->excludes(p);
+  return [preset, config] {
+    if (!preset->empty() || !config->empty()) {
+      print_preset(resolve_preset(preset->empty() ? std::nullopt : std::optional<std::string>(*preset),
+                                  config->empty() ? std::nullopt : std::optional<std::filesystem::path>(*config)),
+                   true);
+      return 0;
+    }
+    for (const Preset& k : builtin_presets()) print_preset(k, false);
     return 0;
   };
 }

@@ -9,13 +9,17 @@ namespace mot3d::cli {
 
 void add_scenario_options(CLI::App& cmd, sim::ScenarioOptions& o) {
   cmd.add_option("--seed", o.seed, "Random seed")->capture_default_str();
-  cmd.add_option("--sequences", o.sequences, "Number of sequences")->check(CLI::Range(0, 10000))->capture_default_str();
+  cmd.add_option("--sequences", o.sequences, "Number of sequences")->check(CLI::Range(1, 10000))->capture_default_str();
   cmd.add_option("--frames", o.frames, "Frames per sequence (10 Hz)")
-      ->check(CLI::Range(0, 1000000))
+      ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
   cmd.add_option("--cars", o.cars, "Cars per sequence")->check(CLI::Range(0, 10000))->capture_default_str();
-  cmd.add_option("--pedestrians", o.pedestrians, "Pedestrians per sequence")
+  cmd.add_option("--pedestrians", o.pedestrians, "Pedestrians per sequence (the crossing pairs' included)")
       ->check(CLI::Range(0, 10000))
+      ->capture_default_str();
+  cmd.add_option("--crossing-pairs", o.crossing_pairs,
+                 "Pairs of pedestrians walking through each other (ID-switch traps), at most pedestrians / 2")
+      ->check(CLI::Range(0, 5000))
       ->capture_default_str();
   cmd.add_option("--cyclists", o.cyclists, "Cyclists per sequence")->check(CLI::Range(0, 10000))->capture_default_str();
   cmd.add_option("--miss-rate", o.miss_rate, "Probability of missing a visible object")

@@ -1,15 +1,12 @@
 // mot3d track: runs the tracker over folders of AB3DMOT detection files.
 
-#include <chrono>
 #include <filesystem>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "mot3d/io/atomic_file.hpp"
-#include "mot3d/io/seqmap.hpp"
-#include "mot3d/pipeline/track_sequences.hpp"
+#include "mot3d/pipeline/track_run.hpp"
 
 namespace mot3d::cli {
 namespace {
@@ -27,45 +24,29 @@ struct TrackArgs {
 };
 
 int run_track(const TrackArgs& a) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const Preset preset = resolve_preset(a.preset, a.config);
-  TrackRunOptions options;
-  options.classes = select_classes(preset, a.classes);
-  options.threads = a.threads;
-  std::optional<std::vector<io::SeqmapEntry>> seqmap;
-  if (!a.seqmap.empty()) seqmap = io::read_seqmap(a.seqmap);
-  std::vector<std::filesystem::path> folders(a.detections.begin(), a.detections.end());
-  const std::vector<SequenceDetections> sequences = read_detection_folders(folders, *preset.dataset, seqmap);
-
-  const TrackRunResult result = track_sequences(sequences, options);
-  write_kitti_results(result, options.classes, a.out);
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const double fps = result.tracking_seconds > 0 ? static_cast<double>(result.frames) / result.tracking_seconds : 0.0;
-
-  std::string class_list;
-  for (const ClassConfig& c : options.classes)
-    class_list += fmt::format("{}{}", class_list.empty() ? "" : ",", c.object_class.name);
+  TrackRequest r;
+  r.detections.assign(a.detections.begin(), a.detections.end());
+  r.out = a.out;
+  if (!a.config.empty()) {
+    r.config = a.config;
+  } else {
+    r.preset = a.preset;
+  }
+  r.classes = a.classes;
+  if (!a.seqmap.empty()) r.seqmap = a.seqmap;
+  r.threads = a.threads;
+  const TrackSummary s = run_tracking(r);
   if (!a.quiet) {
-    fmt::print("mot3d track: preset {}, classes {}, {} thread{}\n", preset.name, class_list, a.threads,
-               a.threads == 1 ? "" : "s");
-    fmt::print("  sequences  {}\n  frames     {}\n  tracks     {}\n", result.sequences.size(), result.frames,
-               result.tracks);
-    fmt::print("  tracking   {:.4f} s, {:.0f} frames/s (tracking alone, no file I/O)\n", result.tracking_seconds, fps);
-    fmt::print("  total      {:.4f} s (read, track, write)\n", total);
+    fmt::print("mot3d track: preset {}, classes {}, {} thread{}\n", s.preset, s.class_list(), s.threads,
+               s.threads == 1 ? "" : "s");
+    fmt::print("  sequences  {}\n  frames     {}\n  tracks     {}\n", s.result.sequences.size(), s.result.frames,
+               s.result.tracks);
+    fmt::print("  tracking   {:.4f} s, {:.0f} frames/s (tracking alone, no file I/O)\n", s.result.tracking_seconds,
+               s.fps());
+    fmt::print("  total      {:.4f} s (read, track, write)\n", s.total_seconds);
     fmt::print("  results    {}\n", (std::filesystem::path(a.out) / "data").string());
   }
-  if (!a.json.empty()) {
-    const nlohmann::json j = {{"sequences", result.sequences.size()},
-                              {"frames", result.frames},
-                              {"tracks", result.tracks},
-                              {"tracking_seconds", result.tracking_seconds},
-                              {"fps", fps},
-                              {"total_seconds", total},
-                              {"preset", preset.name},
-                              {"classes", class_list},
-                              {"threads", a.threads}};
-    io::write_file_atomic(a.json, j.dump(2) + "\n");
-  }
+  if (!a.json.empty()) io::write_file_atomic(a.json, s.to_json());
   return 0;
 }
 

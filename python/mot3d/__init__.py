@@ -81,12 +81,26 @@ def track_sequences(
     )
 
 
+def _names(value: Union[str, Iterable[str]], what: str) -> list:
+    """A class list from a comma-separated string or an iterable of names."""
+    if isinstance(value, str):
+        return [v.strip() for v in value.split(",")]
+    try:
+        names = list(value)
+    except TypeError:
+        raise ValueError(f"{what} must be a string or a list of strings, got {type(value).__name__}") from None
+    for n in names:
+        if not isinstance(n, str):
+            raise ValueError(f"{what} must hold strings, got {type(n).__name__}")
+    return names
+
+
 def evaluate(
     gt_dir: PathLike,
     results_dir: PathLike,
     seqmap: Optional[PathLike] = None,
-    classes: Iterable[str] = ("car", "pedestrian", "cyclist"),
-    mode: str = "3d",
+    classes: Union[str, Iterable[str]] = ("car", "pedestrian", "cyclist"),
+    mode: Optional[str] = None,
     threshold: Optional[float] = None,
     compat: Optional[str] = None,
     per_sequence: bool = False,
@@ -95,34 +109,25 @@ def evaluate(
     """Evaluates KITTI tracking results, as ``mot3d eval`` does, and returns the same figures as its
     ``--json``: ``{"classes": {"car": {"sAMOTA": ..., "MOTA": ..., "curve": [...]}, ...}, "summary": ...}``.
 
-    mode: "3d" (3D IoU, default threshold 0.25), "2d" (image IoU, 0.5) or "dist" (BEV centre distance,
-    2 m). compat="ab3dmot-2020" reproduces AB3DMOT's arithmetic exactly, defects included. Every class also
-    has HOTA, DetA, AssA, LocA, IDF1, ... (TrackEval's definitions); per_sequence=True adds "sequences".
-    protocol="nuscenes" returns nuScenes-style AMOTA / AMOTP instead (``threshold`` is then the matching
-    distance in metres, default 2), as ``mot3d eval --protocol nuscenes --json``.
+    classes: names ("car", "pedestrian", "cyclist", "bicycle", "motorcycle", "bus", "trailer", "truck"),
+    a list or one comma-separated string; each at most once. mode: "3d" (3D IoU, default threshold
+    0.25), "2d" (image IoU, 0.5) or "dist" (BEV centre distance, 2 m). compat="ab3dmot-2020" reproduces
+    AB3DMOT's arithmetic exactly, defects included. Every class also has HOTA, DetA, AssA, LocA, IDF1, ...
+    (TrackEval's definitions); per_sequence=True adds "sequences". Undefined figures (no ground truth, no
+    true positive) are None; "summary" averages the classes with ground truth, listed under
+    "summary"["classes"]. protocol="nuscenes" returns nuScenes-style AMOTA / AMOTP instead (``threshold``
+    is then the matching distance in metres, default 2; mode, compat and per_sequence are refused), as
+    ``mot3d eval --protocol nuscenes --json``. Raises ValueError for bad options, ParseError for bad files.
     """
-    if protocol == "nuscenes":
-        if compat is not None or per_sequence or mode != "3d":
-            raise ValueError("protocol='nuscenes' takes no compat, per_sequence or mode")
-        return _json.loads(
-            _mot3d._evaluate_nuscenes_json(
-                _os.fspath(gt_dir),
-                _os.fspath(results_dir),
-                None if seqmap is None else _os.fspath(seqmap),
-                list(classes),
-                threshold,
-            )
-        )
-    if protocol != "kitti":
-        raise ValueError(f"protocol must be 'kitti' or 'nuscenes', got {protocol!r}")
     text = _mot3d._evaluate_json(
         _os.fspath(gt_dir),
         _os.fspath(results_dir),
         None if seqmap is None else _os.fspath(seqmap),
-        list(classes),
+        _names(classes, "classes"),
         mode,
-        threshold,
+        None if threshold is None else float(threshold),
         compat,
         bool(per_sequence),
+        protocol,
     )
     return _json.loads(text)

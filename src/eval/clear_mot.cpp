@@ -27,6 +27,14 @@ void final_fields(ClearMotResult& r) {
   r.F1 = tp / std::max(1.0, tp + 0.5 * fn + 0.5 * fp);
   r.FP_per_frame = fp / std::max(1.0, static_cast<double>(r.frames));
   r.MOTAL = idsw > 0 ? (tp - fp - std::log10(idsw)) / std::max(1.0, tp + fn) : r.MOTA;
+  // Undefined figures are NaN where TrackEval's max(1, .) gives 0.
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  if (tp + fn == 0.0) r.recall = r.MODA = r.MOTA = r.sMOTA = r.MOTAL = kNaN;
+  if (tp + fp == 0.0) r.precision = kNaN;
+  if (tp + fn + fp == 0.0) r.F1 = kNaN;
+  if (tp == 0.0) r.MOTP = kNaN;
+  if (n_ids == 0.0) r.MTR = r.MLR = r.PTR = kNaN;
+  if (r.frames == 0) r.FP_per_frame = kNaN;
 }
 
 }  // namespace

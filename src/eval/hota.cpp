@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
+#include <vector>
 
 #include "mot3d/assign/linear_assignment.hpp"
 
@@ -11,6 +13,11 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// TrackEval's formulas, then NaN where a figure is undefined (TrackEval's max(1, .) gives 0 or, for
+/// LocA, 1 there): every figure without GT and tracker boxes, DetRe (and OWTA) without GT, DetPr without
+/// tracker boxes, LocA without a single true positive.
 void final_fields(HotaResult& r) {
   for (int a = 0; a < kHotaAlphas; ++a) {
     r.DetRe[a] = r.TP[a] / std::max(1.0, r.TP[a] + r.FN[a]);
@@ -18,7 +25,13 @@ void final_fields(HotaResult& r) {
     r.DetA[a] = r.TP[a] / std::max(1.0, r.TP[a] + r.FN[a] + r.FP[a]);
     r.HOTA[a] = std::sqrt(r.DetA[a] * r.AssA[a]);
     r.OWTA[a] = std::sqrt(r.DetRe[a] * r.AssA[a]);
+    if (r.TP[a] + r.FN[a] == 0.0) r.DetRe[a] = r.OWTA[a] = kNaN;
+    if (r.TP[a] + r.FP[a] == 0.0) r.DetPr[a] = kNaN;
+    if (r.TP[a] + r.FN[a] + r.FP[a] == 0.0) {
+      for (auto* f : {&r.HOTA, &r.DetA, &r.AssA, &r.AssRe, &r.AssPr}) (*f)[a] = kNaN;
+    }
   }
+  if (r.TP[0] == 0.0) r.LocA.fill(kNaN);  // TP falls with alpha: none at the first means none at all
   r.HOTA0 = r.HOTA[0];
   r.LocA0 = r.LocA[0];
   r.HOTALocA0 = r.HOTA0 * r.LocA0;
@@ -49,8 +62,13 @@ HotaResult hota(const MatchedSequence& seq) {
     final_fields(r);
     return r;
   }
-  // Global alignment: how often each GT / tracker ID pair is similar over the sequence.
-  std::vector<double> potential(static_cast<std::size_t>(ng) * nt, 0.0), gt_count(ng, 0.0), trk_count(nt, 0.0);
+  // Global alignment: how often each GT / tracker ID pair is similar over the sequence. Only pairs with a
+  // positive similarity in some frame contribute, so the tables are sparse over those pairs (TrackEval's are
+  // dense GT x tracker matrices; the skipped entries are exact zeros, so the figures are the same).
+  std::unordered_map<std::int64_t, int> pair_index;
+  std::vector<std::int64_t> pair_key;  // g * nt + k of each pair
+  std::vector<double> potential, gt_count(ng, 0.0), trk_count(nt, 0.0);
+  std::vector<int> cell_pair;  // per timestep, per cell with s > 0 in row-major order: its pair
   for (int t = 0; t < seq.num_timesteps; ++t) {
     const auto& gi = seq.gt_ids[t];
     const auto& ti = seq.tracker_ids[t];
@@ -65,24 +83,33 @@ HotaResult hota(const MatchedSequence& seq) {
     }
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t j = 0; j < m; ++j) {
+        if (!(s[i * m + j] > 0.0)) continue;
+        const std::int64_t key = static_cast<std::int64_t>(gi[i]) * nt + ti[j];
+        const auto [it, inserted] = pair_index.emplace(key, static_cast<int>(pair_key.size()));
+        if (inserted) {
+          pair_key.push_back(key);
+          potential.push_back(0.0);
+        }
+        cell_pair.push_back(it->second);
         const double denom = col_sum[j] + row_sum[i] - s[i * m + j];
-        if (denom > 0.0 + kEps) potential[static_cast<std::size_t>(gi[i]) * nt + ti[j]] += s[i * m + j] / denom;
+        if (denom > 0.0 + kEps) potential[static_cast<std::size_t>(it->second)] += s[i * m + j] / denom;
       }
     }
     for (int g : gi) gt_count[g] += 1.0;
     for (int k : ti) trk_count[k] += 1.0;
   }
-  std::vector<double> global(potential.size());
-  for (int g = 0; g < ng; ++g) {
-    for (int k = 0; k < nt; ++k) {
-      const std::size_t idx = static_cast<std::size_t>(g) * nt + k;
-      global[idx] = potential[idx] / (gt_count[g] + trk_count[k] - potential[idx]);
-    }
+  const std::size_t n_pairs = pair_key.size();
+  const auto gt_of = [nt](std::int64_t key) { return static_cast<int>(key / nt); };
+  const auto trk_of = [nt](std::int64_t key) { return static_cast<int>(key % nt); };
+  std::vector<double> global(n_pairs);
+  for (std::size_t p = 0; p < n_pairs; ++p) {
+    global[p] = potential[p] / (gt_count[gt_of(pair_key[p])] + trk_count[trk_of(pair_key[p])] - potential[p]);
   }
-  std::vector<std::vector<double>> matches(kHotaAlphas, std::vector<double>(potential.size(), 0.0));
+  std::vector<std::array<double, kHotaAlphas>> matches(n_pairs, std::array<double, kHotaAlphas>{});
   LinearAssignmentSolver solver;
   std::vector<double> score;
-  std::vector<int> r2c;
+  std::vector<int> r2c, score_pair;
+  std::size_t cell = 0;  // position in cell_pair
   for (int t = 0; t < seq.num_timesteps; ++t) {
     const auto& gi = seq.gt_ids[t];
     const auto& ti = seq.tracker_ids[t];
@@ -95,10 +122,12 @@ HotaResult hota(const MatchedSequence& seq) {
       continue;
     }
     const auto& s = seq.similarity[t];
-    score.resize(n * m);
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = 0; j < m; ++j)
-        score[i * m + j] = global[static_cast<std::size_t>(gi[i]) * nt + ti[j]] * s[i * m + j];
+    score.assign(n * m, 0.0);
+    score_pair.assign(n * m, -1);
+    for (std::size_t i = 0; i < n * m; ++i) {
+      if (!(s[i] > 0.0)) continue;
+      score_pair[i] = cell_pair[cell++];
+      score[i] = global[static_cast<std::size_t>(score_pair[i])] * s[i];
     }
     r2c.assign(n, -1);
     solver.solve({score.data(), static_cast<int>(n), static_cast<int>(m)}, /*maximize=*/true, r2c);
@@ -108,11 +137,12 @@ HotaResult hota(const MatchedSequence& seq) {
       for (std::size_t i = 0; i < n; ++i) {
         const int j = r2c[i];
         if (j < 0) continue;
-        const double sim = s[i * m + static_cast<std::size_t>(j)];
+        const std::size_t c = i * m + static_cast<std::size_t>(j);
+        const double sim = s[c];
         if (!(sim >= alpha - kEps)) continue;
         num += 1.0;
         loc += sim;
-        matches[a][static_cast<std::size_t>(gi[i]) * nt + ti[static_cast<std::size_t>(j)]] += 1.0;
+        matches[static_cast<std::size_t>(score_pair[c])][static_cast<std::size_t>(a)] += 1.0;
       }
       r.TP[a] += num;
       r.FN[a] += static_cast<double>(n) - num;
@@ -120,16 +150,19 @@ HotaResult hota(const MatchedSequence& seq) {
       r.LocA[a] += loc;
     }
   }
+  // Sums in TrackEval's order (GT-major, then tracker ID), so the figures agree to the last bit.
+  std::vector<int> by_key(n_pairs);
+  for (std::size_t p = 0; p < n_pairs; ++p) by_key[p] = static_cast<int>(p);
+  std::sort(by_key.begin(), by_key.end(), [&](int x, int y) { return pair_key[x] < pair_key[y]; });
   for (int a = 0; a < kHotaAlphas; ++a) {
     double ass_a = 0.0, ass_re = 0.0, ass_pr = 0.0;
-    for (int g = 0; g < ng; ++g) {
-      for (int k = 0; k < nt; ++k) {
-        const double c = matches[a][static_cast<std::size_t>(g) * nt + k];
-        if (c == 0.0) continue;
-        ass_a += c * (c / std::max(1.0, gt_count[g] + trk_count[k] - c));
-        ass_re += c * (c / std::max(1.0, gt_count[g]));
-        ass_pr += c * (c / std::max(1.0, trk_count[k]));
-      }
+    for (const int p : by_key) {
+      const double c = matches[static_cast<std::size_t>(p)][static_cast<std::size_t>(a)];
+      if (c == 0.0) continue;
+      const double gc = gt_count[gt_of(pair_key[p])], tc = trk_count[trk_of(pair_key[p])];
+      ass_a += c * (c / std::max(1.0, gc + tc - c));
+      ass_re += c * (c / std::max(1.0, gc));
+      ass_pr += c * (c / std::max(1.0, tc));
     }
     r.AssA[a] = ass_a / std::max(1.0, r.TP[a]);
     r.AssRe[a] = ass_re / std::max(1.0, r.TP[a]);
@@ -148,6 +181,7 @@ HotaResult combine_hota(std::span<const HotaResult> parts) {
       r.TP[a] += p.TP[a];
       r.FN[a] += p.FN[a];
       r.FP[a] += p.FP[a];
+      if (p.TP[a] == 0.0) continue;  // adds nothing (and its undefined figures must not)
       ass_a += p.AssA[a] * p.TP[a];
       ass_re += p.AssRe[a] * p.TP[a];
       ass_pr += p.AssPr[a] * p.TP[a];

@@ -23,10 +23,12 @@ constexpr double kMaxCost = 1e9;  // the devkit's cost of a pair that cannot mat
 
 using detail::lower;
 
-bool known_type(const std::string& t) {
-  static const std::set<std::string, std::less<>> kTypes{"car",     "van",  "truck", "pedestrian", "person_sitting",
-                                                         "cyclist", "tram", "misc",  "dontcare",   "person"};
-  return kTypes.contains(t);
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// The first pass's threshold: every trajectory. The reference uses -10000, so a trajectory whose mean
+/// score is lower is never evaluated there; the default mode takes any finite score.
+double first_pass_threshold(const EvalOptions& o) {
+  return o.compat == Compat::kAb3dmot2020 ? -10000.0 : -std::numeric_limits<double>::infinity();
 }
 
 /// 2D box overlap: IoU, or (a_only) the fraction of a's area inside b, as the devkit's boxoverlap.
@@ -146,17 +148,18 @@ class Evaluator {
     const double n_gt = static_cast<double>(m.gt_objects - m.ignored_gt);
     m.tracker_trajectories = tracker_trajectories_;
     m.gt_trajectories = n_traj_;
-    if (m.FP + m.TP == 0 || m.TP + m.FN == 0) {
-      m.recall = m.precision = 0.0;
+    // Undefined figures (a zero denominator) are NaN; see ClearMetrics.
+    m.recall = m.TP + m.FN == 0 ? kNaN : static_cast<double>(m.TP) / static_cast<double>(m.TP + m.FN);
+    m.precision = m.TP + m.FP == 0 ? kNaN : static_cast<double>(m.TP) / static_cast<double>(m.FP + m.TP);
+    if (std::isnan(m.recall) || std::isnan(m.precision)) {
+      m.F1 = kNaN;
     } else {
-      m.recall = static_cast<double>(m.TP) / static_cast<double>(m.TP + m.FN);
-      m.precision = static_cast<double>(m.TP) / static_cast<double>(m.FP + m.TP);
+      m.F1 = m.recall + m.precision == 0.0 ? 0.0 : 2.0 * (m.precision * m.recall) / (m.precision + m.recall);
     }
-    m.F1 = m.recall + m.precision == 0.0 ? 0.0 : 2.0 * (m.precision * m.recall) / (m.precision + m.recall);
-    m.FAR = total_frames_ == 0 ? 0.0 : static_cast<double>(m.FP) / static_cast<double>(total_frames_);
+    m.FAR = total_frames_ == 0 ? kNaN : static_cast<double>(m.FP) / static_cast<double>(total_frames_);
     const double errors = static_cast<double>(m.FN + m.FP + m.IDS);
     if (n_gt == 0.0) {
-      m.MOTA = m.MODA = m.sMOTA = m.MOTAL = -std::numeric_limits<double>::infinity();
+      m.MOTA = m.MODA = m.sMOTA = m.MOTAL = m.recall = kNaN;
     } else {
       m.MOTA = 1.0 - errors / n_gt;
       m.MODA = 1.0 - static_cast<double>(m.FN + m.FP) / n_gt;
@@ -164,8 +167,8 @@ class Evaluator {
       m.MOTAL = m.IDS == 0 ? m.MOTA
                            : 1.0 - (static_cast<double>(m.FN + m.FP) + std::log10(static_cast<double>(m.IDS))) / n_gt;
     }
-    m.MOTP = m.TP == 0 ? 0.0 : total_overlap / static_cast<double>(m.TP);
-    m.MODP = total_frames_ == 0 ? 0.0 : modp_sum / static_cast<double>(total_frames_);
+    m.MOTP = m.TP == 0 ? kNaN : total_overlap / static_cast<double>(m.TP);
+    m.MODP = m.TP == 0 || total_frames_ == 0 ? kNaN : modp_sum / static_cast<double>(total_frames_);
     m.num_gt = m.TP + m.FN;
     return m;
   }
@@ -197,12 +200,10 @@ class Evaluator {
     std::map<std::int64_t, int> gt_traj;
     for (const io::KittiObject& o : s.ground_truth) {
       const std::string type = lower(o.type);
-      if (!known_type(type))
-        throw io::ParseError(s.gt_file, o.line, 0, fmt::format("unknown object type \"{}\"", o.type));
       const bool of_class = type == cls.type || (!cls.neighbour.empty() && type == cls.neighbour);
       if (type == "dontcare") {
         dc[frame_index(o, s.gt_file)].push_back(&o);
-      } else if (of_class && o.track_id != -1) {
+      } else if (of_class && is_gt_object_id(o.track_id)) {
         gt[frame_index(o, s.gt_file)].push_back(&o);
         if (!gt_traj.contains(o.track_id)) gt_traj.emplace(o.track_id, n_traj_++);
       }
@@ -211,10 +212,6 @@ class Evaluator {
     std::set<std::pair<int, std::int64_t>> seen;
     for (const io::KittiObject& o : s.tracks) {
       const std::string type = lower(o.type);
-      if (!known_type(type) || type == "dontcare") {
-        throw io::ParseError(s.results_file, o.line, 0,
-                             fmt::format("unknown object type \"{}\" in tracking results", o.type));
-      }
       if (type != cls.type && (cls.neighbour.empty() || type != cls.neighbour)) continue;
       const int k = frame_index(o, s.results_file);
       if (!seen.emplace(o.frame, o.track_id).second) {
@@ -380,6 +377,8 @@ class Evaluator {
       m.MT = static_cast<double>(mt) / static_cast<double>(counted);
       m.PT = static_cast<double>(pt) / static_cast<double>(counted);
       m.ML = static_cast<double>(ml) / static_cast<double>(counted);
+    } else {
+      m.MT = m.PT = m.ML = kNaN;
     }
   }
 
@@ -406,14 +405,6 @@ class Evaluator {
 };
 
 }  // namespace
-
-EvalClass kitti_eval_class(std::string_view name) {
-  const std::string n = lower(name);
-  if (n == "car") return {"car", "car", "van"};
-  if (n == "pedestrian") return {"pedestrian", "pedestrian", "person_sitting"};
-  if (n == "cyclist") return {"cyclist", "cyclist", ""};
-  throw std::invalid_argument(fmt::format("unknown evaluation class \"{}\" (car, pedestrian, cyclist)", name));
-}
 
 double default_threshold(MatchMode mode) noexcept {
   switch (mode) {
@@ -447,29 +438,44 @@ std::vector<std::pair<double, double>> recall_thresholds(std::vector<double> sco
   return out;
 }
 
-ClassResult evaluate_class(const std::vector<EvalSequence>& sequences, const EvalClass& cls, const EvalOptions& o) {
-  if (!(o.threshold > 0.0) || !std::isfinite(o.threshold) || (o.mode != MatchMode::kDistance && o.threshold > 1.0)) {
-    throw std::invalid_argument(
-        fmt::format("evaluation threshold must be in (0, 1] for IoU and positive for "
-                    "distance, got {}",
-                    o.threshold));
+void validate(const EvalOptions& o) {
+  if (!std::isfinite(o.threshold) || !(o.threshold > 0.0) || (o.mode != MatchMode::kDistance && o.threshold > 1.0)) {
+    throw std::invalid_argument(fmt::format(
+        "evaluation threshold must be in (0, 1] for IoU matching and a positive distance in metres for distance "
+        "matching, got {}",
+        o.threshold));
   }
-  if (o.recall_points < 1) throw std::invalid_argument("recall_points must be at least 1");
+  if (o.recall_points < 1)
+    throw std::invalid_argument(fmt::format("recall_points must be at least 1, got {}", o.recall_points));
+  if (o.max_truncation < 0 || o.max_occlusion < 0 || !std::isfinite(o.min_height)) {
+    throw std::invalid_argument("max_truncation and max_occlusion must be >= 0 and min_height finite");
+  }
+}
+
+ClassResult evaluate_class(const std::vector<EvalSequence>& sequences, const EvalClass& cls, const EvalOptions& o) {
+  validate(o);
+  for (const EvalSequence& s : sequences) check_type_words(s);
   Evaluator ev(sequences, cls, o);
   ClassResult r;
   r.cls = cls;
-  if (!ev.has_tracks()) return r;
-  r.evaluated = true;
+  r.has_tracks = ev.has_tracks();
   std::vector<double> scores;
-  const ClearMetrics all = ev.run(-10000.0, 1.0, &scores);
+  const double first = first_pass_threshold(o);
+  const ClearMetrics all = ev.run(first, 1.0, &scores);
+  r.has_ground_truth = all.gt_objects - all.ignored_gt > 0;
+  if (!r.has_ground_truth) {  // nothing to recall: the integral metrics are undefined, the counts stand
+    r.best = all;
+    r.sAMOTA = r.AMOTA = r.AMOTP = kNaN;
+    return r;
+  }
   double best_mota = 0.0;
-  double best_threshold = -10000.0;
+  double best_threshold = first;
   double s_sum = 0.0, mota_sum = 0.0, motp_sum = 0.0;
   for (const auto& [threshold, recall] : recall_thresholds(scores, all.num_gt, o.recall_points)) {
     ClearMetrics m = ev.run(threshold, recall, nullptr);
     s_sum += m.sMOTA;
     mota_sum += m.MOTA;
-    motp_sum += m.MOTP;
+    motp_sum += std::isnan(m.MOTP) ? 0.0 : m.MOTP;  // a pass without a true positive adds 0
     if (m.MOTA > best_mota) {
       best_mota = m.MOTA;
       best_threshold = threshold;
@@ -482,6 +488,20 @@ ClassResult evaluate_class(const std::vector<EvalSequence>& sequences, const Eva
   r.AMOTA = mota_sum / k;
   r.AMOTP = motp_sum / k;
   return r;
+}
+
+void check_type_words(const EvalSequence& s) {
+  for (const io::KittiObject& o : s.ground_truth) {
+    if (!is_known_type(o.type)) {
+      throw io::ParseError(s.gt_file, o.line, 3, fmt::format("unknown object type \"{}\"", o.type));
+    }
+  }
+  for (const io::KittiObject& o : s.tracks) {
+    if (!is_known_type(o.type) || lower(o.type) == "dontcare") {
+      throw io::ParseError(s.results_file, o.line, 3,
+                           fmt::format("unknown object type \"{}\" in tracking results", o.type));
+    }
+  }
 }
 
 }  // namespace mot3d::eval

@@ -73,12 +73,12 @@ MatchedSequence preprocess_kitti(const EvalSequence& s, const EvalClass& cls, co
     const std::string type = lower(r.type);
     if (type == "dontcare") {
       dc[index_of(r, s.gt_file)].push_back(&r);
-    } else if ((type == cls.type || (!distractor.empty() && type == distractor)) && r.track_id >= 0) {
+    } else if ((type == cls.type || (!distractor.empty() && type == distractor)) && is_gt_object_id(r.track_id)) {
       gt[index_of(r, s.gt_file)].push_back(&r);
     }
   }
   for (const io::KittiObject& r : s.tracks) {
-    if (lower(r.type) == cls.type && r.track_id >= 0) trk[index_of(r, s.results_file)].push_back(&r);
+    if (lower(r.type) == cls.type) trk[index_of(r, s.results_file)].push_back(&r);  // any integer ID
   }
 
   MatchedSequence out;

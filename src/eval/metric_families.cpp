@@ -12,6 +12,7 @@ FamilyResult evaluate_families(const std::vector<EvalSequence>& sequences,
   std::vector<ClearMotResult> c;
   std::vector<IdentityResult> id;
   for (const EvalSequence& s : sequences) {
+    check_type_words(s);
     const MatchedSequence m = preprocess_kitti(s, cls, options);
     FamilyScores f;
     f.sequence = s.name;

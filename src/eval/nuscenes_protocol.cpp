@@ -39,7 +39,7 @@ Data load(const std::vector<EvalSequence>& sequences, const EvalClass& cls) {
   for (const EvalSequence& s : sequences) {
     std::map<int, Frame> frames;
     for (const io::KittiObject& o : s.ground_truth) {
-      if (lower(o.type) == cls.type && o.track_id >= 0) {
+      if (lower(o.type) == cls.type && is_gt_object_id(o.track_id)) {
         frames[o.frame].gt.push_back(&o);
         ++d.gt_count;
       }
@@ -199,9 +199,10 @@ NuscenesResult evaluate_nuscenes(const std::vector<EvalSequence>& sequences,
                                  const NuscenesOptions& o) {
   NuscenesResult r;
   r.cls = cls;
+  for (const EvalSequence& s : sequences) check_type_words(s);
   const Data d = load(sequences, cls);
   if (d.gt_count == 0) return r;
-  r.evaluated = true;
+  r.has_ground_truth = true;
   // Every trajectory (the devkit's accumulate(0.0) is every trajectory for nuScenes' [0, 1] scores).
   const Pass all = accumulate(d, -std::numeric_limits<double>::infinity(), o);
   r.points = nuscenes_recall_grid(all.match_scores, d.gt_count, o);
@@ -229,6 +230,20 @@ NuscenesResult evaluate_nuscenes(const std::vector<EvalSequence>& sequences,
       best_mota = pt.MOTA;
       r.best = pt;
     }
+  }
+  if (!std::isfinite(best_mota)) {
+    // No recall point reached (no match at all): the figures of every trajectory, every GT box a miss.
+    r.best.num_objects = d.gt_count;
+    r.best.matches = all.matches;
+    r.best.switches = all.switches;
+    r.best.FP = all.fp;
+    r.best.FN = all.fn;
+    r.best.recall = static_cast<double>(all.matches) / static_cast<double>(d.gt_count);
+    r.best.MOTA =
+        std::max(0.0, 1.0 - static_cast<double>(all.fn + all.switches + all.fp) / static_cast<double>(d.gt_count));
+    r.best.MOTAR = kNaN;
+    r.best.MOTP_m = kNaN;
+    r.best.threshold = kNaN;
   }
   if (!r.points.empty()) {
     r.AMOTA = motar_sum / static_cast<double>(r.points.size());

@@ -15,6 +15,7 @@ std::vector<FrameDetection> parse_ab3dmot_detections(std::string_view text,
   while (scan.next()) {
     scan.expect_fields(15);
     FrameDetection fd;
+    fd.line = scan.line();
     const long long frame = scan.integer(0, "frame");
     if (frame < 0 || frame > 100'000'000) scan.fail(fmt::format("frame must be in 0..100000000, got {}", frame), 0);
     fd.frame = static_cast<int>(frame);

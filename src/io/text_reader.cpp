@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -26,8 +27,13 @@ std::string quoted(std::string_view s) {
 }  // namespace
 
 std::string read_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ParseError(path, 0, 0, "is a folder, not a file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ParseError(path, 0, 0, "cannot open file");
+  if (!in) {
+    throw ParseError(path, 0, 0,
+                     std::filesystem::exists(path, ec) ? "cannot open file (permission denied?)" : "no such file");
+  }
   std::ostringstream buf;
   buf << in.rdbuf();
   if (in.bad()) throw ParseError(path, 0, 0, "read error");

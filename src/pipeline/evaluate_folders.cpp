@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include <fmt/format.h>
+
 #include "mot3d/io/kitti_tracking.hpp"
 #include "mot3d/io/parse_error.hpp"
 
@@ -27,6 +29,7 @@ std::vector<eval::EvalSequence> read_eval_folders(const fs::path& gt_dir,
     if (entries.empty()) throw io::ParseError(gt_dir.string(), 0, 0, "no ground-truth files (*.txt) found");
   }
   std::vector<eval::EvalSequence> out;
+  std::size_t with_results = 0;
   for (const io::SeqmapEntry& e : entries) {
     eval::EvalSequence s;
     s.name = e.name;
@@ -34,7 +37,10 @@ std::vector<eval::EvalSequence> read_eval_folders(const fs::path& gt_dir,
     s.results_file = (res / (e.name + ".txt")).string();
     if (!fs::is_regular_file(s.gt_file, ec)) throw io::ParseError(s.gt_file, 0, 0, "missing ground-truth file");
     s.ground_truth = io::read_kitti_tracking(s.gt_file);
-    if (fs::exists(s.results_file, ec)) s.tracks = io::read_kitti_tracking(s.results_file);
+    if (fs::exists(s.results_file, ec)) {
+      s.tracks = io::read_kitti_tracking(s.results_file);
+      ++with_results;
+    }
     if (seqmap) {
       s.first_frame = e.first_frame;
       s.n_frames = e.last_frame_plus_one - e.first_frame + 1;  // the devkit counts one frame more
@@ -46,6 +52,12 @@ std::vector<eval::EvalSequence> read_eval_folders(const fs::path& gt_dir,
       s.n_frames = last + 2;
     }
     out.push_back(std::move(s));
+  }
+  if (!out.empty() && with_results == 0) {
+    throw io::ParseError(res.string(), 0, 0,
+                         fmt::format("no results file for any of the {} sequences (looked for {}, ...): is this the "
+                                     "folder `mot3d track --out` wrote?",
+                                     out.size(), out.front().results_file));
   }
   return out;
 }

@@ -24,9 +24,15 @@ std::vector<SequenceDetections> read_detection_folders(const std::vector<fs::pat
   if (folders.empty()) throw io::ParseError("<detections>", 0, 0, "no detection folder given");
   // sequence name -> files holding it, in folder order
   std::map<std::string, std::vector<fs::path>> files;
+  std::vector<fs::path> seen;
   for (const fs::path& dir : folders) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) throw io::ParseError(dir.string(), 0, 0, "not a folder of detection files");
+    const fs::path canonical = fs::weakly_canonical(dir, ec);
+    if (std::find(seen.begin(), seen.end(), canonical) != seen.end()) {
+      throw io::ParseError(dir.string(), 0, 0, "detection folder given twice (its detections would count twice)");
+    }
+    seen.push_back(canonical);
     for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
       if (e.is_regular_file() && e.path().extension() == ".txt") files[e.path().stem().string()].push_back(e.path());
     }
@@ -58,7 +64,7 @@ std::vector<SequenceDetections> read_detection_folders(const std::vector<fs::pat
       if (range != nullptr) {
         for (std::size_t i = 0; i < dets.size(); ++i) {
           if (dets[i].frame < range->first_frame || dets[i].frame >= range->last_frame_plus_one) {
-            throw io::ParseError(p.string(), 0, 0,
+            throw io::ParseError(p.string(), dets[i].line, 1,
                                  fmt::format("frame {} is outside the seqmap's range {}..{} for sequence {}",
                                              dets[i].frame, range->first_frame, range->last_frame_plus_one - 1, name));
           }

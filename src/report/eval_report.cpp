@@ -1,9 +1,12 @@
 #include "mot3d/report/eval_report.hpp"
 
+#include <array>
 #include <cmath>
 #include <iterator>
+#include <limits>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "mot3d/eval/hota.hpp"
@@ -91,7 +94,7 @@ std::string ab3dmot_report(const std::vector<ClassResult>& results, eval::MatchM
   std::string out =
       fmt::format("Processing Result for KITTI {} MOT Benchmark\n", mode == eval::MatchMode::kIou2d ? "2D" : "3D");
   for (const ClassResult& r : results) {
-    if (!r.evaluated) continue;
+    if (!r.has_tracks) continue;  // AB3DMOT evaluates the classes it has results of
     std::string upper = r.cls.name;
     for (char& c : upper) c = static_cast<char>(c >= 'a' && c <= 'z' ? c - 'a' + 'A' : c);
     out += fmt::format(
@@ -108,23 +111,95 @@ namespace {
 
 double pct(double v) { return 100.0 * v; }
 
-struct Row {
+/// The figures of one line of the tables (text and HTML): a class, a sequence or the summary. Rates are
+/// fractions, NaN where undefined.
+struct TableRow {
   std::string name;
-  const ClassResult* kitti;
-  const eval::FamilyScores* fam;
+  double sAMOTA = 0, AMOTA = 0, AMOTP = 0, MOTA = 0, MOTP = 0;
+  std::int64_t IDS = 0, FRAG = 0, FP = 0, FN = 0, TP = 0;
+  double HOTA = 0, DetA = 0, AssA = 0, LocA = 0, IDF1 = 0, MOTA_all = 0;
 };
 
-void table_line(fmt::memory_buffer& out, const Row& r) {
-  auto o = std::back_inserter(out);
-  const ClearMetrics& b = r.kitti->best;
-  const eval::HotaResult& h = r.fam->hota;
-  fmt::format_to(o,
-                 "{:<11} {:7.2f} {:7.2f} {:7.2f} {:7.2f} {:7.2f} {:5d} {:5d} {:6d} {:6d} {:6d} {:7.2f} {:7.2f} {:7.2f} "
-                 "{:7.2f} {:7.2f}\n",
-                 r.name, pct(r.kitti->sAMOTA), pct(r.kitti->AMOTA), pct(r.kitti->AMOTP), pct(b.MOTA), pct(b.MOTP),
-                 b.IDS, b.FRAG, b.FP, b.FN, b.TP, pct(eval::HotaResult::mean(h.HOTA)),
-                 pct(eval::HotaResult::mean(h.DetA)), pct(eval::HotaResult::mean(h.AssA)),
-                 pct(eval::HotaResult::mean(h.LocA)), pct(r.fam->identity.IDF1));
+TableRow make_row(std::string name, const ClassResult& k, const eval::FamilyScores& f) {
+  using eval::HotaResult;
+  const ClearMetrics& b = k.best;
+  return {std::move(name),
+          k.sAMOTA,
+          k.AMOTA,
+          k.AMOTP,
+          b.MOTA,
+          b.MOTP,
+          b.IDS,
+          b.FRAG,
+          b.FP,
+          b.FN,
+          b.TP,
+          HotaResult::mean(f.hota.HOTA),
+          HotaResult::mean(f.hota.DetA),
+          HotaResult::mean(f.hota.AssA),
+          HotaResult::mean(f.hota.LocA),
+          f.identity.IDF1,
+          f.clear.MOTA};
+}
+
+/// Mean of the defined (finite) values; NaN when none is.
+class Mean {
+ public:
+  void add(double v) {
+    if (!std::isfinite(v)) return;
+    sum_ += v;
+    ++n_;
+  }
+  [[nodiscard]] double value() const { return n_ == 0 ? std::numeric_limits<double>::quiet_NaN() : sum_ / n_; }
+
+ private:
+  double sum_ = 0.0;
+  int n_ = 0;
+};
+
+/// The summary over the classes that have ground truth (a class without any has no defined rate): each
+/// rate the mean over those classes where it is defined, counts summed over them. `classes` gets their names.
+TableRow summary_row(const std::vector<eval::ClassEvaluation>& results, std::vector<std::string>& classes) {
+  TableRow s;
+  s.name = "summary";
+  std::array<Mean, 11> m;
+  for (const eval::ClassEvaluation& e : results) {
+    if (!e.kitti.has_ground_truth) continue;
+    classes.push_back(e.kitti.cls.name);
+    const TableRow r = make_row(e.kitti.cls.name, e.kitti, e.families.combined);
+    const std::array<double, 11> rates{r.sAMOTA, r.AMOTA, r.AMOTP, r.MOTA, r.MOTP,    r.HOTA,
+                                       r.DetA,   r.AssA,  r.LocA,  r.IDF1, r.MOTA_all};
+    for (std::size_t i = 0; i < rates.size(); ++i) m[i].add(rates[i]);
+    s.IDS += r.IDS;
+    s.FRAG += r.FRAG;
+    s.FP += r.FP;
+    s.FN += r.FN;
+    s.TP += r.TP;
+  }
+  s.sAMOTA = m[0].value();
+  s.AMOTA = m[1].value();
+  s.AMOTP = m[2].value();
+  s.MOTA = m[3].value();
+  s.MOTP = m[4].value();
+  s.HOTA = m[5].value();
+  s.DetA = m[6].value();
+  s.AssA = m[7].value();
+  s.LocA = m[8].value();
+  s.IDF1 = m[9].value();
+  s.MOTA_all = m[10].value();
+  return s;
+}
+
+/// A percentage with two decimals right-aligned in `width`, or n/a when undefined.
+std::string pct_cell(double v, int width) {
+  return std::isfinite(v) ? fmt::format("{:{}.2f}", pct(v), width) : fmt::format("{:>{}}", "n/a", width);
+}
+
+void table_line(fmt::memory_buffer& out, const TableRow& r) {
+  fmt::format_to(std::back_inserter(out), "{:<11} {} {} {} {} {} {:5d} {:5d} {:6d} {:6d} {:6d} {} {} {} {} {}\n",
+                 r.name, pct_cell(r.sAMOTA, 7), pct_cell(r.AMOTA, 7), pct_cell(r.AMOTP, 7), pct_cell(r.MOTA, 7),
+                 pct_cell(r.MOTP, 7), r.IDS, r.FRAG, r.FP, r.FN, r.TP, pct_cell(r.HOTA, 7), pct_cell(r.DetA, 7),
+                 pct_cell(r.AssA, 7), pct_cell(r.LocA, 7), pct_cell(r.IDF1, 7));
 }
 
 const std::string kHeader =
@@ -152,57 +227,29 @@ std::string summary_table(const std::vector<eval::ClassEvaluation>& results, boo
   fmt::memory_buffer out;
   auto o = std::back_inserter(out);
   fmt::format_to(o, "{}", kHeader);
-  double s = 0, a = 0, p = 0, mota = 0, motp = 0, hota = 0, deta = 0, assa = 0, loca = 0, idf1 = 0;
-  std::int64_t ids = 0, frag = 0, fp = 0, fn = 0, tp = 0;
-  int n = 0;
-  for (const eval::ClassEvaluation& e : results) {
-    if (!e.kitti.evaluated) {
-      fmt::format_to(o, "{:<11} (no tracks of this class in the results: not evaluated)\n", e.kitti.cls.name);
-      continue;
-    }
-    table_line(out, {e.kitti.cls.name, &e.kitti, &e.families.combined});
-    const ClearMetrics& b = e.kitti.best;
-    const eval::HotaResult& h = e.families.combined.hota;
-    s += e.kitti.sAMOTA;
-    a += e.kitti.AMOTA;
-    p += e.kitti.AMOTP;
-    mota += b.MOTA;
-    motp += b.MOTP;
-    hota += eval::HotaResult::mean(h.HOTA);
-    deta += eval::HotaResult::mean(h.DetA);
-    assa += eval::HotaResult::mean(h.AssA);
-    loca += eval::HotaResult::mean(h.LocA);
-    idf1 += e.families.combined.identity.IDF1;
-    ids += b.IDS;
-    frag += b.FRAG;
-    fp += b.FP;
-    fn += b.FN;
-    tp += b.TP;
-    ++n;
-  }
-  if (n > 1) {
-    fmt::format_to(o,
-                   "{:<11} {:7.2f} {:7.2f} {:7.2f} {:7.2f} {:7.2f} {:5d} {:5d} {:6d} {:6d} {:6d} {:7.2f} {:7.2f} "
-                   "{:7.2f} {:7.2f} {:7.2f}\n",
-                   "summary", pct(s / n), pct(a / n), pct(p / n), pct(mota / n), pct(motp / n), ids, frag, fp, fn, tp,
-                   pct(hota / n), pct(deta / n), pct(assa / n), pct(loca / n), pct(idf1 / n));
-  }
+  for (const eval::ClassEvaluation& e : results)
+    table_line(out, make_row(e.kitti.cls.name, e.kitti, e.families.combined));
+  std::vector<std::string> averaged;
+  const TableRow summary = summary_row(results, averaged);
+  if (results.size() > 1) table_line(out, summary);
   if (per_sequence) {
     for (const eval::ClassEvaluation& e : results) {
-      if (!e.kitti.evaluated || e.kitti_per_sequence.size() != e.families.per_sequence.size()) continue;
+      if (e.kitti_per_sequence.size() != e.families.per_sequence.size()) continue;
       fmt::format_to(o, "\n{} per sequence\n{}", e.kitti.cls.name, kHeader);
       for (std::size_t k = 0; k < e.kitti_per_sequence.size(); ++k) {
-        if (!e.kitti_per_sequence[k].evaluated) {
-          fmt::format_to(o, "{:<11} (no tracks)\n", e.families.per_sequence[k].sequence);
-          continue;
-        }
-        table_line(out, {e.families.per_sequence[k].sequence, &e.kitti_per_sequence[k], &e.families.per_sequence[k]});
+        table_line(out,
+                   make_row(e.families.per_sequence[k].sequence, e.kitti_per_sequence[k], e.families.per_sequence[k]));
       }
     }
   }
+  if (results.size() > 1) {
+    fmt::format_to(o, "(summary: rates averaged over {}, counts summed over them{})\n",
+                   averaged.empty() ? "no class (none has ground truth)" : fmt::format("{}", fmt::join(averaged, ", ")),
+                   averaged.size() < results.size() ? "; classes without ground truth are left out" : "");
+  }
   fmt::format_to(o,
-                 "(percentages; sAMOTA AMOTA AMOTP MOTA MOTP IDS FRAG FP FN TP: AB3DMOT's KITTI 3D MOT rules; "
-                 "HOTA DetA AssA LocA IDF1: TrackEval's)\n");
+                 "(percentages; n/a: undefined for the data; sAMOTA AMOTA AMOTP MOTA MOTP IDS FRAG FP FN TP: "
+                 "AB3DMOT's KITTI 3D MOT rules; HOTA DetA AssA LocA IDF1: TrackEval's)\n");
   return fmt::to_string(out);
 }
 
@@ -307,7 +354,8 @@ void add_families(nlohmann::json& j, const eval::FamilyScores& f) {
 
 nlohmann::json class_json(const ClassResult& r, const eval::FamilyScores& f, bool with_curve) {
   nlohmann::json c = metrics_json(r.best);
-  c["evaluated"] = r.evaluated;
+  c["has_ground_truth"] = r.has_ground_truth;
+  c["has_tracks"] = r.has_tracks;
   c["best_threshold"] = number(r.best.threshold);
   c["sAMOTA"] = number(r.sAMOTA);
   c["AMOTA"] = number(r.AMOTA);
@@ -331,63 +379,41 @@ std::string to_json(const std::vector<eval::ClassEvaluation>& results,
                     const eval::EvalOptions& options,
                     bool per_sequence) {
   nlohmann::json classes = nlohmann::json::object();
-  double s = 0, a = 0, p = 0, mota = 0, motp = 0, hota = 0, idf1 = 0;
-  std::int64_t ids = 0, frag = 0, fp = 0, fn = 0;
-  int n = 0;
   for (const eval::ClassEvaluation& e : results) {
-    const ClassResult& r = e.kitti;
-    if (!r.evaluated) {
-      classes[r.cls.name] = {{"evaluated", false}};
-      continue;
-    }
-    nlohmann::json c = class_json(r, e.families.combined, true);
+    nlohmann::json c = class_json(e.kitti, e.families.combined, true);
     if (per_sequence) {
       nlohmann::json seqs = nlohmann::json::object();
-      for (std::size_t k = 0; k < e.families.per_sequence.size(); ++k) {
-        const auto& f = e.families.per_sequence[k];
-        if (k < e.kitti_per_sequence.size() && e.kitti_per_sequence[k].evaluated) {
-          seqs[f.sequence] = class_json(e.kitti_per_sequence[k], f, false);
-        } else {
-          nlohmann::json only;
-          only["evaluated"] = false;
-          add_families(only, f);
-          seqs[f.sequence] = std::move(only);
-        }
+      for (std::size_t k = 0; k < e.families.per_sequence.size() && k < e.kitti_per_sequence.size(); ++k) {
+        seqs[e.families.per_sequence[k].sequence] =
+            class_json(e.kitti_per_sequence[k], e.families.per_sequence[k], false);
       }
       c["sequences"] = std::move(seqs);
     }
-    classes[r.cls.name] = std::move(c);
-    s += r.sAMOTA;
-    a += r.AMOTA;
-    p += r.AMOTP;
-    mota += r.best.MOTA;
-    motp += r.best.MOTP;
-    hota += eval::HotaResult::mean(e.families.combined.hota.HOTA);
-    idf1 += e.families.combined.identity.IDF1;
-    ids += r.best.IDS;
-    frag += r.best.FRAG;
-    fp += r.best.FP;
-    fn += r.best.FN;
-    ++n;
+    classes[e.kitti.cls.name] = std::move(c);
   }
+  std::vector<std::string> averaged;
+  const TableRow s = summary_row(results, averaged);
   nlohmann::json j;
   j["mode"] = mode_name(options.mode);
   j["threshold"] = options.threshold;
   j["compat"] = options.compat == eval::Compat::kAb3dmot2020 ? nlohmann::json("ab3dmot-2020") : nlohmann::json(nullptr);
   j["classes"] = std::move(classes);
-  if (n > 0) {
-    j["summary"] = {{"sAMOTA", number(s / n)},
-                    {"AMOTA", number(a / n)},
-                    {"AMOTP", number(p / n)},
-                    {"MOTA", number(mota / n)},
-                    {"MOTP", number(motp / n)},
-                    {"HOTA", number(hota / n)},
-                    {"IDF1", number(idf1 / n)},
-                    {"IDS", ids},
-                    {"FRAG", frag},
-                    {"FP", fp},
-                    {"FN", fn}};
-  }
+  j["summary"] = {{"classes", averaged},
+                  {"sAMOTA", number(s.sAMOTA)},
+                  {"AMOTA", number(s.AMOTA)},
+                  {"AMOTP", number(s.AMOTP)},
+                  {"MOTA", number(s.MOTA)},
+                  {"MOTP", number(s.MOTP)},
+                  {"HOTA", number(s.HOTA)},
+                  {"DetA", number(s.DetA)},
+                  {"AssA", number(s.AssA)},
+                  {"LocA", number(s.LocA)},
+                  {"IDF1", number(s.IDF1)},
+                  {"IDS", s.IDS},
+                  {"FRAG", s.FRAG},
+                  {"FP", s.FP},
+                  {"FN", s.FN},
+                  {"TP", s.TP}};
   return j.dump(2) + "\n";
 }
 
@@ -396,7 +422,7 @@ std::string curves_csv(const std::vector<eval::ClassEvaluation>& results) {
   auto o = std::back_inserter(out);
   fmt::format_to(o, "class,curve,x,metric,value\n");
   for (const eval::ClassEvaluation& e : results) {
-    if (!e.kitti.evaluated) continue;
+    if (!e.kitti.has_ground_truth) continue;  // no curve: nothing to recall
     const std::string& c = e.kitti.cls.name;
     for (const ClearMetrics& m : e.kitti.curve) {
       for (const auto& [name, v] : {std::pair{"threshold", m.threshold},
@@ -434,7 +460,7 @@ std::vector<std::filesystem::path> plot_curves(const std::vector<eval::ClassEval
   std::vector<std::filesystem::path> written;
   for (const eval::ClassEvaluation& e : results) {
     const ClassResult& r = e.kitti;
-    if (!r.evaluated) continue;
+    if (!r.has_ground_truth) continue;  // no curve: nothing to recall
     const auto save = [&](const std::string& name, Plot plot) {
       const auto path = dir / fmt::format("{}_{}.png", r.cls.name, name);
       write_png(plot, path);
@@ -517,17 +543,16 @@ std::string escape(const std::string& s) {
   return out;
 }
 
-void html_row(fmt::memory_buffer& out, const std::string& name, const ClassResult& k, const eval::FamilyScores& f) {
-  using eval::HotaResult;
-  const ClearMetrics& b = k.best;
-  fmt::format_to(
-      std::back_inserter(out),
-      "<tr><th>{}</th><td>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td><td>{}</td>"
-      "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td>"
-      "<td>{:.2f}</td><td>{:.2f}</td></tr>\n",
-      escape(name), pct(k.sAMOTA), pct(k.AMOTA), pct(k.AMOTP), pct(b.MOTA), pct(b.MOTP), b.IDS, b.FRAG, b.FP, b.FN,
-      b.TP, pct(HotaResult::mean(f.hota.HOTA)), pct(HotaResult::mean(f.hota.DetA)), pct(HotaResult::mean(f.hota.AssA)),
-      pct(HotaResult::mean(f.hota.LocA)), pct(f.identity.IDF1), pct(f.clear.MOTA));
+std::string html_pct(double v) { return std::isfinite(v) ? fmt::format("{:.2f}", pct(v)) : "n/a"; }
+
+void html_row(fmt::memory_buffer& out, const TableRow& r) {
+  fmt::format_to(std::back_inserter(out),
+                 "<tr><th>{}</th><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+                 "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+                 "</tr>\n",
+                 escape(r.name), html_pct(r.sAMOTA), html_pct(r.AMOTA), html_pct(r.AMOTP), html_pct(r.MOTA),
+                 html_pct(r.MOTP), r.IDS, r.FRAG, r.FP, r.FN, r.TP, html_pct(r.HOTA), html_pct(r.DetA),
+                 html_pct(r.AssA), html_pct(r.LocA), html_pct(r.IDF1), html_pct(r.MOTA_all));
 }
 
 const char* kTableHead =
@@ -568,27 +593,24 @@ LocA, IDF1 and MOTA<sub>all</sub> (every box, no score threshold) follow TrackEv
                  escape(title), mode, options.threshold,
                  options.compat == eval::Compat::kAb3dmot2020 ? ", compat ab3dmot-2020" : "");
   fmt::format_to(o, "{}", kTableHead);
-  for (const eval::ClassEvaluation& e : results) {
-    if (e.kitti.evaluated) html_row(out, e.kitti.cls.name, e.kitti, e.families.combined);
-  }
+  for (const eval::ClassEvaluation& e : results)
+    html_row(out, make_row(e.kitti.cls.name, e.kitti, e.families.combined));
+  std::vector<std::string> averaged;
+  const TableRow summary = summary_row(results, averaged);
+  if (results.size() > 1) html_row(out, summary);
   fmt::format_to(o, "</table>\n");
+  if (results.size() > 1) {
+    fmt::format_to(
+        o, "<p class=\"note\">Summary: rates averaged over {}, counts summed over them.</p>\n",
+        averaged.empty() ? "no class (none has ground truth)" : escape(fmt::format("{}", fmt::join(averaged, ", "))));
+  }
+  fmt::format_to(o, "<p class=\"note\">n/a: undefined for the data (no ground truth, or no true positive).</p>\n");
   for (const eval::ClassEvaluation& e : results) {
-    if (!e.kitti.evaluated) {
-      fmt::format_to(o, "<h2>{}</h2><p>No tracks of this class in the results: not evaluated.</p>\n",
-                     escape(e.kitti.cls.name));
-      continue;
-    }
     fmt::format_to(o, "<h2>{}</h2>\n<table>\n{}", escape(e.kitti.cls.name), kTableHead);
-    for (std::size_t k = 0; k < e.families.per_sequence.size(); ++k) {
-      const auto& f = e.families.per_sequence[k];
-      if (k < e.kitti_per_sequence.size() && e.kitti_per_sequence[k].evaluated) {
-        html_row(out, f.sequence, e.kitti_per_sequence[k], f);
-      } else if (k < e.kitti_per_sequence.size()) {
-        fmt::format_to(o, "<tr><th>{}</th><td colspan=\"16\" style=\"text-align:left\">no tracks</td></tr>\n",
-                       escape(f.sequence));
-      }
+    for (std::size_t k = 0; k < e.families.per_sequence.size() && k < e.kitti_per_sequence.size(); ++k) {
+      html_row(out, make_row(e.families.per_sequence[k].sequence, e.kitti_per_sequence[k], e.families.per_sequence[k]));
     }
-    html_row(out, "all", e.kitti, e.families.combined);
+    html_row(out, make_row("all", e.kitti, e.families.combined));
     fmt::format_to(o, "</table>\n<div class=\"plots\">\n");
     for (const auto& p : plots) {
       const std::string file = p.filename().string();
@@ -608,14 +630,17 @@ std::string nuscenes_table(const std::vector<eval::NuscenesResult>& results) {
   fmt::format_to(o, "{:<11} {:>7} {:>9} {:>7} {:>7} {:>9} {:>7} {:>5} {:>6} {:>6}\n", "", "AMOTA", "AMOTP(m)", "MOTA",
                  "MOTAR", "MOTP(m)", "recall", "IDS", "FP", "FN");
   for (const eval::NuscenesResult& r : results) {
-    if (!r.evaluated) {
-      fmt::format_to(o, "{:<11} (no ground truth of this class: not evaluated)\n", r.cls.name);
+    if (!r.has_ground_truth) {
+      fmt::format_to(o, "{:<11} (no ground truth of this class: every figure n/a)\n", r.cls.name);
       continue;
     }
     const eval::NuscenesPoint& b = r.best;
-    fmt::format_to(o, "{:<11} {:7.2f} {:9.3f} {:7.2f} {:7.2f} {:9.3f} {:7.2f} {:5d} {:6d} {:6d}\n", r.cls.name,
-                   pct(r.AMOTA), r.AMOTP_m, pct(b.MOTA), pct(std::isfinite(b.MOTAR) ? b.MOTAR : 0.0), b.MOTP_m,
-                   pct(b.recall), b.switches, b.FP, b.FN);
+    const auto metres = [](double v) {
+      return std::isfinite(v) ? fmt::format("{:9.3f}", v) : fmt::format("{:>9}", "n/a");
+    };
+    fmt::format_to(o, "{:<11} {} {} {} {} {} {} {:5d} {:6d} {:6d}\n", r.cls.name, pct_cell(r.AMOTA, 7),
+                   metres(r.AMOTP_m), pct_cell(b.MOTA, 7), pct_cell(b.MOTAR, 7), metres(b.MOTP_m),
+                   pct_cell(b.recall, 7), b.switches, b.FP, b.FN);
   }
   fmt::format_to(o,
                  "(nuScenes protocol: BEV centre distance matching; AMOTA averages MOTAR over the recall grid "
@@ -639,12 +664,12 @@ std::string nuscenes_json(const std::vector<eval::NuscenesResult>& results, cons
   };
   nlohmann::json classes = nlohmann::json::object();
   for (const eval::NuscenesResult& r : results) {
-    if (!r.evaluated) {
-      classes[r.cls.name] = {{"evaluated", false}};
+    if (!r.has_ground_truth) {
+      classes[r.cls.name] = {{"has_ground_truth", false}};
       continue;
     }
     nlohmann::json c = point(r.best);
-    c["evaluated"] = true;
+    c["has_ground_truth"] = true;
     c["AMOTA"] = number(r.AMOTA);
     c["AMOTP"] = number(r.AMOTP_m);
     nlohmann::json curve = nlohmann::json::array();

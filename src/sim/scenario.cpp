@@ -33,9 +33,11 @@ struct Agent {
 };
 
 int class_id(Kind k) { return k == Kind::kPedestrian ? 1 : k == Kind::kCar ? 2 : 3; }
-const char* class_name(const Agent& a) {
-  if (a.kind == Kind::kCar) return a.van ? "Van" : "Car";
-  return a.kind == Kind::kPedestrian ? "Pedestrian" : "Cyclist";
+/// The ground-truth type word: the dataset's name of the class id (KITTI: Pedestrian, Car, Cyclist;
+/// nuScenes: Pedestrian, Car, Bicycle); some cars are labelled Van.
+std::string class_name(const Agent& a, const Dataset& dataset) {
+  if (a.kind == Kind::kCar && a.van) return "Van";
+  return std::string(dataset.find(class_id(a.kind))->name);
 }
 
 /// Image box of a 3D box, clipped to the image, and the fraction of the unclipped box outside it.
@@ -129,7 +131,8 @@ class Generator {
       }
       add(a);
     }
-    for (int i = 0; i < o_.pedestrians; ++i) {
+    const int pairs = std::min(o_.crossing_pairs, o_.pedestrians / 2);  // crossing pairs count as pedestrians
+    for (int i = 0; i < o_.pedestrians - 2 * pairs; ++i) {
       Agent a{Kind::kPedestrian};
       a.birth = birth_frame();
       const bool left = chance(0.5);
@@ -139,7 +142,7 @@ class Generator {
       a.vx = normal(0.01);
       add(a);
     }
-    for (int i = 0; i < o_.crossing_pairs; ++i) {  // two pedestrians meeting head-on on one line
+    for (int i = 0; i < pairs; ++i) {  // two pedestrians meeting head-on on one line
       const int birth = birth_frame();
       const double z = uniform(8, 25);
       const double speed = uniform(0.1, 0.15);
@@ -200,7 +203,7 @@ class Generator {
     io::KittiObject gt;
     gt.frame = f;
     gt.track_id = a.id;
-    gt.type = class_name(a);
+    gt.type = class_name(a, o_.dataset != nullptr ? *o_.dataset : kitti_dataset());
     // KITTI tracking's truncation levels: 0 (none), 1 (partly), 2 (largely) from the fraction outside the image.
     gt.truncated = proj->second < 0.05 ? 0.0 : proj->second < 0.4 ? 1.0 : 2.0;
     gt.occluded = 0;

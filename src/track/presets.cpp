@@ -23,7 +23,7 @@ TrackerConfig make(AffinityMetric metric, double threshold, MatchAlgorithm algor
 }
 
 ClassConfig entry(const Dataset& d, std::string_view name, const TrackerConfig& config) {
-  return ClassConfig{*d.find(name), config};
+  return ClassConfig{*d.find(name), config, {}};
 }
 
 std::vector<Preset> make_presets() {

@@ -163,11 +163,21 @@ TEST(CliEval, ReproducesTheReferencePrintoutAndWritesEveryOutput) {
   const auto j = nlohmann::json::parse(read_text(dir / "e.json"));
   EXPECT_NEAR(j["classes"]["car"]["sAMOTA"].get<double>(), 0.9328, 5e-5);
   EXPECT_EQ(j["classes"]["car"]["FN"], 788);
-  EXPECT_FALSE(j["classes"]["pedestrian"]["evaluated"].get<bool>());
+  // Pedestrians have ground truth but no tracks here: they score 0 with every box missed, and count in the
+  // summary, which says which classes it averages.
+  const auto& ped = j["classes"]["pedestrian"];
+  EXPECT_TRUE(ped["has_ground_truth"].get<bool>());
+  EXPECT_FALSE(ped["has_tracks"].get<bool>());
+  EXPECT_EQ(ped["sAMOTA"].get<double>(), 0.0);
+  EXPECT_EQ(ped["TP"], 0);
+  EXPECT_GT(ped["FN"].get<int>(), 3000);
+  EXPECT_TRUE(ped["MOTP"].is_null()) << "undefined without a true positive";
+  EXPECT_EQ(j["summary"]["classes"], nlohmann::json({"car", "pedestrian", "cyclist"}));
+  EXPECT_EQ(j["summary"]["FN"].get<int>(), 788 + ped["FN"].get<int>() + j["classes"]["cyclist"]["FN"].get<int>());
   EXPECT_TRUE(fs::exists(dir / "plots/car_sMOTA.png"));
   const std::string csv = read_text(dir / "c.csv");
-  // header + 38 recall points x 9 figures + 19 alphas x 8 figures
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 38 * 9 + 19 * 8);
+  // header + 38 recall points x 9 figures (car) + 19 alphas x 8 figures (car, and the classes without tracks)
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 38 * 9 + 3 * 19 * 8);
 }
 
 TEST(CliEval, BadInputExitsTwo) {
@@ -181,9 +191,9 @@ TEST(CliEval, BadInputExitsTwo) {
   EXPECT_NE(r.out.find("0000.txt:2: track id 1 appears twice in frame 0"), std::string::npos) << r.out;
   write_text(dir / "res/0000.txt", "0 1 Car 0 0 0 100 100 200 200 1.5 1.8 4 0 1.6 10 0\n");
   r = run_command(kCli + " eval --gt " + (dir / "gt").string() + " --results " + (dir / "res").string() +
-                  " --classes car,truck");
+                  " --classes car,boat");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.out.find("unknown evaluation class \"truck\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown evaluation class \"boat\""), std::string::npos) << r.out;
   write_text(dir / "res/0000.txt", "0 1 Car 0 0 0 100 100 200 200 1.5 1.8 4 0 1.6 10 x\n");
   r = run_command(kCli + " eval --gt " + (dir / "gt").string() + " --results " + (dir / "res").string());
   EXPECT_EQ(r.status, 2);

@@ -1,5 +1,8 @@
 #include "mot3d/eval/kitti_eval.hpp"
 
+#include <cmath>
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include "mot3d/io/parse_error.hpp"
@@ -33,8 +36,8 @@ EvalSequence seq(int frames, std::vector<io::KittiObject> gt, std::vector<io::Ki
 }
 
 ClearMetrics at_no_threshold(const std::vector<EvalSequence>& s, EvalOptions o = {}) {
-  const ClassResult r = evaluate_class(s, kitti_eval_class("car"), o);
-  EXPECT_TRUE(r.evaluated);
+  const ClassResult r = evaluate_class(s, eval_class("car"), o);
+  EXPECT_TRUE(r.has_tracks);
   // The first recall point is past every trajectory here (one confidence), so the best pass is the full set.
   return r.best;
 }
@@ -47,7 +50,7 @@ TEST(KittiEval, PerfectTrackingScoresOne) {
     trk.push_back(obj(f, 5, 0, 10 + 0.1 * f));
     trk.push_back(obj(f, 6, 8, 30));
   }
-  const ClassResult r = evaluate_class({seq(100, gt, trk)}, kitti_eval_class("car"), {});
+  const ClassResult r = evaluate_class({seq(100, gt, trk)}, eval_class("car"), {});
   EXPECT_DOUBLE_EQ(r.best.MOTA, 1.0);
   EXPECT_DOUBLE_EQ(r.best.MOTP, 1.0);
   EXPECT_EQ(r.best.TP, 200);
@@ -67,7 +70,7 @@ TEST(KittiEval, FewTruePositivesReachOnlyPartOfTheGrid) {
     gt.push_back(obj(f, 0, 0, 10 + 0.1 * f));
     trk.push_back(obj(f, 5, 0, 10 + 0.1 * f));
   }
-  const ClassResult r = evaluate_class({seq(20, gt, trk)}, kitti_eval_class("car"), {});
+  const ClassResult r = evaluate_class({seq(20, gt, trk)}, eval_class("car"), {});
   EXPECT_EQ(r.curve.size(), 19u);
   EXPECT_NEAR(r.sAMOTA, 19.0 / 40.0, 1e-12);
 }
@@ -194,7 +197,7 @@ TEST(KittiEval, MaximumRecallBelowOneLeavesHighRecallPointsAtZero) {
     gt.push_back(obj(f, 1, 8, 30));
     trk.push_back(obj(f, 5, 0, 10 + 0.1 * f, "Car", 0.9));
   }
-  const ClassResult r = evaluate_class({seq(100, gt, trk)}, kitti_eval_class("car"), {});
+  const ClassResult r = evaluate_class({seq(100, gt, trk)}, eval_class("car"), {});
   ASSERT_EQ(r.curve.size(), 20u);
   EXPECT_NEAR(r.curve.back().recall_point, 0.5, 1e-9);
   // At r = 0.5 with FN = 100 of 200: sMOTA = 1 - (100 - 0.5 * 200) / (0.5 * 200) = 1.
@@ -210,7 +213,7 @@ TEST(KittiEval, ConfidenceThresholdsDropLowScoringTrajectories) {
     trk.push_back(obj(f, 5, 0, 10 + f, "Car", 0.9));
     trk.push_back(obj(f, 6, -20, 40, "Car", 0.1));  // a false track with a low mean score
   }
-  const ClassResult r = evaluate_class({seq(10, gt, trk)}, kitti_eval_class("car"), {});
+  const ClassResult r = evaluate_class({seq(10, gt, trk)}, eval_class("car"), {});
   EXPECT_EQ(r.curve.front().FP, 0);  // the threshold 0.9 drops the false track
   EXPECT_DOUBLE_EQ(r.best.MOTA, 1.0);
   EXPECT_DOUBLE_EQ(r.best.threshold, 0.9);
@@ -234,8 +237,8 @@ TEST(KittiEval, CompatReproducesTheScoreDriftAndTheDefaultDoesNot) {
   ASSERT_LT(again / 11.0, mean) << "the premise of this test: the re-averaged mean drifts down";
   EvalOptions compat;
   compat.compat = Compat::kAb3dmot2020;
-  const ClassResult c = evaluate_class({seq(11, gt, trk)}, kitti_eval_class("car"), compat);
-  const ClassResult d = evaluate_class({seq(11, gt, trk)}, kitti_eval_class("car"), {});
+  const ClassResult c = evaluate_class({seq(11, gt, trk)}, eval_class("car"), compat);
+  const ClassResult d = evaluate_class({seq(11, gt, trk)}, eval_class("car"), {});
   ASSERT_EQ(c.curve.size(), 10u);
   ASSERT_EQ(d.curve.size(), 10u);
   EXPECT_DOUBLE_EQ(c.curve.front().threshold, mean);
@@ -259,7 +262,7 @@ TEST(KittiEval, DuplicateIdsAndFramesOutsideTheSeqmapAreErrors) {
     std::vector<io::KittiObject> t = trk;
     for (std::size_t i = 0; i < t.size(); ++i) t[i].line = static_cast<int>(i + 1);
     try {
-      (void)evaluate_class({seq(3, {obj(0, 0, 0, 10)}, t)}, kitti_eval_class("car"), {});
+      (void)evaluate_class({seq(3, {obj(0, 0, 0, 10)}, t)}, eval_class("car"), {});
     } catch (const io::ParseError& e) {
       return std::string(e.what());
     }
@@ -268,13 +271,75 @@ TEST(KittiEval, DuplicateIdsAndFramesOutsideTheSeqmapAreErrors) {
   EXPECT_EQ(error_of({obj(0, 5, 0, 10), obj(0, 5, 3, 10)}), "res/0000.txt:2: track id 5 appears twice in frame 0");
   EXPECT_EQ(error_of({obj(3, 5, 0, 10)}),
             "res/0000.txt:1:1: frame 3 is outside sequence 0000's range 0..2 in the seqmap");
-  EXPECT_EQ(error_of({obj(0, 5, 0, 10, "Bus")}), "res/0000.txt:1: unknown object type \"Bus\" in tracking results");
-  EXPECT_THROW((void)kitti_eval_class("truck"), std::invalid_argument);
+  EXPECT_EQ(error_of({obj(0, 5, 0, 10, "Boat")}), "res/0000.txt:1:3: unknown object type \"Boat\" in tracking results");
+  EXPECT_THROW((void)eval_class("boat"), std::invalid_argument);
 }
 
-TEST(KittiEval, ClassWithoutTracksIsNotEvaluated) {
-  const ClassResult r = evaluate_class({seq(2, {obj(0, 0, 0, 10)}, {})}, kitti_eval_class("car"), {});
-  EXPECT_FALSE(r.evaluated);
+TEST(KittiEval, ClassWithGroundTruthAndNoTracksScoresZeroWithEveryBoxMissed) {
+  const ClassResult r = evaluate_class({seq(3, {obj(0, 0, 0, 10), obj(1, 0, 0, 10)}, {})}, eval_class("car"), {});
+  EXPECT_TRUE(r.has_ground_truth);
+  EXPECT_FALSE(r.has_tracks);
+  EXPECT_EQ(r.sAMOTA, 0.0);
+  EXPECT_EQ(r.AMOTA, 0.0);
+  EXPECT_EQ(r.best.FN, 2);
+  EXPECT_EQ(r.best.TP, 0);
+  EXPECT_EQ(r.best.MOTA, 0.0);
+  EXPECT_TRUE(std::isnan(r.best.MOTP)) << "no true positive: MOTP is undefined";
+  EXPECT_EQ(r.best.recall, 0.0);
+  EXPECT_TRUE(std::isnan(r.best.precision)) << "no tracker box: precision is undefined";
+}
+
+TEST(KittiEval, ClassWithoutGroundTruthHasUndefinedRatesAndCountsItsFalsePositives) {
+  const ClassResult r = evaluate_class({seq(3, {}, {obj(0, 5, 0, 10), obj(1, 5, 0, 10)})}, eval_class("car"), {});
+  EXPECT_FALSE(r.has_ground_truth);
+  EXPECT_TRUE(r.has_tracks);
+  EXPECT_TRUE(std::isnan(r.sAMOTA) && std::isnan(r.AMOTA) && std::isnan(r.AMOTP));
+  EXPECT_TRUE(std::isnan(r.best.MOTA)) << "MOTA has no ground truth to divide by: undefined, not -inf";
+  EXPECT_TRUE(std::isnan(r.best.recall));
+  EXPECT_EQ(r.best.FP, 2);
+  EXPECT_EQ(r.best.precision, 0.0);
+}
+
+TEST(KittiEval, ScoresFarBelowZeroCountInTheDefaultMode) {
+  // Any finite score is a confidence: a shift of every score leaves the default mode's figures unchanged.
+  std::vector<io::KittiObject> gt, trk;
+  for (int f = 0; f < 5; ++f) {
+    gt.push_back(obj(f, 0, 0, 10));
+    trk.push_back(obj(f, 7, 0, 10, "Car", 0.5));
+  }
+  const ClassResult base = evaluate_class({seq(6, gt, trk)}, eval_class("car"), {});
+  for (io::KittiObject& t : trk) *t.score -= 20000.0;
+  const ClassResult shifted = evaluate_class({seq(6, gt, trk)}, eval_class("car"), {});
+  EXPECT_EQ(base.best.TP, 5);
+  EXPECT_EQ(shifted.best.TP, 5);
+  EXPECT_EQ(shifted.sAMOTA, base.sAMOTA);
+  EXPECT_EQ(shifted.best.MOTA, base.best.MOTA);
+  EvalOptions compat;
+  compat.compat = Compat::kAb3dmot2020;  // keeps the reference's -10000 sentinel: such tracks are never counted
+  EXPECT_EQ(evaluate_class({seq(6, gt, trk)}, eval_class("car"), compat).best.TP, 0);
+}
+
+TEST(KittiEval, NegativeTrackIdsAreTrajectoriesLikeAnyOther) {
+  std::vector<io::KittiObject> gt, trk;
+  for (int f = 0; f < 4; ++f) {
+    gt.push_back(obj(f, 3, 0, 10));
+    trk.push_back(obj(f, -5, 0, 10));
+  }
+  const ClassResult r = evaluate_class({seq(5, gt, trk)}, eval_class("car"), {});
+  EXPECT_EQ(r.best.TP, 4);
+  EXPECT_EQ(r.best.MOTA, 1.0);
+}
+
+TEST(KittiEval, ValidateRefusesUnusableThresholds) {
+  for (const double t : {-1.0, 0.0, 1.5, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    EvalOptions o;
+    o.threshold = t;
+    EXPECT_THROW(validate(o), std::invalid_argument) << t;
+  }
+  EvalOptions dist;
+  dist.mode = MatchMode::kDistance;
+  dist.threshold = 4.0;
+  EXPECT_NO_THROW(validate(dist));
 }
 
 }  // namespace

@@ -60,8 +60,8 @@ TEST(NuscenesProtocol, PerfectTrackingAndASwitch) {
     s.ground_truth.push_back(obj(f, 0, 0, 10 + 0.1 * f));
     s.tracks.push_back(obj(f, f < 50 ? 5 : 6, 0.5, 10 + 0.1 * f));  // 0.5 m off; new ID halfway
   }
-  const NuscenesResult r = evaluate_nuscenes({s}, kitti_eval_class("car"));
-  ASSERT_TRUE(r.evaluated);
+  const NuscenesResult r = evaluate_nuscenes({s}, eval_class("car"));
+  ASSERT_TRUE(r.has_ground_truth);
   EXPECT_EQ(r.best.switches, 1);
   EXPECT_EQ(r.best.matches, 99);
   EXPECT_EQ(r.best.FP, 0);
@@ -81,9 +81,9 @@ TEST(NuscenesProtocol, DistanceThresholdDecidesMatches) {
   s.ground_truth.push_back(obj(0, 0, 0, 10));
   s.tracks.push_back(obj(0, 5, 2.5, 10));
   NuscenesOptions o;
-  EXPECT_EQ(evaluate_nuscenes({s}, kitti_eval_class("car"), o).points.front().reached, false);
+  EXPECT_EQ(evaluate_nuscenes({s}, eval_class("car"), o).points.front().reached, false);
   o.distance_threshold_m = 3.0;
-  const auto r = evaluate_nuscenes({s}, kitti_eval_class("car"), o);
+  const auto r = evaluate_nuscenes({s}, eval_class("car"), o);
   EXPECT_TRUE(r.points.front().reached);
   EXPECT_EQ(r.best.matches, 1);
 }

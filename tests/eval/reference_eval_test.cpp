@@ -29,7 +29,7 @@ std::vector<eval::ClassResult> evaluate(const fs::path& data,
   const auto seqs = read_eval_folders(data / "kitti/label_02", results, seqmap);
   if (n_seq != nullptr) *n_seq = seqs.size();
   std::vector<eval::ClassResult> out;
-  for (const auto& c : classes) out.push_back(eval::evaluate_class(seqs, eval::kitti_eval_class(c), o));
+  for (const auto& c : classes) out.push_back(eval::evaluate_class(seqs, eval::eval_class(c), o));
   return out;
 }
 
@@ -103,7 +103,7 @@ TEST(ReferenceEval, TrackThenEvaluateGivesThePublishedFigures) {
     eval::EvalOptions ot;
     ot.threshold = t;
     const auto rt = evaluate(data, dir.path(), ot, {"car"});
-    EXPECT_TRUE(rt[0].evaluated);
+    EXPECT_TRUE(rt[0].has_tracks);
     EXPECT_LT(rt[0].sAMOTA, d[0].sAMOTA) << "a stricter IoU threshold cannot score higher";
   }
 }
@@ -151,7 +151,7 @@ TEST(ReferenceEval, HotaClearIdentityEqualTrackEvalIn2d) {
   eval::EvalOptions o;
   o.mode = eval::MatchMode::kIou2d;
   o.threshold = 0.5;
-  const eval::FamilyResult r = eval::evaluate_families(seqs, eval::kitti_eval_class("car"), o);
+  const eval::FamilyResult r = eval::evaluate_families(seqs, eval::eval_class("car"), o);
   const auto& c = r.combined;
   using H = eval::HotaResult;
   const std::map<std::string, double> got{{"HOTA", 100 * H::mean(c.hota.HOTA)},

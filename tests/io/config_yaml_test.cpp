@@ -1,8 +1,11 @@
 #include "mot3d/io/config_yaml.hpp"
 
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include "mot3d/io/parse_error.hpp"
+#include "mot3d/pipeline/track_run.hpp"
 
 namespace mot3d::io {
 namespace {
@@ -57,14 +60,62 @@ TEST(ConfigYaml, ErrorsNameLineAndColumn) {
             "cfg.yaml:3:19: min_hits must be an integer, got \"three\"");
   EXPECT_EQ(error_of("preset: kitti-2020\nclasses:\n  Truck: {}\n"),
             "cfg.yaml:3:3: unknown class \"Truck\" for dataset kitti");
-  EXPECT_EQ(error_of("preset: kitti-2020\nclasses:\n  Car: {threshold: 2}\n"),
-            "cfg.yaml:3:8: class Car: threshold for iou_3d must be in (0, 1], got 2");
   EXPECT_EQ(error_of("preset: kitti-2020\nclasss: {}\n"),
             "cfg.yaml:2:1: unknown key \"classs\" (preset, dataset, default, classes)");
   EXPECT_EQ(error_of("preset: kitti-1999\n"), "cfg.yaml:1:9: unknown preset \"kitti-1999\"");
   EXPECT_EQ(error_of("classes: {}\n"), "cfg.yaml: needs a preset or a dataset");
   EXPECT_EQ(error_of("preset: [unclosed\n"), "cfg.yaml:2:1: end of sequence flow not found");
   EXPECT_EQ(error_of("- a\n- b\n"), "cfg.yaml: a tracker config must be a YAML map");
+}
+
+TEST(ConfigYaml, DuplicateKeysAreRefusedAtEveryLevel) {
+  // yaml-cpp keeps both entries, and which one wins differs by level: refuse them all.
+  EXPECT_EQ(error_of("preset: kitti-2020\nclasses:\n  Car: {threshold: 0.5, threshold: 0.9}\n"),
+            "cfg.yaml:3:25: duplicate key \"threshold\"");
+  EXPECT_EQ(error_of("preset: kitti-2020\nclasses: {}\nclasses: {Car: {}}\n"),
+            "cfg.yaml:3:1: duplicate key \"classes\"");
+  EXPECT_EQ(error_of("dataset: kitti\ndataset: nuscenes\nclasses: {Car: {}}\n"),
+            "cfg.yaml:2:1: duplicate key \"dataset\"");
+  EXPECT_EQ(error_of("preset: kitti-2020\nclasses:\n  Car: {}\n  car: {}\n"), "cfg.yaml:4:3: duplicate key \"car\"");
+  EXPECT_EQ(error_of("preset: kitti-2020\ndefault: {noise: {process_variance: 1, process_variance: 2}}\n"),
+            "cfg.yaml:2:40: duplicate key \"process_variance\"");
+}
+
+TEST(ConfigYaml, KeysThatAreNotPlainNamesAreBadInput) {
+  EXPECT_EQ(error_of("preset: kitti-2020\nclasses: {? [a, b] : {}}\n"),
+            "cfg.yaml:2:13: a key must be a plain name, not a list or a map");
+  EXPECT_EQ(error_of("{? {x: 1} : 2}\n"), "cfg.yaml:1:4: a key must be a plain name, not a list or a map");
+}
+
+TEST(ConfigYaml, ClassesAreValidatedWhenUsedAndNameTheirConfigLine) {
+  // kitti-2022's Pedestrian (giou_3d -0.4) cannot take the default's metric: only a run that tracks
+  // Pedestrian fails, at the line that set it.
+  const Preset p = parse_tracker_config(
+      "preset: kitti-2022\ndefault: {metric: iou_3d}\nclasses:\n  Car: {threshold: 0.5}\n", "cfg.yaml");
+  EXPECT_NO_THROW((void)select_classes(p, {"Car"}));
+  try {
+    (void)select_classes(p, {"Car", "Pedestrian"});
+    ADD_FAILURE() << "expected a ParseError";
+  } catch (const ParseError& e) {
+    EXPECT_STREQ(e.what(), "cfg.yaml:2:10: class Pedestrian: threshold for iou_3d must be in (0, 1], got -0.4");
+  }
+  const Preset q = parse_tracker_config("preset: kitti-2020\nclasses:\n  Car: {threshold: 2}\n", "cfg.yaml");
+  try {
+    (void)select_classes(q, {});
+    ADD_FAILURE() << "expected a ParseError";
+  } catch (const ParseError& e) {
+    EXPECT_STREQ(e.what(), "cfg.yaml:3:8: class Car: threshold for iou_3d must be in (0, 1], got 2");
+  }
+  EXPECT_THROW((void)select_classes(q, {"Pedestrian", "pedestrian"}), std::invalid_argument);
+}
+
+TEST(ConfigYaml, AFolderIsNotAConfig) {
+  try {
+    (void)read_tracker_config(std::filesystem::temp_directory_path().string());
+    ADD_FAILURE() << "expected a ParseError";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a folder, not a file"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -102,7 +102,7 @@ TEST(Detections, MissingFileIsAnErrorNamingIt) {
     (void)read_ab3dmot_detections("/nonexistent/0001.txt", kitti_dataset());
     FAIL();
   } catch (const ParseError& e) {
-    EXPECT_STREQ(e.what(), "/nonexistent/0001.txt: cannot open file");
+    EXPECT_STREQ(e.what(), "/nonexistent/0001.txt: no such file");
     EXPECT_EQ(e.line(), 0);
   }
 }

@@ -11,8 +11,8 @@ namespace {
 
 eval::ClassResult sample() {
   eval::ClassResult r;
-  r.cls = eval::kitti_eval_class("car");
-  r.evaluated = true;
+  r.cls = eval::eval_class("car");
+  r.has_ground_truth = r.has_tracks = true;
   for (int k = 1; k <= 3; ++k) {
     eval::ClearMetrics m;
     m.threshold = k == 2 ? 10.0 : 10.0 - k;
@@ -67,7 +67,7 @@ eval::ClassEvaluation small_evaluation() {
       }
     }
   }
-  return eval::evaluate_all({s}, eval::kitti_eval_class("car"), eval::EvalOptions{}, true);
+  return eval::evaluate_all({s}, eval::eval_class("car"), eval::EvalOptions{}, true);
 }
 
 TEST(EvalReport, JsonHasEveryFigureAndNullForNonFinite) {
@@ -119,7 +119,7 @@ TEST(EvalReport, CurvesCsvPlotsAndHtml) {
 TEST(EvalReport, SummaryAveragesRatesAndSumsCounts) {
   auto a = small_evaluation();
   auto b = small_evaluation();
-  b.kitti.cls = eval::kitti_eval_class("cyclist");
+  b.kitti.cls = eval::eval_class("cyclist");
   const std::string t = summary_table({a, b}, true);
   EXPECT_NE(t.find("summary"), std::string::npos);
   EXPECT_NE(t.find("car per sequence"), std::string::npos);

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mot3d/eval/eval_class.hpp"
 #include "mot3d/io/kitti_tracking.hpp"
 
 namespace mot3d::eval {
@@ -26,20 +27,9 @@ enum class Compat {
   kAb3dmot2020,  ///< AB3DMOT 2020: scores re-averaged on every pass (drift), match flags kept across passes
 };
 
-/// The object class evaluated, with the GT types that count as it and its neighbouring class (matched
-/// but never counted as FN or FP).
-struct EvalClass {
-  std::string name;       ///< car, pedestrian or cyclist (lower case, as printed)
-  std::string type;       ///< the KITTI type word of the class, lower case
-  std::string neighbour;  ///< lower-case neighbouring type (van, person_sitting) or empty
-};
-
-/// The KITTI classes: car (Van neighbouring), pedestrian (Person_sitting), cyclist. Case-insensitive;
-/// throws std::invalid_argument for another name.
-[[nodiscard]] EvalClass kitti_eval_class(std::string_view name);
-
 struct EvalOptions {
   MatchMode mode = MatchMode::kIou3d;
+  /// IoU modes: in (0, 1]; distance mode: positive metres. validate() checks it.
   double threshold = 0.25;  ///< IoU (unitless) or distance (metres), see MatchMode
   Compat compat = Compat::kNone;
   int max_truncation = 0;    ///< GT truncated more than this is ignored
@@ -63,8 +53,15 @@ struct EvalSequence {
   std::vector<io::KittiObject> tracks;
 };
 
+/// Throws std::invalid_argument naming the field when `options` cannot be evaluated: a threshold that is
+/// not finite, not positive, or above 1 for an IoU mode; recall_points < 1; negative ignore limits.
+void validate(const EvalOptions& options);
+
 /// CLEAR MOT and related figures of one pass (one score threshold). Rates are fractions, as the
-/// reference prints them.
+/// reference prints them. A figure that is undefined for the data is NaN (the reports print n/a, JSON
+/// null): MOTA, MODA, MOTAL, sMOTA and recall without ground truth (no non-ignored GT box); MOTP and MODP
+/// without a true positive; precision without a tracker box; F1 when recall or precision is undefined;
+/// MT, PT, ML without a counted GT trajectory; FAR without frames.
 struct ClearMetrics {
   double threshold = 0.0;     ///< trajectories whose confidence is below it were dropped
   double recall_point = 1.0;  ///< the nominal recall r of this pass (sMOTA's r)
@@ -91,16 +88,26 @@ struct ClassResult {
   EvalClass cls;
   std::vector<ClearMetrics> curve;  ///< one pass per recall point reached, recall ascending
   ClearMetrics best;                ///< the pass at the sampled threshold with the best MOTA
+  /// Sums over the recall points / recall_points (unreached points count 0); NaN without ground truth.
+  /// A class with ground truth and no tracks scores 0 with every GT box a miss.
   double sAMOTA = 0, AMOTA = 0, AMOTP = 0;
-  bool evaluated = false;  ///< false when the results hold no trajectory of the class
+  bool has_ground_truth = false;  ///< some GT box of the class is not ignored (the figures are defined)
+  bool has_tracks = false;        ///< the results hold a trajectory of the class
 };
 
-/// Evaluates one class over the sequences. Throws io::ParseError for duplicate (frame, id) rows in the
-/// results, a frame outside a sequence's range, or an unknown type word; std::invalid_argument for a bad
-/// option. Deterministic; never allocates per pass more than the frame's scratch.
+/// Evaluates one class over the sequences. Every pass keeps the trajectories whose confidence (mean score)
+/// is at least the pass's threshold; the first pass keeps all of them (threshold minus infinity, so any
+/// finite score counts; compat ab3dmot-2020 keeps the reference's sentinel -10000). Throws io::ParseError
+/// for duplicate (frame, id) rows in the results, a frame outside a sequence's range, or an unknown type
+/// word (see is_known_type); std::invalid_argument for bad options (see validate). Deterministic; never allocates per
+/// pass more than the frame's scratch.
 [[nodiscard]] ClassResult evaluate_class(const std::vector<EvalSequence>& sequences,
                                          const EvalClass& cls,
                                          const EvalOptions& options);
+
+/// Checks every row's type word (is_known_type; DontCare is not a result type). Throws io::ParseError
+/// naming the file and line of the first bad one. Every protocol calls it on its input.
+void check_type_words(const EvalSequence& sequence);
 
 /// The recall-grid thresholds (AB3DMOT's getThresholds): `scores` are the confidences of the true
 /// positives at no threshold, `num_gt` = TP + FN there. Returns (threshold, nominal recall) pairs, the

@@ -37,11 +37,11 @@ struct NuscenesPoint {
 
 struct NuscenesResult {
   EvalClass cls;
-  bool evaluated = false;  ///< false without GT of the class
+  bool has_ground_truth = false;  ///< false without GT of the class (then every figure is undefined)
   std::vector<NuscenesPoint> points;
   double AMOTA = 0.0;
   double AMOTP_m = 0.0;  ///< metres, lower is better
-  NuscenesPoint best;    ///< the reached point with the highest MOTA
+  NuscenesPoint best;    ///< the reached point with the highest MOTA; with none reached, every trajectory
 };
 
 /// MOTAR of one pass: max(0, 1 - (misses + switches + FP - (1 - r) P) / (r P)) with r = matches / P;

@@ -22,8 +22,11 @@ namespace mot3d::io {
 /// Class fields: metric, threshold, algorithm, min_hits, max_age, orientation_correction,
 /// angular_velocity, and noise: {initial_variance, initial_velocity_variance, process_variance,
 /// process_velocity_variance, measurement_variance}. Without a preset, a class starts from TrackerConfig's
-/// defaults. Unknown keys, unknown classes, wrong types and configs that fail validate() throw ParseError
-/// with the line and column of the offending node.
+/// defaults. Unknown keys, unknown classes, wrong types, duplicate keys (a class named twice, in any case,
+/// too) and keys that are not plain names throw ParseError with the line and column of the offending node.
+/// The classes' settings are not validated here but where a class is used (select_classes in
+/// pipeline/track_run.hpp), so that a run is stopped only by the classes it tracks; each ClassConfig's
+/// `source` names the config entry that set it last, for that error.
 [[nodiscard]] Preset parse_tracker_config(std::string_view yaml_text, const std::string& file_name);
 [[nodiscard]] Preset read_tracker_config(const std::string& path);
 

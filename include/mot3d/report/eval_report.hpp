@@ -21,8 +21,9 @@ namespace mot3d::report {
                                          std::size_t sequences);
 
 /// A compact table: one line per class (sAMOTA AMOTA AMOTP and the best-MOTA figures, HOTA, DetA, AssA,
-/// LocA, IDF1), then the summary over classes (rates averaged, counts summed); with `per_sequence` a
-/// second table per class and sequence.
+/// LocA, IDF1), then the summary over the classes that have ground truth (each rate averaged over those
+/// classes where it is defined, counts summed over them; a note names them); with `per_sequence` a second
+/// table per class and sequence. Undefined figures print as n/a.
 [[nodiscard]] std::string summary_table(const std::vector<eval::ClassEvaluation>& results, bool per_sequence = false);
 
 /// Every figure per class under its conventional name (fractions): the KITTI / AB3DMOT ones as printed
@@ -30,7 +31,9 @@ namespace mot3d::report {
 /// num_gt, ...) with each recall point under "curve"; HOTA, DetA, AssA, DetRe, DetPr, AssRe, AssPr, LocA,
 /// OWTA, HOTA(0), LocA(0), HOTALocA(0) (means over alpha; per alpha under "hota_alpha"); IDF1, IDR, IDP,
 /// IDTP, IDFN, IDFP; TrackEval's all-box CLEAR under "clear_all_boxes"; with `per_sequence` the same per
-/// sequence under "sequences". Non-finite values are null.
+/// sequence under "sequences"; `has_ground_truth` and `has_tracks` per class and sequence. "summary" holds
+/// the averaged rates and summed counts and, under "classes", the classes they cover (those with ground
+/// truth). An undefined figure (no ground truth, no true positive: see eval::ClearMetrics) is null.
 [[nodiscard]] std::string to_json(const std::vector<eval::ClassEvaluation>& results,
                                   const eval::EvalOptions& options,
                                   bool per_sequence = false);

@@ -17,11 +17,13 @@ namespace mot3d::sim {
 struct ScenarioOptions {
   std::uint64_t seed = 2020;
   int sequences = 4;
-  int frames = 150;  ///< frames per sequence
-  int cars = 14;     ///< objects of each class appearing over a sequence
-  int pedestrians = 8;
+  int frames = 150;      ///< frames per sequence
+  int cars = 14;         ///< objects of each class appearing over a sequence
+  int pedestrians = 12;  ///< all pedestrians, the crossing pairs' included
   int cyclists = 4;
-  int crossing_pairs = 2;     ///< pairs of pedestrians walking through each other (ID-switch traps)
+  /// Pairs of pedestrians walking through each other (ID-switch traps), taken from `pedestrians`
+  /// (at most pedestrians / 2 pairs).
+  int crossing_pairs = 2;
   double van_fraction = 0.1;  ///< cars labelled Van in the ground truth (detected as Car)
   double miss_rate = 0.1;     ///< probability that a visible object is not detected in a frame
   double false_positives_per_frame = 0.6;
@@ -30,6 +32,8 @@ struct ScenarioOptions {
   double yaw_noise_rad = 0.05;     ///< standard deviation of detected yaw
   double yaw_flip_rate = 0.03;     ///< probability that a detection's heading is reversed (yaw + pi)
   double max_range_m = 60.0;       ///< objects farther than this (z) are neither labelled nor detected
+  /// The dataset whose class words label the ground truth (class ids 1, 2, 3); nullptr: KITTI.
+  const Dataset* dataset = nullptr;
 };
 
 /// One generated sequence.

@@ -35,10 +35,19 @@ struct Dataset {
 /// "kitti" or "nuscenes" (case-insensitive), or nullptr.
 [[nodiscard]] const Dataset* find_dataset(std::string_view name) noexcept;
 
+/// Where a class's settings were last set in a config file (empty `file` for a built-in preset), so an
+/// error found when the class is used can name the line.
+struct ConfigSource {
+  std::string file;
+  int line = 0;    ///< 1-based, 0 when unknown
+  int column = 0;  ///< 1-based, 0 when unknown
+};
+
 /// The tracker settings for one class.
 struct ClassConfig {
   ObjectClass object_class;
   TrackerConfig config;
+  ConfigSource source;  ///< see ConfigSource
 };
 
 /// A named set of per-class settings over one dataset's classes.

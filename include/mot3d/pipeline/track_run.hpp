@@ -1,0 +1,56 @@
+#pragma once
+/// \file
+/// One tracking run as `mot3d track` and the Python module's track_sequences() make it: resolve the preset
+/// or config, choose and validate the classes, read the detection folders, track, write the results, and
+/// sum it up. Both front ends call this, so every check is made by one rule.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mot3d/pipeline/track_sequences.hpp"
+
+namespace mot3d {
+
+/// The preset named `preset_name`, or the config read from `config_path` (both given: std::invalid_argument;
+/// neither: kitti-2020). std::invalid_argument for an unknown preset name (listing the known ones),
+/// io::ParseError for a bad config file.
+[[nodiscard]] Preset resolve_preset(const std::optional<std::string>& preset_name,
+                                    const std::optional<std::filesystem::path>& config_path);
+
+/// The classes to run: all of the preset's (empty `names`), or the named ones in the named order
+/// (case-insensitive). Each chosen class's settings are validated here: a bad one throws io::ParseError at
+/// the config entry that set it (ClassConfig::source), or std::invalid_argument for a built-in preset.
+/// std::invalid_argument for a class the preset does not configure or one named twice.
+[[nodiscard]] std::vector<ClassConfig> select_classes(const Preset& preset, const std::vector<std::string>& names);
+
+/// What to track and where to write it; mirrors `mot3d track`'s arguments.
+struct TrackRequest {
+  std::vector<std::filesystem::path> detections;  ///< folders of <seq>.txt; each at most once
+  std::filesystem::path out;                      ///< results go to out/data/<seq>.txt
+  std::optional<std::string> preset;              ///< exclusive with config; neither: kitti-2020
+  std::optional<std::filesystem::path> config;
+  std::vector<std::string> classes;  ///< empty: every class of the preset
+  std::optional<std::filesystem::path> seqmap;
+  int threads = 1;
+};
+
+/// What a run did: the tracks and the figures `mot3d track --json` writes.
+struct TrackSummary {
+  TrackRunResult result;
+  std::string preset;                ///< the preset's name (the config's path for a config)
+  std::vector<ClassConfig> classes;  ///< the classes tracked, in order
+  int threads = 1;
+  double total_seconds = 0.0;  ///< read, track and write, wall time
+
+  [[nodiscard]] double fps() const noexcept;     ///< frames tracked per second of tracking alone
+  [[nodiscard]] std::string class_list() const;  ///< "Car,Pedestrian"
+  [[nodiscard]] std::string to_json() const;     ///< sequences, frames, tracks, tracking_seconds, fps,
+                                                 ///< total_seconds, preset, classes, threads
+};
+
+/// Resolves, selects, reads (every input checked before anything is written), tracks and writes.
+[[nodiscard]] TrackSummary run_tracking(const TrackRequest& request);
+
+}  // namespace mot3d

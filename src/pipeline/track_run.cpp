@@ -1,0 +1,104 @@
+#include "mot3d/pipeline/track_run.hpp"
+
+#include <chrono>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "mot3d/io/config_yaml.hpp"
+#include "mot3d/io/parse_error.hpp"
+
+namespace mot3d {
+
+Preset resolve_preset(const std::optional<std::string>& preset_name,
+                      const std::optional<std::filesystem::path>& config_path) {
+  if (preset_name && config_path) throw std::invalid_argument("give a preset or a config, not both");
+  if (config_path) return io::read_tracker_config(config_path->string());
+  const std::string name = preset_name.value_or("kitti-2020");
+  const Preset* p = find_preset(name);
+  if (p == nullptr) {
+    std::string known;
+    for (const Preset& k : builtin_presets()) known += fmt::format("{}{}", known.empty() ? "" : ", ", k.name);
+    throw std::invalid_argument(fmt::format("unknown preset \"{}\" (known: {})", name, known));
+  }
+  return *p;
+}
+
+std::vector<ClassConfig> select_classes(const Preset& preset, const std::vector<std::string>& names) {
+  std::vector<ClassConfig> out;
+  if (names.empty()) {
+    out = preset.classes;
+  } else {
+    for (const std::string& n : names) {
+      const ClassConfig* c = preset.find(n);
+      if (c == nullptr) {
+        std::string known;
+        for (const ClassConfig& k : preset.classes)
+          known += fmt::format("{}{}", known.empty() ? "" : ", ", k.object_class.name);
+        throw std::invalid_argument(
+            fmt::format("class \"{}\" is not configured by {} (it has: {})", n, preset.name, known));
+      }
+      for (const ClassConfig& o : out) {
+        if (o.object_class.id == c->object_class.id)
+          throw std::invalid_argument(fmt::format("class \"{}\" given twice", n));
+      }
+      out.push_back(*c);
+    }
+  }
+  for (const ClassConfig& c : out) {
+    try {
+      validate(c.config);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = fmt::format("class {}: {}", c.object_class.name, e.what());
+      if (c.source.file.empty()) throw std::invalid_argument(what);
+      throw io::ParseError(c.source.file, c.source.line, c.source.column, what);
+    }
+  }
+  return out;
+}
+
+double TrackSummary::fps() const noexcept {
+  return result.tracking_seconds > 0 ? static_cast<double>(result.frames) / result.tracking_seconds : 0.0;
+}
+
+std::string TrackSummary::class_list() const {
+  std::string s;
+  for (const ClassConfig& c : classes) s += fmt::format("{}{}", s.empty() ? "" : ",", c.object_class.name);
+  return s;
+}
+
+std::string TrackSummary::to_json() const {
+  const nlohmann::json j = {{"sequences", result.sequences.size()},
+                            {"frames", result.frames},
+                            {"tracks", result.tracks},
+                            {"tracking_seconds", result.tracking_seconds},
+                            {"fps", fps()},
+                            {"total_seconds", total_seconds},
+                            {"preset", preset},
+                            {"classes", class_list()},
+                            {"threads", threads}};
+  return j.dump(2) + "\n";
+}
+
+TrackSummary run_tracking(const TrackRequest& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (r.threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", r.threads));
+  const Preset preset = resolve_preset(r.preset, r.config);
+  TrackSummary s;
+  s.preset = preset.name;
+  s.classes = select_classes(preset, r.classes);
+  s.threads = r.threads;
+  std::optional<std::vector<io::SeqmapEntry>> seqmap;
+  if (r.seqmap) seqmap = io::read_seqmap(r.seqmap->string());
+  const std::vector<SequenceDetections> sequences = read_detection_folders(r.detections, *preset.dataset, seqmap);
+  TrackRunOptions options;
+  options.classes = s.classes;
+  options.threads = r.threads;
+  s.result = track_sequences(sequences, options);
+  write_kitti_results(s.result, s.classes, r.out);
+  s.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+}  // namespace mot3d
