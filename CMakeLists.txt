@@ -15,6 +15,10 @@ option(MOT3D_BUILD_FUZZ "Build the parsers' fuzz targets (a short run of each jo
 option(MOT3D_SANITIZERS "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MOT3D_WERROR "Treat compiler warnings as errors" OFF)
 
+# Before any target uses CMAKE_INSTALL_INCLUDEDIR & co.: on a first configure they are unset until this runs,
+# and the exported target would carry no include directory.
+include(GNUInstallDirs)
+
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -110,7 +114,6 @@ if(MOT3D_BUILD_PYTHON)
 endif()
 
 # ---- install: find_package(mot3d) then mot3d::mot3d -------------------------------------------------
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS mot3d EXPORT mot3dTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -18,7 +18,7 @@ endfunction()
 
 mot3d_test(geometry_test geometry/box3d_test.cpp geometry/overlap_test.cpp)
 mot3d_test(filter_test filter/kalman_filter_test.cpp filter/motion_model_test.cpp)
-mot3d_test(assign_test assign/linear_assignment_test.cpp)
+mot3d_test(assign_test assign/linear_assignment_test.cpp assign/sparse_matching_test.cpp)
 mot3d_test(track_test support/alloc_counter.cpp track/tracker_test.cpp track/presets_test.cpp track/tracker_config_test.cpp)
 mot3d_test(io_test io/detections_test.cpp io/kitti_tracking_test.cpp io/seqmap_test.cpp io/config_yaml_test.cpp
            io/atomic_file_test.cpp)
@@ -37,4 +37,11 @@ if(CLANG_FORMAT_EXE)
        ${PROJECT_SOURCE_DIR}/tests/*.[ch]pp ${PROJECT_SOURCE_DIR}/bench/*.cpp ${PROJECT_SOURCE_DIR}/fuzz/*.cpp
        ${PROJECT_SOURCE_DIR}/python/src/*.[ch]pp)
   add_test(NAME clang_format_check COMMAND ${CLANG_FORMAT_EXE} --dry-run -Werror ${MOT3D_FORMAT_SOURCES})
+endif()
+
+# Packaging: a fresh build folder installs a package that a find_package(mot3d) consumer builds against
+# (compiles the library once more; not in the sanitizer build, where it would test nothing new).
+if(NOT MOT3D_SANITIZERS)
+  add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install_consumer PROPERTIES TIMEOUT 900)
 endif()

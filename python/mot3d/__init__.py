@@ -56,18 +56,22 @@ PathLike = Union[str, "_os.PathLike[str]"]
 def track_sequences(
     dets_dir: Union[PathLike, Sequence[PathLike]],
     out_dir: PathLike,
-    preset: str = "kitti-2020",
-    classes: Optional[Iterable[str]] = None,
+    preset: Optional[str] = None,
+    classes: Optional[Union[str, Iterable[str]]] = None,
     threads: int = 1,
     seqmap: Optional[PathLike] = None,
     config: Optional[PathLike] = None,
 ) -> dict:
     """Tracks folders of AB3DMOT detection files, as ``mot3d track`` does.
 
-    Writes ``out_dir/data/<seq>.txt`` (KITTI tracking format) and returns the run's summary:
-    ``sequences``, ``frames``, ``tracks``, ``tracking_seconds``, ``fps`` and ``per_sequence`` (each
-    sequence's ``name``, ``frames`` and ``ids_used``, the IDs it allocated: what a caller needs to renumber
-    sequences tracked apart as if tracked in one run). Output is identical for any ``threads``. Raises ParseError (a ValueError) naming file and line for bad input.
+    preset (default "kitti-2020") or config (a YAML file), not both. classes: names, a list or one
+    comma-separated string, each at most once (default: every class of the preset). Writes
+    ``out_dir/data/<seq>.txt`` (KITTI tracking format) and returns the run's summary, the same fields as
+    ``mot3d track --json`` (``sequences``, ``frames``, ``tracks``, ``tracking_seconds``, ``fps``,
+    ``total_seconds``, ``preset``, ``classes``, ``threads``) and ``per_sequence`` (each sequence's ``name``,
+    ``frames`` and ``ids_used``, the IDs it allocated: what a caller needs to renumber sequences tracked
+    apart as if tracked in one run). Output is identical for any ``threads``. Raises ParseError (a
+    ValueError) naming file and line for bad input, ValueError for bad arguments.
     """
     dirs = [dets_dir] if isinstance(dets_dir, (str, _os.PathLike)) else list(dets_dir)
     return _mot3d._track_sequences(
@@ -75,7 +79,7 @@ def track_sequences(
         _os.fspath(out_dir),
         preset,
         None if config is None else _os.fspath(config),
-        [] if classes is None else list(classes),
+        [] if classes is None else _names(classes, "classes"),
         int(threads),
         None if seqmap is None else _os.fspath(seqmap),
     )

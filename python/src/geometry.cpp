@@ -26,7 +26,8 @@ Box3D box_at(const double* r, BoxOrder o) {
   return Box3D{r[0], r[1], r[2], r[3], r[4], r[5], r[6]};
 }
 
-std::vector<Box3D> boxes_of(const DoubleArray& a, BoxOrder o, const char* what) {
+std::vector<Box3D> boxes_of(const py::object& obj, BoxOrder o, const char* what) {
+  const DoubleArray a = real_array(obj, what);
   const py::ssize_t n = require_rows(a, 7, what);
   std::vector<Box3D> out(static_cast<std::size_t>(n));
   const double* p = a.data();
@@ -39,7 +40,8 @@ std::vector<Box3D> boxes_of(const DoubleArray& a, BoxOrder o, const char* what) 
   return out;
 }
 
-Box3D one_box(const DoubleArray& a, BoxOrder o, const char* what) {
+Box3D one_box(const py::object& obj, BoxOrder o, const char* what) {
+  const DoubleArray a = real_array(obj, what);
   if (a.ndim() != 1 || a.shape(0) != 7) throw py::value_error(fmt::format("{} must have shape (7,)", what));
   const Box3D b = box_at(a.data(), o);
   if (!is_valid(b)) throw py::value_error(fmt::format("{} is not finite or has a negative size", what));
@@ -47,7 +49,7 @@ Box3D one_box(const DoubleArray& a, BoxOrder o, const char* what) {
 }
 
 template <double (*F)(const Box3D&, const Box3D&)>
-py::array_t<double> pairwise(const DoubleArray& a, const DoubleArray& b, const std::string& order) {
+py::array_t<double> pairwise(const py::object& a, const py::object& b, const std::string& order) {
   const BoxOrder o = parse_order(order);
   const std::vector<Box3D> ba = boxes_of(a, o, "A");
   const std::vector<Box3D> bb = boxes_of(b, o, "B");
@@ -74,7 +76,7 @@ void bind_geometry(py::module_& m) {
       "box_order: \"hwlxyzr\" (AB3DMOT: h, w, l, x, y, z, rot_y) or \"xyzylwh\" (x, y, z, yaw, l, w, h)";
   m.def(
       "iou3d",
-      [](const DoubleArray& a, const DoubleArray& b, const std::string& order) {
+      [](const py::object& a, const py::object& b, const std::string& order) {
         const BoxOrder o = parse_order(order);
         return iou_3d(one_box(a, o, "a"), one_box(b, o, "b"));
       },
@@ -84,7 +86,7 @@ void bind_geometry(py::module_& m) {
           .c_str());
   m.def(
       "giou3d",
-      [](const DoubleArray& a, const DoubleArray& b, const std::string& order) {
+      [](const py::object& a, const py::object& b, const std::string& order) {
         const BoxOrder o = parse_order(order);
         return giou_3d(one_box(a, o, "a"), one_box(b, o, "b"));
       },
@@ -100,7 +102,8 @@ void bind_geometry(py::module_& m) {
         "Pairwise bird's-eye-view GIoU, (N, M).");
   m.def(
       "linear_assignment",
-      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& cost, bool maximize) {
+      [](const py::object& cost_obj, bool maximize) {
+        const DoubleArray cost = real_array(cost_obj, "cost");
         if (cost.ndim() != 2)
           throw py::value_error(fmt::format("cost must be a 2-D array, got {} dimensions", cost.ndim()));
         const int rows = static_cast<int>(cost.shape(0));

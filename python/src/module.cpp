@@ -9,6 +9,22 @@
 
 namespace mot3d::python {
 
+DoubleArray real_array(const py::handle& obj, const char* what) {
+  py::array a;
+  try {
+    a = py::array::ensure(obj);
+  } catch (const py::error_already_set&) {
+    a = py::array();
+  }
+  if (!a) throw py::value_error(fmt::format("{} must be an array of real numbers", what));
+  const char kind = a.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u') {
+    throw py::value_error(fmt::format("{} must hold real numbers (a float or integer dtype), got dtype {}", what,
+                                      std::string(py::str(a.dtype()))));
+  }
+  return DoubleArray::ensure(a);
+}
+
 py::ssize_t require_rows(const DoubleArray& a, py::ssize_t cols, const char* what) {
   if (a.ndim() != 2 || a.shape(1) != cols) {
     std::string shape = "(";

@@ -1,5 +1,7 @@
 // Bindings of track (Tracker, presets) and the batch tracking pipeline.
 
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -10,9 +12,7 @@
 #include <pybind11/stl/filesystem.h>
 
 #include "bindings.hpp"
-#include "mot3d/io/config_yaml.hpp"
-#include "mot3d/io/seqmap.hpp"
-#include "mot3d/pipeline/track_sequences.hpp"
+#include "mot3d/pipeline/track_run.hpp"
 #include "mot3d/track/presets.hpp"
 #include "mot3d/track/tracker.hpp"
 
@@ -37,6 +37,10 @@ const char* status_name(TrackStatus s) {
   return s == TrackStatus::kTentative ? "tentative" : s == TrackStatus::kConfirmed ? "confirmed" : "coasting";
 }
 
+/// The Python Tracker. Thread-safe: every method takes the tracker's lock, and waits for it with the GIL
+/// released, so one thread's update() (which releases the GIL while the C++ tracker runs) and another
+/// thread's call on the same tracker take turns instead of racing or deadlocking. Calls on one tracker
+/// are therefore serialised; different trackers run in parallel.
 class PyTracker {
  public:
   PyTracker(const TrackerConfig& config, std::int64_t first_id) : tracker_(config, first_id), first_id_(first_id) {}
@@ -46,25 +50,23 @@ class PyTracker {
                      const py::object& info_obj,
                      const std::string& box_order) {
     const bool hwl = hwl_order(box_order);
-    const DoubleArray boxes = DoubleArray::ensure(boxes_obj);
-    if (!boxes) throw py::value_error("boxes must be a real-valued array of shape (N, 7)");
+    const DoubleArray boxes = real_array(boxes_obj, "boxes");
     const bool empty_1d = boxes.ndim() == 1 && boxes.shape(0) == 0;
     const py::ssize_t n = empty_1d ? 0 : require_rows(boxes, 7, "boxes");
     std::optional<DoubleArray> scores, info;
     if (!scores_obj.is_none()) {
-      scores = DoubleArray::ensure(scores_obj);
-      if (!*scores || scores->ndim() != 1 || scores->shape(0) != n) {
+      scores = real_array(scores_obj, "scores");
+      if (scores->ndim() != 1 || scores->shape(0) != n)
         throw py::value_error(fmt::format("scores must have shape ({},)", n));
-      }
     }
     if (!info_obj.is_none()) {
-      info = DoubleArray::ensure(info_obj);
-      if (!*info || info->ndim() != 2 || info->shape(0) != n)
+      info = real_array(info_obj, "info");
+      if (info->ndim() != 2 || info->shape(0) != n)
         throw py::value_error(fmt::format("info must have shape ({}, K)", n));
-      if (info_cols_ >= 0 && info->shape(1) != info_cols_) {
-        throw py::value_error(fmt::format("info must keep its {} columns, got {}", info_cols_, info->shape(1)));
-      }
-      info_cols_ = static_cast<int>(info->shape(1));
+    }
+    const auto lock = acquire();
+    if (info && info_cols_ >= 0 && info->shape(1) != info_cols_) {
+      throw py::value_error(fmt::format("info must keep its {} columns, got {}", info_cols_, info->shape(1)));
     }
     dets_.resize(static_cast<std::size_t>(n));
     const double* b = n > 0 ? boxes.data() : nullptr;
@@ -74,15 +76,15 @@ class PyTracker {
       d.box = hwl ? Box3D{r[3], r[4], r[5], r[6], r[2], r[1], r[0]} : Box3D{r[0], r[1], r[2], r[3], r[4], r[5], r[6]};
       d.score = scores ? scores->data()[i] : 1.0;
       d.tag = i;
-      if (!is_valid(d.box) || !std::isfinite(d.score)) {
-        throw py::value_error(fmt::format("detection {} is not finite or has a negative size (boxes row {})", i, i));
-      }
+      const std::string problem = detection_error(d);
+      if (!problem.empty()) throw py::value_error(fmt::format("boxes row {}: {}", i, problem));
     }
     std::span<const Track> out;
     {
       py::gil_scoped_release release;
       out = tracker_.update(dets_);
     }
+    if (info) info_cols_ = static_cast<int>(info->shape(1));
     const auto m = static_cast<py::ssize_t>(out.size());
     TrackResult res;
     res.ids = py::array_t<std::int64_t>(m);
@@ -99,13 +101,15 @@ class PyTracker {
     } else {
       res.info = py::none();
     }
-    // Remember the info rows of this frame's matched detections.
-    if (info) {
-      for (const Track& t : tracker_.live_tracks()) {
-        if (t.time_since_update == 0 && t.detection.tag >= 0) {
-          const double* row = info->data() + t.detection.tag * info_cols_;
-          info_[t.id].assign(row, row + info_cols_);
-        }
+    // The info row of each track's last matched detection: this frame's row for the tracks matched now
+    // (none, so NaN later, when this frame came without info).
+    for (const Track& t : tracker_.live_tracks()) {
+      if (t.time_since_update != 0 || t.detection.tag < 0) continue;
+      if (info) {
+        const double* row = info->data() + t.detection.tag * info_cols_;
+        info_[t.id].assign(row, row + info_cols_);
+      } else {
+        info_.erase(t.id);
       }
     }
     for (py::ssize_t k = 0; k < m; ++k) {
@@ -128,11 +132,13 @@ class PyTracker {
   }
 
   void reset() {
+    const auto lock = acquire();
     tracker_.reset(first_id_);
     info_.clear();
   }
 
   py::list tracks() const {
+    const auto lock = acquire();
     py::list out;
     const auto live = tracker_.live_tracks();
     for (std::size_t i = 0; i < live.size(); ++i) {
@@ -160,9 +166,30 @@ class PyTracker {
     return out;
   }
 
-  const Tracker& tracker() const { return tracker_; }
+  int frame_count() const {
+    const auto lock = acquire();
+    return tracker_.frame_count();
+  }
+  std::int64_t next_id() const {
+    const auto lock = acquire();
+    return tracker_.next_id();
+  }
+  TrackerConfig config() const {
+    const auto lock = acquire();
+    return tracker_.config();
+  }
 
  private:
+  /// The tracker's lock, waited for without the GIL (a thread holding the lock may need the GIL back).
+  std::unique_lock<std::mutex> acquire() const {
+    std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
+    if (!lock.try_lock()) {
+      py::gil_scoped_release release;
+      lock.lock();
+    }
+    return lock;
+  }
+
   void prune_info() {
     if (info_.size() <= 2 * tracker_.live_tracks().size() + 16) return;
     std::unordered_map<std::int64_t, std::vector<double>> kept;
@@ -172,6 +199,7 @@ class PyTracker {
     info_ = std::move(kept);
   }
 
+  mutable std::mutex mutex_;  // guards everything below
   Tracker tracker_;
   std::int64_t first_id_;
   std::vector<Detection> dets_;
@@ -223,6 +251,10 @@ TrackerConfig make_config(const std::optional<std::string>& preset,
                   : key == "measurement_variance"      ? &c.noise.measurement_variance
                                                        : nullptr;
       if (f == nullptr) throw py::value_error(fmt::format("unknown noise field \"{}\"", key));
+      if (!py::isinstance<py::float_>(v) && !(py::isinstance<py::int_>(v) && !py::isinstance<py::bool_>(v))) {
+        throw py::value_error(fmt::format("noise[\"{}\"] must be a number, got {}", key,
+                                          std::string(py::str(py::type::of(v).attr("__name__")))));
+      }
       *f = v.cast<double>();
     }
   }
@@ -232,6 +264,35 @@ TrackerConfig make_config(const std::optional<std::string>& preset,
     throw py::value_error(e.what());
   }
   return c;
+}
+
+py::dict config_dict(const TrackerConfig& c) {
+  py::dict d;
+  d["metric"] = std::string(to_string(c.metric));
+  d["threshold"] = c.threshold;
+  d["algorithm"] = std::string(to_string(c.algorithm));
+  d["min_hits"] = c.min_hits;
+  d["max_age"] = c.max_age;
+  d["orientation_correction"] = c.orientation_correction;
+  d["angular_velocity"] = c.angular_velocity;
+  py::dict n;
+  n["initial_variance"] = c.noise.initial_variance;
+  n["initial_velocity_variance"] = c.noise.initial_velocity_variance;
+  n["process_variance"] = c.noise.process_variance;
+  n["process_velocity_variance"] = c.noise.process_velocity_variance;
+  n["measurement_variance"] = c.noise.measurement_variance;
+  d["noise"] = n;
+  return d;
+}
+
+/// first_id as an int64 in 1..kMaxTrackId; ValueError otherwise (a Python int may be any size).
+std::int64_t checked_first_id(const py::int_& first_id) {
+  const py::int_ lo(1), hi(kMaxTrackId);
+  if (first_id < lo || first_id > hi) {
+    throw py::value_error(fmt::format("first_id must be in 1..{}, got {}", kMaxTrackId,
+                                      py::str(static_cast<const py::handle&>(first_id)).cast<std::string>()));
+  }
+  return first_id.cast<std::int64_t>();
 }
 
 }  // namespace
@@ -259,11 +320,10 @@ first_id. Boxes are in the KITTI camera frame (x right, y down, z forward; (x, y
                        std::optional<std::string> metric, std::optional<double> threshold,
                        std::optional<std::string> algorithm, std::optional<int> min_hits, std::optional<int> max_age,
                        std::optional<bool> orientation_correction, std::optional<bool> angular_velocity,
-                       std::optional<py::dict> noise, std::int64_t first_id) {
-             if (first_id < 1) throw py::value_error("first_id must be positive");
-             return PyTracker(make_config(preset, category, metric, threshold, algorithm, min_hits, max_age,
-                                          orientation_correction, angular_velocity, noise),
-                              first_id);
+                       std::optional<py::dict> noise, const py::int_& first_id) {
+             return std::make_unique<PyTracker>(make_config(preset, category, metric, threshold, algorithm, min_hits,
+                                                            max_age, orientation_correction, angular_velocity, noise),
+                                                checked_first_id(first_id));
            }),
            py::arg("preset") = py::none(), py::arg("category") = py::none(), py::kw_only(),
            py::arg("metric") = py::none(), py::arg("threshold") = py::none(), py::arg("algorithm") = py::none(),
@@ -275,28 +335,24 @@ first_id. Boxes are in the KITTI camera frame (x right, y down, z forward; (x, y
 Processes one frame; call it for every frame, with an empty (0, 7) array when there is nothing.
 
 boxes: (N, 7) real array, AB3DMOT's order h, w, l, x, y, z, rot_y (box_order="xyzylwh" for x, y, z, yaw,
-l, w, h); float32 or float64, any strides. scores: (N,) (default 1). info: (N, K) rows carried to the
-tracks they feed. Returns a TrackResult (ids, boxes in the same order, scores, info). The GIL is released
-while the C++ tracker runs. Raises ValueError for a wrong shape or a NaN, infinite or negative-size box.
+l, w, h); float or integer dtype, any strides (booleans and complex numbers are refused). scores: (N,)
+(default 1). info: (N, K) rows carried to the tracks they feed: TrackResult.info holds, per track, the row
+of its last matched detection, NaN when that detection's frame came without info. Returns a TrackResult
+(ids, boxes in the same order, scores, info). The GIL is released while the C++ tracker runs; calls on
+one Tracker from several threads are safe and take turns. Raises ValueError naming the row and field for
+a wrong shape, a NaN or infinite value or a size that is not positive (as the file readers do), and
+OverflowError when the track IDs would run out.
 )doc")
       .def("reset", &PyTracker::reset, "Forgets every track and the frame count; IDs restart at first_id.")
       .def_property_readonly("tracks", &PyTracker::tracks,
                              "Live tracks as dicts: id, box (hwlxyzr), velocity, state, covariance, hits, "
                              "time_since_update, age, status, score.")
-      .def_property_readonly("frame_count", [](const PyTracker& t) { return t.tracker().frame_count(); })
-      .def_property_readonly("next_id", [](const PyTracker& t) { return t.tracker().next_id(); })
-      .def_property_readonly("config", [](const PyTracker& t) {
-        const TrackerConfig& c = t.tracker().config();
-        py::dict d;
-        d["metric"] = std::string(to_string(c.metric));
-        d["threshold"] = c.threshold;
-        d["algorithm"] = std::string(to_string(c.algorithm));
-        d["min_hits"] = c.min_hits;
-        d["max_age"] = c.max_age;
-        d["orientation_correction"] = c.orientation_correction;
-        d["angular_velocity"] = c.angular_velocity;
-        return d;
-      });
+      .def_property_readonly("frame_count", &PyTracker::frame_count)
+      .def_property_readonly("next_id", &PyTracker::next_id)
+      .def_property_readonly(
+          "config", [](const PyTracker& t) { return config_dict(t.config()); },
+          "Every setting: metric, threshold, algorithm, min_hits, max_age, orientation_correction, "
+          "angular_velocity, noise (dict of variances).");
 
   m.def(
       "presets",
@@ -304,15 +360,8 @@ while the C++ tracker runs. Raises ValueError for a wrong shape or a NaN, infini
         py::dict out;
         for (const Preset& p : builtin_presets()) {
           py::dict classes;
-          for (const ClassConfig& c : p.classes) {
-            py::dict d;
-            d["metric"] = std::string(to_string(c.config.metric));
-            d["threshold"] = c.config.threshold;
-            d["algorithm"] = std::string(to_string(c.config.algorithm));
-            d["min_hits"] = c.config.min_hits;
-            d["max_age"] = c.config.max_age;
-            classes[py::str(std::string(c.object_class.name))] = d;
-          }
+          for (const ClassConfig& c : p.classes)
+            classes[py::str(std::string(c.object_class.name))] = config_dict(c.config);
           out[py::str(p.name)] = classes;
         }
         return out;
@@ -322,45 +371,28 @@ while the C++ tracker runs. Raises ValueError for a wrong shape or a NaN, infini
   m.def(
       "_track_sequences",
       [](const std::vector<std::filesystem::path>& dets, const std::filesystem::path& out,
-         const std::string& preset_name, const std::optional<std::string>& config,
-         const std::vector<std::string>& classes, int threads, const std::optional<std::string>& seqmap_path) {
-        const Preset preset = [&] {
-          if (config) return io::read_tracker_config(*config);
-          const Preset* p = find_preset(preset_name);
-          if (p == nullptr) throw py::value_error(fmt::format("unknown preset \"{}\"", preset_name));
-          return *p;
-        }();
-        TrackRunOptions options;
-        options.threads = threads;
-        if (classes.empty()) {
-          options.classes = preset.classes;
-        } else {
-          for (const std::string& n : classes) {
-            const ClassConfig* c = preset.find(n);
-            if (c == nullptr)
-              throw py::value_error(fmt::format("class \"{}\" is not configured by {}", n, preset.name));
-            options.classes.push_back(*c);
-          }
+         const std::optional<std::string>& preset, const std::optional<std::filesystem::path>& config,
+         const std::vector<std::string>& classes, int threads, const std::optional<std::filesystem::path>& seqmap) {
+        TrackRequest r;
+        r.detections = dets;
+        r.out = out;
+        r.preset = preset;
+        r.config = config;
+        r.classes = classes;
+        r.threads = threads;
+        r.seqmap = seqmap;
+        std::optional<TrackSummary> s;
+        {
+          py::gil_scoped_release release;
+          s = run_tracking(r);
         }
-        py::gil_scoped_release release;
-        std::optional<std::vector<io::SeqmapEntry>> seqmap;
-        if (seqmap_path) seqmap = io::read_seqmap(*seqmap_path);
-        const auto seqs = read_detection_folders(dets, *preset.dataset, seqmap);
-        const TrackRunResult r = track_sequences(seqs, options);
-        write_kitti_results(r, options.classes, out);
-        py::gil_scoped_acquire acquire;
-        py::dict d;
-        d["sequences"] = r.sequences.size();
-        d["frames"] = r.frames;
-        d["tracks"] = r.tracks;
-        d["tracking_seconds"] = r.tracking_seconds;
-        d["fps"] = r.tracking_seconds > 0 ? static_cast<double>(r.frames) / r.tracking_seconds : 0.0;
+        py::dict d = py::module_::import("json").attr("loads")(s->to_json());
         py::list per_seq;
-        for (const SequenceTracks& s : r.sequences) {
+        for (const SequenceTracks& q : s->result.sequences) {
           py::dict e;
-          e["name"] = s.name;
-          e["frames"] = s.frames;
-          e["ids_used"] = s.ids_used;
+          e["name"] = q.name;
+          e["frames"] = q.frames;
+          e["ids_used"] = q.ids_used;
           per_seq.append(e);
         }
         d["per_sequence"] = per_seq;

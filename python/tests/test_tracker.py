@@ -90,13 +90,13 @@ def test_empty_frames():
 def test_bad_input_is_a_clear_value_error():
     t = mot3d.Tracker(preset="kitti-2020", category="Car")
     bad = np.array([[1.5, 1.6, 3.9, np.nan, 1.6, 20.0, 0.1]])
-    with pytest.raises(ValueError, match="detection 0 is not finite"):
+    with pytest.raises(ValueError, match="boxes row 0: x must be finite, got nan"):
         t.update(bad)
     with pytest.raises(ValueError, match=r"boxes must have shape \(N, 7\), got \(2, 6\)"):
         t.update(np.zeros((2, 6)))
     with pytest.raises(ValueError, match=r"scores must have shape \(1,\)"):
         t.update(np.ones((1, 7)), scores=np.ones(2))
-    with pytest.raises(ValueError, match="negative size"):
+    with pytest.raises(ValueError, match="h must be positive, got -1"):
         t.update(np.array([[-1.0, 1.6, 3.9, 0, 1.6, 20.0, 0.1]]))
     with pytest.raises(ValueError, match="unknown preset"):
         mot3d.Tracker(preset="kitti-1999", category="Car")

@@ -33,11 +33,51 @@ class Components {
   std::vector<int> parent_;
 };
 
+/// Keeps one edge per (row, col) pair (the heaviest, the first on ties) and drops edges that no maximum
+/// matching needs: a column whose only neighbour is row r ("a leaf") can only ever be matched to r, so of
+/// r's leaf columns only the heaviest can be in an optimum; likewise for leaf rows of a column. Exact for
+/// the optimum's weight; it turns the stars of "every detection its own track" into single edges.
+std::vector<int> prune(int rows, int cols, const std::vector<WeightedEdge>& edges) {
+  std::vector<int> order(edges.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    if (edges[a].row != edges[b].row) return edges[a].row < edges[b].row;
+    if (edges[a].col != edges[b].col) return edges[a].col < edges[b].col;
+    if (edges[a].weight != edges[b].weight) return edges[a].weight > edges[b].weight;
+    return a < b;
+  });
+  std::vector<int> unique;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const WeightedEdge& e = edges[order[i]];
+    if (i > 0 && edges[order[i - 1]].row == e.row && edges[order[i - 1]].col == e.col) continue;
+    unique.push_back(order[i]);
+  }
+  // One side's leaves at a time: `side_of(e)` is the leaf's side, `other_of(e)` the vertex they hang on.
+  const auto keep_best_leaves = [&](const std::vector<int>& in, auto side_of, auto other_of, int n_side, int n_other) {
+    std::vector<int> degree(static_cast<std::size_t>(n_side), 0);
+    for (const int k : in) ++degree[side_of(edges[k])];
+    std::vector<int> best(static_cast<std::size_t>(n_other), -1);  // best leaf edge hanging on each vertex
+    for (const int k : in) {
+      if (degree[side_of(edges[k])] != 1) continue;
+      int& b = best[other_of(edges[k])];
+      if (b < 0 || edges[k].weight > edges[b].weight || (edges[k].weight == edges[b].weight && k < b)) b = k;
+    }
+    std::vector<int> out;
+    for (const int k : in) {
+      if (degree[side_of(edges[k])] != 1 || best[other_of(edges[k])] == k) out.push_back(k);
+    }
+    return out;
+  };
+  const auto row_of = [](const WeightedEdge& e) { return e.row; };
+  const auto col_of = [](const WeightedEdge& e) { return e.col; };
+  const std::vector<int> no_leaf_cols = keep_best_leaves(unique, col_of, row_of, cols, rows);
+  return keep_best_leaves(no_leaf_cols, row_of, col_of, rows, cols);
+}
+
 }  // namespace
 
 SparseMatching max_weight_matching(int rows, int cols, const std::vector<WeightedEdge>& edges) {
   if (rows < 0 || cols < 0) throw std::invalid_argument("max_weight_matching: negative dimensions");
-  Components comp(rows + cols);
   for (const WeightedEdge& e : edges) {
     if (e.row < 0 || e.row >= rows || e.col < 0 || e.col >= cols) {
       throw std::invalid_argument(
@@ -47,13 +87,14 @@ SparseMatching max_weight_matching(int rows, int cols, const std::vector<Weighte
       throw std::invalid_argument(
           fmt::format("max_weight_matching: edge weight must be finite and >= 0, got {}", e.weight));
     }
-    comp.join(e.row, rows + e.col);
   }
+  const std::vector<int> kept = prune(rows, cols, edges);
+  Components comp(rows + cols);
+  for (const int k : kept) comp.join(edges[k].row, rows + edges[k].col);
   // Edges grouped by component, then by (row, col) within it.
-  std::vector<int> order(edges.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::vector<int> root(edges.size());
-  for (std::size_t i = 0; i < edges.size(); ++i) root[i] = comp.find(edges[i].row);
+  std::vector<int> order = kept;
+  std::vector<int> root(edges.size(), -1);
+  for (const int k : kept) root[k] = comp.find(edges[k].row);
   std::sort(order.begin(), order.end(), [&](int a, int b) {
     if (root[a] != root[b]) return root[a] < root[b];
     if (edges[a].row != edges[b].row) return edges[a].row < edges[b].row;

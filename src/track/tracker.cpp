@@ -19,19 +19,23 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-/// AB3DMOT's one-step wrap of the yaw state after predict and update.
-void wrap_once(double& yaw) noexcept {
-  if (yaw >= kPi) yaw -= 2.0 * kPi;
-  if (yaw < -kPi) yaw += 2.0 * kPi;
-}
+/// Wraps the yaw state into [-pi, pi) after predict and update. For a yaw less than a turn out of range
+/// this is AB3DMOT's single 2*pi step, bit for bit; a yaw further out (a detection of 19.35 rad, say) is
+/// reduced by whole turns, where the single step would leave it out of range for frames on end.
+void wrap_yaw(double& yaw) noexcept { yaw = wrap_angle(yaw); }
+
+/// The yaw a track starts with: the detection's as given when the single 2*pi step would bring it into
+/// range (AB3DMOT starts there, and its output keeps yaws such as 3.1517 in a track's first frame), else
+/// reduced by whole turns, so a yaw many turns out never reaches the output.
+double birth_yaw(double yaw) noexcept { return std::abs(yaw) < 3.0 * kPi ? yaw : wrap_angle(yaw); }
 
 /// Brings the track's yaw next to the measured yaw before a Kalman update (AB3DMOT 2020, `update`).
 /// `measured` is wrapped into range in place. With `flip`, a difference of more than 90 degrees is taken
 /// for a box seen back to front and the track turned by pi; the difference is then made acute by a 2*pi
 /// step, so the filter never averages angles across the wrap.
 void correct_orientation(double& track_yaw, double& measured, bool flip) noexcept {
-  wrap_once(track_yaw);
-  wrap_once(measured);
+  wrap_yaw(track_yaw);
+  wrap_yaw(measured);
   if (flip) {
     const double diff = std::abs(measured - track_yaw);
     if (diff > kPi / 2.0 && diff < kPi * 3.0 / 2.0) {
@@ -56,14 +60,8 @@ void wrap_yaw_residual(BoxMeasurement& y) noexcept {
 
 void check_detections(std::span<const Detection> detections) {
   for (std::size_t i = 0; i < detections.size(); ++i) {
-    const Detection& d = detections[i];
-    if (!is_valid(d.box) || !std::isfinite(d.score)) {
-      const Box3D& b = d.box;
-      throw std::invalid_argument(
-          fmt::format("detection {}: box (x {}, y {}, z {}, yaw {}, l {}, w {}, h {}) score {} is not finite or has a "
-                      "negative size",
-                      i, b.x, b.y, b.z, b.yaw, b.l, b.w, b.h, d.score));
-    }
+    const std::string problem = detection_error(detections[i]);
+    if (!problem.empty()) throw std::invalid_argument(fmt::format("detection {}: {}", i, problem));
   }
 }
 
@@ -78,6 +76,11 @@ class Core {
       : config_(config), model_(config.noise), next_id_(first_id) {}
 
   std::span<const Track> update(std::span<const Detection> dets) {
+    // Every detection may start a track: refuse the frame before changing anything if the IDs would run out.
+    if (static_cast<std::uint64_t>(dets.size()) > static_cast<std::uint64_t>(kMaxTrackId - next_id_ + 1)) {
+      throw std::overflow_error(fmt::format("track IDs exhausted: {} detections, next ID {}, largest ID {}",
+                                            dets.size(), next_id_, kMaxTrackId));
+    }
     ++frame_count_;
     predict_all();
     compute_affinity(dets);
@@ -113,7 +116,7 @@ class Core {
     for (std::size_t t = 0; t < tracks_.size();) {
       Filter& kf = filters_[t];
       kf.predict(model_.f, model_.q);
-      wrap_once(kf.x()(3));
+      wrap_yaw(kf.x()(3));
       Track& trk = tracks_[t];
       ++trk.age;
       ++trk.time_since_update;
@@ -208,7 +211,7 @@ class Core {
       BoxMeasurement z = to_measurement(dets[d].box);
       correct_orientation(kf.x()(3), z(3), config_.orientation_correction);
       kf.update(z, model_.h, model_.r);  // S = HPH^T + R is positive definite: R is
-      wrap_once(kf.x()(3));
+      wrap_yaw(kf.x()(3));
       Track& trk = tracks_[t];
       trk.time_since_update = 0;
       ++trk.hits;
@@ -231,6 +234,7 @@ class Core {
   void start_track(const Detection& det) {
     typename Filter::State x0 = Filter::State::Zero();
     x0.template head<7>() = to_measurement(det.box);  // AB3DMOT starts at the detection as given
+    x0(3) = birth_yaw(x0(3));
     filters_.emplace_back(x0, model_.p0);
     Track trk;
     trk.id = next_id_++;
@@ -283,52 +287,96 @@ struct Tracker::Impl {
   }
 };
 
+namespace {
+
+void check_first_id(std::int64_t first_id) {
+  if (first_id < 1 || first_id > kMaxTrackId) {
+    throw std::invalid_argument(fmt::format("first_id must be in 1..{}, got {}", kMaxTrackId, first_id));
+  }
+}
+
+[[noreturn]] void moved_from() {
+  throw std::logic_error("mot3d::Tracker: used after being moved from (assign a Tracker to it first)");
+}
+
+const TrackerConfig kEmptyConfig{};
+
+}  // namespace
+
+std::string detection_error(const Detection& d) {
+  const Box3D& b = d.box;
+  for (const auto& [name, v] : {std::pair{"x", b.x},
+                                {"y", b.y},
+                                {"z", b.z},
+                                {"yaw", b.yaw},
+                                {"l", b.l},
+                                {"w", b.w},
+                                {"h", b.h},
+                                {"score", d.score}}) {
+    if (!std::isfinite(v)) return fmt::format("{} must be finite, got {}", name, v);
+  }
+  for (const auto& [name, v] : {std::pair{"l", b.l}, {"w", b.w}, {"h", b.h}}) {
+    if (!(v > 0.0)) return fmt::format("{} must be positive, got {}", name, v);
+  }
+  return {};
+}
+
 Tracker::Tracker(const TrackerConfig& config, std::int64_t first_id) {
   validate(config);
-  if (first_id < 1) throw std::invalid_argument(fmt::format("first_id must be positive, got {}", first_id));
+  check_first_id(first_id);
   impl_ = std::make_unique<Impl>(Impl::make(config, first_id));
 }
 
 Tracker::~Tracker() = default;
 Tracker::Tracker(Tracker&&) noexcept = default;
 Tracker& Tracker::operator=(Tracker&&) noexcept = default;
-Tracker::Tracker(const Tracker& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
+Tracker::Tracker(const Tracker& other) : impl_(other.impl_ ? std::make_unique<Impl>(*other.impl_) : nullptr) {}
 Tracker& Tracker::operator=(const Tracker& other) {
-  if (this != &other) impl_ = std::make_unique<Impl>(*other.impl_);
+  if (this != &other) impl_ = other.impl_ ? std::make_unique<Impl>(*other.impl_) : nullptr;
   return *this;
 }
 
+bool Tracker::valid() const noexcept { return impl_ != nullptr; }
+
 std::span<const Track> Tracker::update(std::span<const Detection> detections) {
+  if (!impl_) moved_from();
   check_detections(detections);
   return std::visit([&](auto& core) { return core.update(detections); }, impl_->core);
 }
 
 void Tracker::reset(std::int64_t first_id) {
-  if (first_id < 1) throw std::invalid_argument(fmt::format("first_id must be positive, got {}", first_id));
+  if (!impl_) moved_from();
+  check_first_id(first_id);
   std::visit([&](auto& core) { core.reset(first_id); }, impl_->core);
 }
 
 std::span<const Track> Tracker::live_tracks() const noexcept {
+  if (!impl_) return {};
   return std::visit([](const auto& core) { return core.live(); }, impl_->core);
 }
 
 Eigen::VectorXd Tracker::state(std::size_t i) const {
+  if (!impl_) moved_from();
   return std::visit([&](const auto& core) -> Eigen::VectorXd { return core.filter(i).x(); }, impl_->core);
 }
 
 Eigen::MatrixXd Tracker::covariance(std::size_t i) const {
+  if (!impl_) moved_from();
   return std::visit([&](const auto& core) -> Eigen::MatrixXd { return core.filter(i).p(); }, impl_->core);
 }
 
 std::int64_t Tracker::next_id() const noexcept {
+  if (!impl_) return 0;
   return std::visit([](const auto& core) { return core.next_id(); }, impl_->core);
 }
 
 int Tracker::frame_count() const noexcept {
+  if (!impl_) return 0;
   return std::visit([](const auto& core) { return core.frame_count(); }, impl_->core);
 }
 
 const TrackerConfig& Tracker::config() const noexcept {
+  if (!impl_) return kEmptyConfig;
   return std::visit([](const auto& core) -> const TrackerConfig& { return core.config(); }, impl_->core);
 }
 

@@ -117,5 +117,48 @@ TEST(Hota, LocalisationThresholdsCutMatches) {
   EXPECT_NEAR(HotaResult::mean(combine_hota(two).HOTA), HotaResult::mean(h.HOTA), 1e-12);
 }
 
+TEST(Hota, EveryBoxItsOwnTrack) {
+  // One GT over n frames, a new tracker ID in every frame: every box is a TP (DetA 1), every TP's pair
+  // has |TPA| 1, |FNA| n - 1, |FPA| 0: AssA = 1 / n. Identity pairs the GT with one of the n IDs: IDTP 1.
+  constexpr int n = 4000;
+  std::vector<std::pair<std::vector<int>, std::vector<int>>> f;
+  for (int t = 0; t < n; ++t) f.push_back({{0}, {t}});
+  const MatchedSequence s = make(f, 1, n);
+  const HotaResult h = hota(s);
+  EXPECT_DOUBLE_EQ(HotaResult::mean(h.DetA), 1.0);
+  EXPECT_NEAR(HotaResult::mean(h.AssA), 1.0 / n, 1e-15);
+  const IdentityResult id = identity(s, 0.5);
+  EXPECT_EQ(id.IDTP, 1);
+  EXPECT_EQ(id.IDFN, n - 1);
+  EXPECT_EQ(id.IDFP, n - 1);
+}
+
+TEST(Hota, UndefinedFiguresAreNaNNotZeroOrOne) {
+  // No GT and no tracker box: nothing is defined. GT but no tracker box: DetA 0 (all missed), LocA and
+  // DetPr undefined (TrackEval reports LocA 1 there), IDP undefined, IDR 0.
+  std::vector<std::pair<std::vector<int>, std::vector<int>>> empty(3, {{}, {}});
+  const HotaResult none = hota(make(empty, 0, 0));
+  EXPECT_TRUE(std::isnan(HotaResult::mean(none.HOTA)));
+  EXPECT_TRUE(std::isnan(identity(make(empty, 0, 0), 0.5).IDF1));
+  std::vector<std::pair<std::vector<int>, std::vector<int>>> missed(3, {{0}, {}});
+  const HotaResult m = hota(make(missed, 1, 0));
+  EXPECT_EQ(HotaResult::mean(m.DetA), 0.0);
+  EXPECT_EQ(HotaResult::mean(m.HOTA), 0.0);
+  EXPECT_TRUE(std::isnan(HotaResult::mean(m.LocA)));
+  EXPECT_TRUE(std::isnan(HotaResult::mean(m.DetPr)));
+  const IdentityResult id = identity(make(missed, 1, 0), 0.5);
+  EXPECT_EQ(id.IDR, 0.0);
+  EXPECT_TRUE(std::isnan(id.IDP));
+  EXPECT_EQ(id.IDF1, 0.0);
+  const ClearMotResult c = clear_mot(make(missed, 1, 0), 0.5);
+  EXPECT_EQ(c.MOTA, 0.0);
+  EXPECT_TRUE(std::isnan(c.MOTP));
+  // Combining keeps the defined parts: a sequence without anything does not poison the others.
+  const HotaResult both = combine_hota(std::vector<HotaResult>{
+      none, hota(make(std::vector<std::pair<std::vector<int>, std::vector<int>>>(5, {{0}, {0}}), 1, 1))});
+  EXPECT_DOUBLE_EQ(HotaResult::mean(both.HOTA), 1.0);
+  EXPECT_DOUBLE_EQ(HotaResult::mean(both.LocA), 1.0);
+}
+
 }  // namespace
 }  // namespace mot3d::eval

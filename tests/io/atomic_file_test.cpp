@@ -30,5 +30,17 @@ TEST(AtomicFile, FailureNamesThePath) {
   EXPECT_EQ(testing::read_text(dir / "file"), "x");
 }
 
+TEST(AtomicFile, FailureNamesTheRequestedFileAndTheReasonNotTheTemporary) {
+  try {
+    write_file_atomic("/proc/mot3d-out.json", "{}");  // nothing can be created in /proc, not even by root
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("/proc/mot3d-out.json: cannot write: ", 0), 0u) << what;
+    EXPECT_EQ(what.find(".tmp"), std::string::npos) << what;
+    EXPECT_GT(what.size(), std::string("/proc/mot3d-out.json: cannot write: ").size()) << "a reason follows";
+  }
+}
+
 }  // namespace
 }  // namespace mot3d::io

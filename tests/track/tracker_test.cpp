@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <numbers>
 #include <set>
@@ -217,12 +218,77 @@ TEST(Tracker, RejectsInvalidDetectionsWithoutChangingState) {
   negative.box.w = -1.0;
   Detection inf_score = car_at(0, 10);
   inf_score.score = INFINITY;
-  for (const Detection& bad : {nan, negative, inf_score}) {
+  Detection zero = car_at(0, 10);
+  zero.box.l = 0.0;  // a box without volume has no IoU with anything: the readers refuse it too
+  for (const Detection& bad : {nan, negative, inf_score, zero}) {
     const std::vector<Detection> frame{ok, bad};
     EXPECT_THROW(tracker.update(frame), std::invalid_argument);
   }
   EXPECT_EQ(tracker.frame_count(), 1);
   EXPECT_EQ(tracker.live_tracks().size(), 1u);
+  EXPECT_EQ(detection_error(zero), "l must be positive, got 0");
+  EXPECT_EQ(detection_error(negative), "w must be positive, got -1");
+  EXPECT_EQ(detection_error(nan), "z must be finite, got nan");
+  EXPECT_EQ(detection_error(inf_score), "score must be finite, got inf");
+  EXPECT_EQ(detection_error(ok), "");
+  try {
+    const std::vector<Detection> frame{ok, zero};
+    tracker.update(frame);
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "detection 1: l must be positive, got 0");
+  }
+}
+
+TEST(Tracker, YawsManyTurnsOutOfRangeAreWrappedEveryFrame) {
+  // A constant yaw of 0.5 + 6 pi: the single 2 pi step of AB3DMOT would leave it out of range for frames.
+  Tracker tracker;
+  const Detection d = car_at(0, 10, 0.5 + 6 * kPi);
+  for (int f = 0; f < 6; ++f) {
+    for (const Track& t : tracker.update(std::span(&d, 1))) {
+      EXPECT_GE(t.box.yaw, -kPi) << "frame " << f;
+      EXPECT_LT(t.box.yaw, kPi) << "frame " << f;
+      EXPECT_NEAR(t.box.yaw, 0.5, 1e-9) << "frame " << f;
+    }
+  }
+  // Within one turn the first frame keeps the detection's yaw, as AB3DMOT does; later frames are in range.
+  Tracker near;
+  const Detection e = car_at(0, 10, kPi + 0.01);
+  EXPECT_EQ(near.update(std::span(&e, 1))[0].box.yaw, kPi + 0.01);
+  EXPECT_NEAR(near.update(std::span(&e, 1))[0].box.yaw, kPi + 0.01 - 2 * kPi, 1e-9);
+}
+
+TEST(Tracker, IdsNeverOverflow) {
+  EXPECT_THROW(Tracker(TrackerConfig{}, std::numeric_limits<std::int64_t>::max()), std::invalid_argument);
+  Tracker last(TrackerConfig{}, kMaxTrackId);
+  const std::vector<Detection> two{car_at(0, 10), car_at(20, 30)};
+  EXPECT_THROW(last.update(two), std::overflow_error) << "two new tracks, one ID left";
+  EXPECT_EQ(last.frame_count(), 0) << "refused before any state changed";
+  const auto one = last.update(std::span(two.data(), 1));
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].id, kMaxTrackId);
+  EXPECT_THROW(last.update(std::span(two.data(), 1)), std::overflow_error);
+  EXPECT_NO_THROW(last.update({})) << "a frame without detections needs no ID";
+}
+
+TEST(Tracker, AMovedFromTrackerIsEmptyAndRefusesWork) {
+  Tracker m;
+  const Detection d = car_at(0, 10);
+  m.update(std::span(&d, 1));
+  Tracker n(std::move(m));
+  EXPECT_EQ(n.live_tracks().size(), 1u);
+  EXPECT_FALSE(m.valid());  // NOLINT(bugprone-use-after-move): the moved-from state is what is tested
+  EXPECT_EQ(m.frame_count(), 0);
+  EXPECT_EQ(m.next_id(), 0);
+  EXPECT_TRUE(m.live_tracks().empty());
+  EXPECT_EQ(m.config().min_hits, TrackerConfig{}.min_hits);
+  EXPECT_THROW(m.update(std::span(&d, 1)), std::logic_error);
+  EXPECT_THROW(m.reset(), std::logic_error);
+  EXPECT_THROW((void)m.state(0), std::logic_error);
+  const Tracker copy = m;  // copying an empty tracker gives an empty tracker
+  EXPECT_FALSE(copy.valid());
+  m = n;  // assigning makes it usable again
+  EXPECT_TRUE(m.valid());
+  EXPECT_EQ(m.update(std::span(&d, 1)).size(), 1u);
 }
 
 TEST(Tracker, InvalidConfigIsRejectedUpFront) {

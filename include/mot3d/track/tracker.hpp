@@ -4,8 +4,10 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -16,13 +18,21 @@ namespace mot3d {
 
 /// One 3D detection of one frame. Only `box` drives tracking; the rest is carried to the tracks it feeds.
 struct Detection {
-  Box3D box;                                      ///< KITTI camera frame; must be valid (finite, sizes >= 0)
-  double score = 0.0;                             ///< detector confidence (any finite value)
-  int class_id = 0;                               ///< the dataset's class id (see Dataset)
+  Box3D box;           ///< KITTI camera frame; every field finite, l, w, h > 0 (see detection_error)
+  double score = 0.0;  ///< detector confidence (any finite value)
+  int class_id = 0;    ///< the dataset's class id (see Dataset)
   std::array<double, 4> bbox_2d{-1, -1, -1, -1};  ///< image box x1, y1, x2, y2, pixels (-1 when unknown)
   double alpha = -10.0;                           ///< KITTI observation angle, radians (-10 when unknown)
   std::int64_t tag = -1;  ///< the caller's own value (an index, say), carried unchanged to the tracks it feeds
 };
+
+/// What makes `d` unusable by the tracker, or an empty string when it is fine: the rule of Tracker::update
+/// and of the detection readers alike (every box field and the score finite, l, w and h positive), e.g.
+/// "l must be positive, got 0".
+[[nodiscard]] std::string detection_error(const Detection& d);
+
+/// The largest track ID a Tracker allocates (IDs never wrap around).
+inline constexpr std::int64_t kMaxTrackId = std::numeric_limits<std::int64_t>::max() - 1;
 
 /// Life-cycle stage of a track in the current frame.
 enum class TrackStatus {
@@ -34,7 +44,10 @@ enum class TrackStatus {
 /// A track as the tracker reports it after a frame.
 struct Track {
   std::int64_t id = 0;  ///< positive, unique within a Tracker's lifetime (and a run's, see first_id)
-  Box3D box;            ///< state estimate: updated when matched, else predicted; yaw in [-pi, pi)
+  /// State estimate: updated when matched, else predicted. Yaw in [-pi, pi) from the first predict on; a
+  /// track's first frame keeps the detection's yaw as AB3DMOT does when it lies within one turn of the
+  /// range (|yaw| < 3 pi: KITTI has detections of 3.1517), and wraps it by whole turns when further out.
+  Box3D box;
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< (vx, vy, vz), metres per frame
   Detection detection;                                 ///< the detection most recently matched to it (birth included)
   int hits = 1;                                        ///< matched detections, birth included
@@ -54,9 +67,14 @@ struct Track {
 /// With the defaults (preset kitti-2020) the output equals AB3DMOT's 2020 release track for track.
 ///
 /// Once warm (buffers sized to the largest frame seen) update() allocates nothing.
+///
+/// A moved-from Tracker is empty: valid() is false, it has no tracks, frame_count() and next_id() are 0,
+/// config() is the default, and update(), reset(), state() and covariance() throw std::logic_error until
+/// a Tracker is assigned to it. A Tracker is not thread-safe: use one per thread, or lock around it.
 class Tracker {
  public:
-  /// Validates `config` (std::invalid_argument on failure). IDs are allocated from first_id (>= 1) upwards.
+  /// Validates `config` (std::invalid_argument on failure). IDs are allocated from first_id upwards;
+  /// first_id must be in 1..kMaxTrackId (std::invalid_argument otherwise).
   explicit Tracker(const TrackerConfig& config = {}, std::int64_t first_id = 1);
   ~Tracker();
   Tracker(Tracker&&) noexcept;
@@ -66,12 +84,16 @@ class Tracker {
 
   /// Processes one frame. Call it for every frame, with an empty span when there are no detections.
   /// Returns the tracks reported in this frame, newest first (AB3DMOT's order); the view is valid until the
-  /// next call of update() or reset(). Throws std::invalid_argument, before changing any state, when a
-  /// detection's box or score is not finite or a size is negative.
+  /// next call of update() or reset(). Throws, before changing any state, std::invalid_argument when a
+  /// detection is unusable (detection_error names the field), std::overflow_error when the detections
+  /// could need IDs beyond kMaxTrackId.
   std::span<const Track> update(std::span<const Detection> detections);
 
-  /// Forgets every track and the frame count; IDs restart at first_id.
+  /// Forgets every track and the frame count; IDs restart at first_id (checked as in the constructor).
   void reset(std::int64_t first_id = 1);
+
+  /// False only for a moved-from Tracker.
+  [[nodiscard]] bool valid() const noexcept;
 
   /// All live tracks, reported or not, oldest first. Valid until the next update() or reset().
   [[nodiscard]] std::span<const Track> live_tracks() const noexcept;
