@@ -12,11 +12,14 @@
 
 namespace {
 
+/// Prints an error on stderr without throwing (fmt::print throws when a stream cannot be written).
+void print_error(const char* what) { std::fprintf(stderr, "mot3d: error: %s\n", what); }
+
 /// Flushes stdout and reports a write error (a full disk, a closed pipe): output that did not arrive is a
 /// failure, not a success.
 int finish(int code) {
   if (std::fflush(stdout) != 0 || std::ferror(stdout) != 0) {
-    fmt::print(stderr, "mot3d: error: cannot write to standard output\n");
+    print_error("cannot write to standard output");
     return code == 0 ? 1 : code;
   }
   return code;
@@ -42,7 +45,7 @@ int main(int argc, char** argv) {
       found = found || sub->get_name() == argv[1];
     }
     if (!found) {
-      fmt::print(stderr, "mot3d: error: unknown subcommand \"{}\" (known: {}; see mot3d --help)\n", argv[1], known);
+      print_error(fmt::format("unknown subcommand \"{}\" (known: {}; see mot3d --help)", argv[1], known).c_str());
       return 2;
     }
   }
@@ -59,13 +62,13 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("presets")) return finish(presets());
     if (app.got_subcommand("eval")) return finish(evaluate());
   } catch (const io::ParseError& e) {
-    fmt::print(stderr, "mot3d: error: {}\n", e.what());
+    print_error(e.what());
     return 2;
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "mot3d: error: {}\n", e.what());
+    print_error(e.what());
     return 2;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "mot3d: error: {}\n", e.what());
+  } catch (const std::exception& e) {  // a failed write (stdout included: fmt::print throws) or another failure
+    print_error(e.what());
     return 1;
   }
   return 2;
