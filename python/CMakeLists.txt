@@ -29,10 +29,21 @@ foreach(f ${MOT3D_PY_FILES})
 endforeach()
 
 if(MOT3D_BUILD_TESTS)
-  add_test(NAME python_tests
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
-                   ${PROJECT_SOURCE_DIR}/examples/tests)
-  set_tests_properties(python_tests PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MOT3D_CLI=$<TARGET_FILE:mot3d_cli>;MOT3D_DEFAULT_DATA=${PROJECT_SOURCE_DIR}/../shared/data;MOT3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-    TIMEOUT 900)
+  set(MOT3D_PY_TEST_ENV "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MOT3D_CLI=$<TARGET_FILE:mot3d_cli>;MOT3D_DEFAULT_DATA=${PROJECT_SOURCE_DIR}/../shared/data;MOT3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  set(MOT3D_PY_TEST_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/examples/tests)
+  if(MOT3D_SANITIZERS)
+    # An instrumented extension loads into the uninstrumented python3 when the sanitizer runtimes come
+    # first: preload them. Python's own allocations at exit are not leaks of ours (detect_leaks=0), and its
+    # small-object allocator would hide heap errors from ASan (PYTHONMALLOC=malloc). The examples' Dask
+    # cluster (worker processes) is left to the Release run.
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE MOT3D_LIBASAN
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so OUTPUT_VARIABLE MOT3D_LIBUBSAN
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+    string(APPEND MOT3D_PY_TEST_ENV ";LD_PRELOAD=${MOT3D_LIBASAN} ${MOT3D_LIBUBSAN};PYTHONMALLOC=malloc"
+           ";ASAN_OPTIONS=detect_leaks=0:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+    set(MOT3D_PY_TEST_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  endif()
+  add_test(NAME python_tests COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${MOT3D_PY_TEST_DIRS})
+  set_tests_properties(python_tests PROPERTIES ENVIRONMENT "${MOT3D_PY_TEST_ENV}" TIMEOUT 1200)
 endif()

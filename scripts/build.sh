@@ -5,8 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 sanitize=OFF
-python=ON
-if [ "${1:-}" = "--sanitize" ]; then sanitize=ON; python=OFF; shift; fi  # an ASan module cannot load into python3
+if [ "${1:-}" = "--sanitize" ]; then sanitize=ON; shift; fi  # the module's tests preload the sanitizer runtimes
 if [ "$sanitize" = ON ]; then
   build_dir=${BUILD_DIR:-build-asan}
   build_type=Debug
@@ -17,5 +16,5 @@ fi
 
 scripts/install-deps.sh
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" -DMOT3D_SANITIZERS="$sanitize" -DMOT3D_WERROR=ON \
-  -DMOT3D_BUILD_TESTS=ON -DMOT3D_BUILD_BENCH=ON -DMOT3D_BUILD_FUZZ=ON -DMOT3D_BUILD_PYTHON="$python" "$@" >/dev/null
+  -DMOT3D_BUILD_TESTS=ON -DMOT3D_BUILD_BENCH=ON -DMOT3D_BUILD_FUZZ=ON -DMOT3D_BUILD_PYTHON=ON "$@" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"

@@ -117,8 +117,11 @@ void write_png(const Plot& plot, const std::filesystem::path& path) {
     const Series& s = plot.series[k];
     const auto& c = kColours[k % kColours.size()];
     cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+    // Undefined values (NaN: a figure the data leaves undefined) are not drawn; a line breaks there.
+    const auto defined = [&](std::size_t i) { return std::isfinite(s.x[i]) && std::isfinite(s.y[i]); };
     if (s.points) {
       for (std::size_t i = 0; i < s.x.size(); ++i) {
+        if (!defined(i)) continue;
         cairo_arc(cr, px(s.x[i]), py(s.y[i]), 4.5, 0, 2 * std::numbers::pi);
         cairo_fill(cr);
         if (i < s.labels.size()) {
@@ -128,22 +131,28 @@ void write_png(const Plot& plot, const std::filesystem::path& path) {
       }
     } else {
       cairo_set_line_width(cr, 2.2);
+      bool pen_down = false;
       for (std::size_t i = 0; i < s.x.size(); ++i) {
-        if (i == 0) {
+        if (!defined(i)) {
+          pen_down = false;
+        } else if (!pen_down) {
           cairo_move_to(cr, px(s.x[i]), py(s.y[i]));
+          pen_down = true;
         } else {
           cairo_line_to(cr, px(s.x[i]), py(s.y[i]));
         }
       }
-      if (s.drop_to_zero && !s.x.empty() && s.x.back() < 1.0) {
+      if (s.drop_to_zero && pen_down && s.x.back() < 1.0) {
         cairo_line_to(cr, px(s.x.back()), py(0.0));
         cairo_line_to(cr, px(1.0), py(0.0));
       }
       cairo_stroke(cr);
       cairo_set_line_width(cr, 1.0);
     }
-    if (s.mark_max && !s.y.empty()) {
-      const auto it = std::max_element(s.y.begin(), s.y.end());
+    if (s.mark_max && std::any_of(s.y.begin(), s.y.end(), [](double v) { return std::isfinite(v); })) {
+      const auto it = std::max_element(s.y.begin(), s.y.end(), [](double a, double b) {
+        return !std::isfinite(a) || (std::isfinite(b) && a < b);  // undefined values never win
+      });
       const std::size_t i = static_cast<std::size_t>(it - s.y.begin());
       cairo_set_source_rgb(cr, 0.85, 0.1, 0.1);
       cairo_arc(cr, px(s.x[i]), py(*it), 5, 0, 2 * std::numbers::pi);

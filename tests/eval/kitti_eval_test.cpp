@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mot3d/eval/metric_families.hpp"
 #include "mot3d/io/parse_error.hpp"
 
 namespace mot3d::eval {
@@ -328,6 +329,12 @@ TEST(KittiEval, NegativeTrackIdsAreTrajectoriesLikeAnyOther) {
   const ClassResult r = evaluate_class({seq(5, gt, trk)}, eval_class("car"), {});
   EXPECT_EQ(r.best.TP, 4);
   EXPECT_EQ(r.best.MOTA, 1.0);
+  // The same rule in HOTA, Identity and all-box CLEAR: the negative ID is one perfect trajectory.
+  const FamilyResult f = evaluate_families({seq(5, gt, trk)}, eval_class("car"), {});
+  EXPECT_DOUBLE_EQ(HotaResult::mean(f.combined.hota.HOTA), 1.0);
+  EXPECT_DOUBLE_EQ(f.combined.identity.IDF1, 1.0);
+  EXPECT_DOUBLE_EQ(f.combined.clear.MOTA, 1.0);
+  EXPECT_EQ(f.combined.ids, 1);
 }
 
 TEST(KittiEval, ValidateRefusesUnusableThresholds) {
