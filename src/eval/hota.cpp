@@ -17,7 +17,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// TrackEval's formulas, then NaN where a figure is undefined (TrackEval's max(1, .) gives 0 or, for
 /// LocA, 1 there): every figure without GT and tracker boxes, DetRe (and OWTA) without GT, DetPr without
-/// tracker boxes, LocA without a single true positive.
+/// tracker boxes, LocA, AssA, AssRe and AssPr without a single true positive (HOTA is then 0).
 void final_fields(HotaResult& r) {
   for (int a = 0; a < kHotaAlphas; ++a) {
     r.DetRe[a] = r.TP[a] / std::max(1.0, r.TP[a] + r.FN[a]);
@@ -31,7 +31,11 @@ void final_fields(HotaResult& r) {
       for (auto* f : {&r.HOTA, &r.DetA, &r.AssA, &r.AssRe, &r.AssPr}) (*f)[a] = kNaN;
     }
   }
-  if (r.TP[0] == 0.0) r.LocA.fill(kNaN);  // TP falls with alpha: none at the first means none at all
+  if (r.TP[0] == 0.0) {  // TP falls with alpha: none at the first means none at all
+    // Nothing is localised or associated: LocA and the association scores are undefined. HOTA and OWTA,
+    // computed above, stay 0 (DetA or DetRe is 0).
+    for (auto* f : {&r.LocA, &r.AssA, &r.AssRe, &r.AssPr}) f->fill(kNaN);
+  }
   r.HOTA0 = r.HOTA[0];
   r.LocA0 = r.LocA[0];
   r.HOTALocA0 = r.HOTA0 * r.LocA0;

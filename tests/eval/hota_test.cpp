@@ -145,6 +145,7 @@ TEST(Hota, UndefinedFiguresAreNaNNotZeroOrOne) {
   EXPECT_EQ(HotaResult::mean(m.DetA), 0.0);
   EXPECT_EQ(HotaResult::mean(m.HOTA), 0.0);
   EXPECT_TRUE(std::isnan(HotaResult::mean(m.LocA)));
+  EXPECT_TRUE(std::isnan(HotaResult::mean(m.AssA))) << "no true positive: nothing associated";
   EXPECT_TRUE(std::isnan(HotaResult::mean(m.DetPr)));
   const IdentityResult id = identity(make(missed, 1, 0), 0.5);
   EXPECT_EQ(id.IDR, 0.0);

@@ -16,6 +16,9 @@ inline constexpr int kHotaAlphas = 19;
 /// HOTA figures at every alpha. Per alpha: DetA = TP / (TP + FN + FP), AssA = mean over TPs of
 /// |TPA| / (|TPA| + |FNA| + |FPA|), HOTA = sqrt(DetA * AssA), LocA = mean similarity of the TPs.
 /// Per-frame matching maximises similarity weighted by the global alignment score of each ID pair.
+/// Undefined figures are NaN where TrackEval's max(1, .) gives 0 (LocA: 1): every figure without GT and
+/// tracker boxes, DetRe without GT, DetPr without tracker boxes, LocA and AssA (AssRe, AssPr) without any
+/// true positive; the figures TrackEval reports are otherwise TrackEval's, per alpha.
 struct HotaResult {
   std::array<double, kHotaAlphas> TP{}, FN{}, FP{};
   std::array<double, kHotaAlphas> HOTA{}, DetA{}, AssA{}, DetRe{}, DetPr{}, AssRe{}, AssPr{}, LocA{}, OWTA{};
