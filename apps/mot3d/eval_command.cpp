@@ -51,8 +51,7 @@ int run_eval(const EvalArgs& a) {
   if (a.verbose && request.protocol == EvalProtocol::kNuscenes) {
     throw std::invalid_argument("the nuscenes protocol does not support --verbose (AB3DMOT's printout)");
   }
-  (void)plan_evaluation(request);  // every option checked before any file is read
-  const EvalRun run = run_evaluation(request);
+  const EvalRun run = run_evaluation(request);  // checks every option before it reads a file
   write_eval_outputs(request, run);
   if (a.quiet) return 0;
   if (run.plan.protocol == EvalProtocol::kNuscenes) {

@@ -33,9 +33,8 @@ void bind_eval(py::module_& m) {
         r.threshold = threshold;
         r.compat = compat;
         r.per_sequence = per_sequence;
-        (void)plan_evaluation(r);  // every option checked before any file is read (ValueError)
         py::gil_scoped_release release;
-        return eval_json(run_evaluation(r), per_sequence);
+        return eval_json(run_evaluation(r), per_sequence);  // options checked before any file is read
       },
       py::arg("gt"), py::arg("results"), py::arg("seqmap"), py::arg("classes"), py::arg("mode"), py::arg("threshold"),
       py::arg("compat"), py::arg("per_sequence"), py::arg("protocol"));
