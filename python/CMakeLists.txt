@@ -46,4 +46,10 @@ if(MOT3D_BUILD_TESTS)
   endif()
   add_test(NAME python_tests COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${MOT3D_PY_TEST_DIRS})
   set_tests_properties(python_tests PROPERTIES ENVIRONMENT "${MOT3D_PY_TEST_ENV}" TIMEOUT 1200)
+  if(NOT MOT3D_SANITIZERS)
+    # `pip install .` of a copy of the sources (builds the extension once more, in Release).
+    add_test(NAME python_pip_install COMMAND ${PROJECT_SOURCE_DIR}/tests/python_package/pip_install_test.sh
+                                             ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
+    set_tests_properties(python_pip_install PROPERTIES TIMEOUT 1200)
+  endif()
 endif()

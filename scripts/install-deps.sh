@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libfmt-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-dev python3-numpy python3-pytest pybind11-dev python3-distributed python3-matplotlib
+  python3-pip python3-setuptools python3-wheel
   clang-format
 )
 
