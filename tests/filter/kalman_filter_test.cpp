@@ -1,5 +1,9 @@
 #include "mot3d/filter/kalman_filter.hpp"
 
+#include <cmath>
+#include <cstring>
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "mot3d/filter/motion_model.hpp"
@@ -78,6 +82,84 @@ TEST(KalmanFilter, MahalanobisOfThePredictionIsZeroAndGrowsWithTheResidual) {
   BoxMeasurement z = BoxMeasurement::Ones();
   z(3) += 1.1;  // yaw variance 10 + R 1 = 11: d^2 = 1.21 / 11
   EXPECT_NEAR(kf.mahalanobis_squared(z, m.h, m.r, none), 1.21 / 11.0, 1e-12);
+}
+
+/// The dense filter as KalmanFilter computed it before it used structure, expression for expression
+/// (Eigen's evaluation, and so the rounding, depends on the expression: `p = A * p * B + C` aliases and goes
+/// through a temporary, `p_new = A * p * B + C` accumulates in place), the oracle of the structured one.
+struct DenseFilter {
+  Filter::State x;
+  Filter::StateCov p;
+  void predict(const Model& m) {
+    x = m.f * x;
+    p = m.f * p * m.f.transpose() + m.q;
+  }
+  void update(const BoxMeasurement& z, const Model& m) {
+    const BoxMeasurement y = z - m.h * x;
+    const Eigen::Matrix<double, 7, 7> s = m.h * p * m.h.transpose() + m.r;
+    const Eigen::LDLT<Eigen::Matrix<double, 7, 7>> ldlt(s);
+    const Eigen::Matrix<double, 10, 7> pht = p * m.h.transpose();
+    const Eigen::Matrix<double, 10, 7> k = ldlt.solve(pht.transpose()).transpose();
+    const Filter::State x_new = x + k * y;
+    const Filter::StateCov i_kh = Filter::StateCov::Identity() - k * m.h;
+    const Filter::StateCov p_new = i_kh * p * i_kh.transpose() + k * m.r * k.transpose();
+    x = x_new;
+    p = p_new;
+  }
+};
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
+
+TEST(KalmanFilter, StructuredProductsEqualTheDenseOnesToTheBit) {
+  // The constant-velocity F and H = [I 0] take the structured path; it must reproduce the dense products
+  // exactly (AB3DMOT's output depends on it), signs of zero included, over random states and covariances.
+  const Model m;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Filter::State x0;
+    for (int i = 0; i < 10; ++i) x0(i) = trial % 7 == 0 && i == 3 ? -0.0 : u(rng);  // a -0 yaw now and then
+    for (int i = 4; i < 7; ++i) x0(i) = std::abs(x0(i)) + 0.5;                      // sizes are positive
+    Eigen::Matrix<double, 10, 10> a;
+    for (int i = 0; i < 100; ++i) a.data()[i] = u(rng);
+    const Filter::StateCov p0 = a * a.transpose() + Filter::StateCov::Identity();
+    Filter kf(x0, p0);
+    DenseFilter dense{x0, p0};
+    for (int step = 0; step < 5; ++step) {
+      kf.predict(m.f, m.q);
+      dense.predict(m);
+      for (int i = 0; i < 10; ++i) ASSERT_TRUE(same_bits(kf.x()(i), dense.x(i))) << trial << " predicted x " << i;
+      for (int i = 0; i < 100; ++i) {
+        ASSERT_TRUE(same_bits(kf.p().data()[i], dense.p.data()[i]))
+            << trial << " predicted P " << i << ": " << kf.p().data()[i] << " vs " << dense.p.data()[i];
+      }
+      BoxMeasurement z;
+      for (int i = 0; i < 7; ++i) z(i) = dense.x(i) + 0.1 * u(rng);
+      if (step == 2) z(3) = -0.0;
+      ASSERT_TRUE(kf.update(z, m.h, m.r));
+      dense.update(z, m);
+      for (int i = 0; i < 10; ++i) ASSERT_TRUE(same_bits(kf.x()(i), dense.x(i))) << trial << " x " << i;
+      for (int i = 0; i < 100; ++i) {
+        ASSERT_TRUE(same_bits(kf.p().data()[i], dense.p.data()[i]))
+            << trial << " P " << i << ": " << std::hexfloat << kf.p().data()[i] << " vs " << dense.p.data()[i];
+      }
+    }
+  }
+}
+
+TEST(KalmanFilter, AGeneralTransitionTakesTheDenseProducts) {
+  // F with a coefficient that is not 1 (a real time step) and a chained coupling: the dense path.
+  Model m;
+  m.f(0, 7) = 0.1;
+  m.f(7, 8) = 1.0;  // velocity 7 gains 8, and position 0 gains 7: a chain, not a plain coupling
+  Filter::State x0 = Filter::State::Constant(1.0);
+  Filter kf(x0, m.p0);
+  DenseFilter dense{x0, m.p0};
+  kf.predict(m.f, m.q);
+  dense.predict(m);
+  EXPECT_EQ(kf.x(), dense.x);
+  EXPECT_EQ(kf.p(), dense.p);
+  EXPECT_DOUBLE_EQ(kf.x()(0), 1.1);
 }
 
 }  // namespace

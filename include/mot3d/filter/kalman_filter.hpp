@@ -2,7 +2,9 @@
 /// \file
 /// A linear Kalman filter on fixed-size Eigen matrices.
 
+#include <array>
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -17,6 +19,15 @@ namespace mot3d {
 /// S is factorised once per update with LDLT; nothing allocates. Invariant: P is symmetric positive
 /// semi-definite and x, P are finite as long as the inputs are (update() refuses a non-finite or singular
 /// innovation and leaves the filter unchanged).
+///
+/// Structure is used where it is exact, so results equal the dense products' to the bit. A constant-
+/// velocity F (the identity plus unit entries: position += velocity) turns F x, F P and F P F^T into a few
+/// row and column additions: each entry is one sum a + b of exact products, whatever the order. An
+/// observation H = [I 0] (the measurement is the leading M state entries) makes H x, H P H^T and P H^T
+/// block selections and K H a zero-padded K. Any other F or H takes the dense products; the Joseph-form
+/// products, whose summation order matters, always do. The sign of a zero is kept dense-exact too: a dense
+/// row sum that contains a +0 product turns -0 into +0, which adding +0.0 reproduces; every row of these
+/// products has one as long as the state holds a positive entry off the row's own non-zeros (the box sizes).
 template <int N, int M>
 class KalmanFilter {
  public:
@@ -31,27 +42,49 @@ class KalmanFilter {
 
   /// Advances the state by the transition F with process noise Q.
   void predict(const StateCov& f, const StateCov& q) noexcept {
-    x_ = f * x_;
-    p_ = f * p_ * f.transpose() + q;
+    std::array<std::pair<int, int>, N> couplings{};
+    const int n = unit_couplings(f, couplings);
+    if (n < 0) {  // a general F
+      x_ = f * x_;
+      p_ = f * p_ * f.transpose() + q;
+      return;
+    }
+    // F = I + unit couplings (entry i gains entry j, j never itself coupled): each entry of F x, F P and
+    // (F P) F^T is one sum of two exact products, a + b, the dense products' value in any order.
+    for (int c = 0; c < n; ++c) x_(couplings[c].first) += x_(couplings[c].second);
+    x_.array() += 0.0;  // -0 -> +0, as the dense sums' +0 products make it (x + 0.0 is no identity)
+    for (int c = 0; c < n; ++c) p_.row(couplings[c].first) += p_.row(couplings[c].second);
+    for (int c = 0; c < n; ++c) p_.col(couplings[c].first) += p_.col(couplings[c].second);
+    p_ += q;  // Q's +0 entries do the same for P
   }
 
   /// Innovation covariance S = H P H^T + R of the current state.
   [[nodiscard]] MeasurementCov innovation_covariance(const Observation& h, const MeasurementCov& r) const noexcept {
+    if (observes_leading(h)) return p_.template topLeftCorner<M, M>() + r;
     return h * p_ * h.transpose() + r;
   }
 
   /// Fuses measurement z (model H, noise R). Returns false, leaving the filter unchanged, when the
   /// innovation covariance is not positive definite or the result would not be finite.
   bool update(const Measurement& z, const Observation& h, const MeasurementCov& r) noexcept {
-    const Measurement y = z - h * x_;
+    const bool leading = observes_leading(h);
+    const Measurement y =
+        leading ? Measurement(z - (x_.template head<M>().array() + 0.0).matrix()) : Measurement(z - h * x_);
     const MeasurementCov s = innovation_covariance(h, r);
     const Eigen::LDLT<MeasurementCov> ldlt(s);
     if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
-    const Eigen::Matrix<double, N, M> pht = p_ * h.transpose();
+    const Eigen::Matrix<double, N, M> pht = leading
+                                                ? Eigen::Matrix<double, N, M>(p_.template leftCols<M>().array() + 0.0)
+                                                : Eigen::Matrix<double, N, M>(p_ * h.transpose());
     // K = P H^T S^-1  <=>  S K^T = H P^T = (P H^T)^T  (S and P symmetric)
     const Eigen::Matrix<double, N, M> k = ldlt.solve(pht.transpose()).transpose();
     const State x_new = x_ + k * y;
-    const StateCov i_kh = StateCov::Identity() - k * h;
+    StateCov i_kh = StateCov::Identity();
+    if (leading) {
+      i_kh.template leftCols<M>() -= k;
+    } else {
+      i_kh -= k * h;
+    }
     const StateCov p_new = i_kh * p_ * i_kh.transpose() + k * r * k.transpose();
     if (!x_new.allFinite() || !p_new.allFinite()) return false;
     x_ = x_new;
@@ -77,6 +110,35 @@ class KalmanFilter {
   [[nodiscard]] const StateCov& p() const noexcept { return p_; }
 
  private:
+  /// For F = I plus entries F(i, j) = 1 (i != j) where row i has at most one such entry and no j is itself
+  /// an i (the constant-velocity transitions: position += velocity): the number of (i, j) pairs, written
+  /// to `out`. -1 for any other F.
+  static int unit_couplings(const StateCov& f, std::array<std::pair<int, int>, N>& out) noexcept {
+    int n = 0;
+    std::array<bool, N> target{}, source{};
+    for (int i = 0; i < N; ++i) {
+      for (int k = 0; k < N; ++k) {
+        const double v = f(i, k);
+        if (k == i) {
+          if (v != 1.0) return -1;
+        } else if (v != 0.0) {
+          if (v != 1.0 || target[i]) return -1;
+          target[i] = source[k] = true;
+          out[n++] = {i, k};
+        }
+      }
+    }
+    for (int i = 0; i < N; ++i) {
+      if (target[i] && source[i]) return -1;
+    }
+    return n;
+  }
+
+  /// True when H = [I 0]: the measurement is the leading M entries of the state.
+  static bool observes_leading(const Observation& h) noexcept {
+    return h.template leftCols<M>().isIdentity(0.0) && h.template rightCols<N - M>().isZero(0.0);
+  }
+
   State x_ = State::Zero();
   StateCov p_ = StateCov::Identity();
 };
