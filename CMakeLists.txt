@@ -43,9 +43,11 @@ endif()
 
 # ---- the library ------------------------------------------------------------------------------------
 add_library(mot3d
+  src/geometry/bev_grid.cpp
   src/geometry/box3d.cpp
   src/geometry/overlap.cpp
   src/assign/linear_assignment.cpp
+  src/assign/sparse_assignment.cpp
   src/assign/sparse_matching.cpp
   src/track/tracker_config.cpp
   src/track/presets.cpp

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 
 #include <benchmark/benchmark.h>
 
@@ -79,5 +80,40 @@ void BM_TrackerDenseSynthetic(benchmark::State& state) {
   run_frames(state, {frames_of(s, 2)}, mot3d::find_preset("kitti-2020")->find("Car")->config);
 }
 BENCHMARK(BM_TrackerDenseSynthetic)->Unit(benchmark::kMillisecond);
+
+/// The scale issue's scenario: `mot3d simulate --sequences 1 --frames 100 --cars N --pedestrians 0
+/// --cyclists 0 --false-positives 5`, Car tracked with kitti-2020 (3D IoU) or kitti-2022 (GIoU 3D).
+/// Arguments: cars, preset (0: kitti-2020, 1: kitti-2022), association (0: sparse, 1: dense).
+void BM_TrackerDenseScene(benchmark::State& state) {
+  static std::map<int, std::vector<std::vector<mot3d::Detection>>> cache;
+  const int cars = static_cast<int>(state.range(0));
+  auto it = cache.find(cars);
+  if (it == cache.end()) {
+    mot3d::sim::ScenarioOptions o;
+    o.sequences = 1;
+    o.frames = 100;
+    o.cars = cars;
+    o.pedestrians = 0;
+    o.crossing_pairs = 0;
+    o.cyclists = 0;
+    o.false_positives_per_frame = 5;
+    const auto sim = mot3d::sim::simulate(o);
+    it = cache.emplace(cars, frames_of(mot3d::SequenceDetections{"dense", sim[0].detections}, 2)).first;
+  }
+  mot3d::TrackerConfig config =
+      mot3d::find_preset(state.range(1) == 0 ? "kitti-2020" : "kitti-2022")->find("Car")->config;
+  config.association = state.range(2) == 0 ? mot3d::Association::kSparse : mot3d::Association::kDense;
+  std::size_t detections = 0;
+  for (const auto& f : it->second) detections += f.size();
+  run_frames(state, {it->second}, config);
+  state.counters["dets/frame"] = static_cast<double>(detections) / static_cast<double>(it->second.size());
+  state.counters["us/det"] =
+      benchmark::Counter(static_cast<double>(detections) * 1e-6,
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_TrackerDenseScene)
+    ->ArgsProduct({{100, 1000, 4000}, {0, 1}, {0, 1}})
+    ->ArgNames({"cars", "giou", "dense"})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -28,6 +28,11 @@ void add_scenario_options(CLI::App& cmd, sim::ScenarioOptions& o) {
   cmd.add_option("--false-positives", o.false_positives_per_frame, "Mean false positives per frame")
       ->check(CLI::Range(0.0, 999.0))
       ->capture_default_str();
+  cmd.add_option("--tiles", o.tiles,
+                 "Copies of the road side by side (80 m apart in x) sharing the objects: scale --cars with it "
+                 "to grow a scene at constant density")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
 }
 
 Action add_simulate_command(CLI::App& app) {

@@ -21,6 +21,7 @@ struct TrackArgs {
   int threads = 1;
   std::string json;
   bool quiet = false;
+  std::string association;
 };
 
 int run_track(const TrackArgs& a) {
@@ -35,6 +36,7 @@ int run_track(const TrackArgs& a) {
   r.classes = a.classes;
   if (!a.seqmap.empty()) r.seqmap = a.seqmap;
   r.threads = a.threads;
+  if (!a.association.empty()) r.association = parse_association(a.association);
   const TrackSummary s = run_tracking(r);
   if (!a.quiet) {
     fmt::print("mot3d track: preset {}, classes {}, {} thread{}\n", s.preset, s.class_list(), s.threads,
@@ -73,6 +75,10 @@ Action add_track_command(CLI::App& app) {
   cmd->add_option("--threads,-j", args->threads, "Worker threads; output is identical for any count")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
+  cmd->add_option("--association", args->association,
+                  "sparse (default): candidate pairs from a BEV grid; dense: every detection against every track "
+                  "(AB3DMOT's way, for comparison). Both give the same tracks")
+      ->check(CLI::IsMember({"sparse", "dense"}));
   cmd->add_option("--json", args->json, "Write the run summary as JSON to this file");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing on success");
   return [args] { return run_track(*args); };

@@ -88,6 +88,9 @@ TrackSummary run_tracking(const TrackRequest& r) {
   TrackSummary s;
   s.preset = preset.name;
   s.classes = select_classes(preset, r.classes);
+  if (r.association) {
+    for (ClassConfig& c : s.classes) c.config.association = *r.association;
+  }
   s.threads = r.threads;
   std::optional<std::vector<io::SeqmapEntry>> seqmap;
   if (r.seqmap) seqmap = io::read_seqmap(r.seqmap->string());

@@ -17,7 +17,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kImageWidth = 1242.0;
 constexpr double kImageHeight = 375.0;
-constexpr double kGroundY = 1.65;  // camera height above the road, metres (y points down)
+constexpr double kTileSpacing = 80.0;  // metres between tiles along x: a tile spans x in about [-30, 30]
+constexpr double kGroundY = 1.65;      // camera height above the road, metres (y points down)
 
 enum class Kind { kCar, kPedestrian, kCyclist };
 
@@ -200,6 +201,7 @@ class Generator {
     if (!b || b->z > o_.max_range_m || b->z < 2.0) return;
     const auto proj = project(*b);
     if (!proj || proj->second > 0.8) return;
+    const double shift = tile_offset(a.id);
     io::KittiObject gt;
     gt.frame = f;
     gt.track_id = a.id;
@@ -210,6 +212,7 @@ class Generator {
     gt.alpha = wrap_angle(b->yaw - std::atan2(b->x, b->z));
     gt.bbox_2d = proj->first;
     gt.box = *b;
+    gt.box.x += shift;
     seq.ground_truth.push_back(gt);
     // Detection, with noise, misses and heading flips; farther objects are detected worse.
     const double range_factor = 1.0 + b->z / 40.0;
@@ -230,8 +233,13 @@ class Generator {
     const auto dproj = project(d.box);
     d.bbox_2d = dproj ? dproj->first : proj->first;
     d.alpha = wrap_angle(d.box.yaw - std::atan2(d.box.x, d.box.z));
+    d.box.x += shift;
     seq.detections.push_back(det);
   }
+
+  /// Objects are dealt round the tiles by ID; tile k is the road seen from 80 k metres along x (camera
+  /// quantities, 2D boxes and alpha, stay those of the tile's own view).
+  [[nodiscard]] double tile_offset(int id) const noexcept { return kTileSpacing * (id % std::max(o_.tiles, 1)); }
 
   void emit_false_positives(int f, SimulatedSequence& seq) {
     std::poisson_distribution<int> count(o_.false_positives_per_frame);
@@ -249,6 +257,8 @@ class Generator {
       det.detection.score = std::clamp(0.3 + normal(0.15), 0.0, 1.0);
       det.detection.bbox_2d = proj->first;
       det.detection.alpha = wrap_angle(b.yaw - std::atan2(b.x, b.z));
+      if (o_.tiles > 1)
+        det.detection.box.x += kTileSpacing * static_cast<double>(rng_() % static_cast<unsigned>(o_.tiles));
       seq.detections.push_back(det);
     }
   }
@@ -280,6 +290,8 @@ void check(const ScenarioOptions& o) {
   for (double sd : {o.position_noise_m, o.size_noise_m, o.yaw_noise_rad}) {
     if (!(sd >= 0.0 && sd < 100.0)) throw std::invalid_argument("noise levels must be in [0, 100)");
   }
+  if (o.tiles < 1 || o.tiles > 10000)
+    throw std::invalid_argument(fmt::format("tiles must be in 1..10000, got {}", o.tiles));
   if (!(o.max_range_m > 2.0 && o.max_range_m < 1000.0)) throw std::invalid_argument("max_range_m must be in (2, 1000)");
 }
 

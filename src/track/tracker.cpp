@@ -1,7 +1,10 @@
 #include "mot3d/track/tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <numeric>
 #include <stdexcept>
 #include <variant>
 #include <vector>
@@ -10,8 +13,10 @@
 #include <Eigen/Cholesky>
 
 #include "mot3d/assign/linear_assignment.hpp"
+#include "mot3d/assign/sparse_assignment.hpp"
 #include "mot3d/filter/kalman_filter.hpp"
 #include "mot3d/filter/motion_model.hpp"
+#include "mot3d/geometry/bev_grid.hpp"
 #include "mot3d/geometry/overlap.hpp"
 
 namespace mot3d {
@@ -83,8 +88,12 @@ class Core {
     }
     ++frame_count_;
     predict_all();
-    compute_affinity(dets);
-    match(dets.size());
+    if (sparse_applies()) {
+      match_sparse(dets);
+    } else {
+      compute_affinity(dets);
+      match(dets.size());
+    }
     update_matched(dets);
     start_tracks(dets);
     report_and_prune();
@@ -154,25 +163,35 @@ class Core {
     return 0.0;
   }
 
+  [[nodiscard]] bool is_iou() const noexcept {
+    return config_.metric == AffinityMetric::kIou3d || config_.metric == AffinityMetric::kIouBev;
+  }
+
+  /// The entry (d, t) of the affinity matrix: IoU is exactly 0 for pairs whose footprints cannot touch,
+  /// so the polygon work is skipped for them.
+  double matrix_entry(const Box3D& det, std::size_t t) const noexcept {
+    return (is_iou() && !may_overlap_bev(det, tracks_[t].box)) ? 0.0 : affinity(det, t);
+  }
+
+  void prepare_innovations() {
+    if (config_.metric != AffinityMetric::kMahalanobis) return;
+    const std::size_t nt = tracks_.size();
+    innovation_.resize(nt);
+    for (std::size_t t = 0; t < nt; ++t) {
+      innovation_[t].compute(filters_[t].innovation_covariance(model_.h, model_.r));
+    }
+  }
+
   /// affinity_ = (detections x tracks), higher is better.
   void compute_affinity(std::span<const Detection> dets) {
     const std::size_t nd = dets.size();
     const std::size_t nt = tracks_.size();
     affinity_.resize(nd * nt);
-    if (config_.metric == AffinityMetric::kMahalanobis) {
-      innovation_.resize(nt);
-      for (std::size_t t = 0; t < nt; ++t) {
-        innovation_[t].compute(filters_[t].innovation_covariance(model_.h, model_.r));
-      }
-    }
-    // IoU is exactly 0 for pairs whose footprints cannot touch: skip the polygon work for them.
-    const bool gate = config_.metric == AffinityMetric::kIou3d || config_.metric == AffinityMetric::kIouBev;
+    prepare_innovations();
     for (std::size_t d = 0; d < nd; ++d) {
       const Box3D& det = dets[d].box;
       double* row = affinity_.data() + d * nt;
-      for (std::size_t t = 0; t < nt; ++t) {
-        row[t] = (gate && !may_overlap_bev(det, tracks_[t].box)) ? 0.0 : affinity(det, t);
-      }
+      for (std::size_t t = 0; t < nt; ++t) row[t] = matrix_entry(det, t);
     }
   }
 
@@ -200,6 +219,227 @@ class Core {
       } else {
         trk_matched_[t] = 1;
       }
+    }
+  }
+
+  // ---- Sparse association: the same pairs as match() on the full matrix, from candidate pairs only. ----
+
+  /// The sparse path gives match()'s result exactly for greedy matching (any metric) and for Hungarian
+  /// matching on IoU, whose entries off the candidates are all 0. Hungarian matching on a signed metric
+  /// assigns every track of the smaller side, through pairs far below the threshold whose values decide
+  /// the outcome, so it stays on the full matrix.
+  [[nodiscard]] bool sparse_applies() const noexcept {
+    return config_.association == Association::kSparse && (config_.algorithm == MatchAlgorithm::kGreedy || is_iou());
+  }
+
+  /// Fills the candidate rows cand_*_ (one per detection): every pair that can reach the threshold (for
+  /// Hungarian on IoU: every pair of non-zero IoU) with its matrix entry. The grid over the track centres
+  /// finds the pairs within a reach that depends on the metric; each is then tested exactly.
+  void build_candidates(std::span<const Detection> dets) {
+    const std::size_t nd = dets.size();
+    const std::size_t nt = tracks_.size();
+    cand_begin_.assign(nd + 1, 0);
+    cand_col_.clear();
+    cand_val_.clear();
+    if (nd == 0 || nt == 0) return;
+    prepare_innovations();
+    tx_.resize(nt);
+    tz_.resize(nt);
+    double r_max = 0.0, v_max = 0.0, a_max = 0.0, s_min = std::numeric_limits<double>::infinity();
+    reach_.resize(nt);
+    for (std::size_t t = 0; t < nt; ++t) {
+      const Box3D& b = tracks_[t].box;
+      tx_[t] = b.x;
+      tz_[t] = b.z;
+      reach_[t] = circumradius(b);
+      r_max = std::max(r_max, reach_[t]);
+      v_max = std::max(v_max, b.l * b.w * b.h);
+      a_max = std::max(a_max, b.l * b.w);
+      s_min = std::min(s_min, std::min(b.l, b.w));
+      if (config_.metric == AffinityMetric::kMahalanobis) reach_[t] = mahalanobis_reach(t);
+    }
+    const double tau = config_.threshold;
+    const double min_affinity = is_distance(config_.metric) ? -tau : tau;
+    const bool keep_below = config_.algorithm == MatchAlgorithm::kHungarian;  // IoU only, see sparse_applies
+    double reach_max = 0.0;
+    for (const double r : reach_) reach_max = std::max(reach_max, r);
+    // Query radius of detection d: no track further away can reach the threshold.
+    auto query_radius = [&](const Box3D& det) {
+      switch (config_.metric) {
+        case AffinityMetric::kIou3d:
+        case AffinityMetric::kIouBev:
+          return circumradius(det) + r_max;
+        case AffinityMetric::kGiou3d:
+          return std::max(circumradius(det) + r_max,
+                          giou_reach(det.l * det.w * det.h + v_max, std::min(det.l, det.w) + s_min, det.h, tau));
+        case AffinityMetric::kGiouBev:
+          return std::max(circumradius(det) + r_max,
+                          giou_reach(det.l * det.w + a_max, std::min(det.l, det.w) + s_min, 1.0, tau));
+        case AffinityMetric::kDist3d:
+        case AffinityMetric::kDistBev:
+          return tau;
+        case AffinityMetric::kMahalanobis:
+          return reach_max;
+      }
+      return std::numeric_limits<double>::infinity();
+    };
+    // Exact gate of a pair at BEV centre distance^2 dist2: false only when it cannot reach the threshold.
+    auto in_gate = [&](const Box3D& det, std::size_t t, double dist2) {
+      const Box3D& trk = tracks_[t].box;
+      double reach = 0.0;
+      switch (config_.metric) {
+        case AffinityMetric::kIou3d:
+        case AffinityMetric::kIouBev:
+          return may_overlap_bev(det, trk);
+        case AffinityMetric::kGiou3d:
+          reach = std::max(circumradius(det) + reach_[t],
+                           giou_reach(det.l * det.w * det.h + trk.l * trk.w * trk.h,
+                                      std::min(det.l, det.w) + std::min(trk.l, trk.w), std::max(det.h, trk.h), tau));
+          break;
+        case AffinityMetric::kGiouBev:
+          reach = std::max(
+              circumradius(det) + reach_[t],
+              giou_reach(det.l * det.w + trk.l * trk.w, std::min(det.l, det.w) + std::min(trk.l, trk.w), 1.0, tau));
+          break;
+        case AffinityMetric::kDist3d:
+        case AffinityMetric::kDistBev:
+          reach = tau;
+          break;
+        case AffinityMetric::kMahalanobis:
+          reach = reach_[t];
+          break;
+      }
+      reach *= 1.0 + 1e-9;
+      return dist2 <= reach * reach;
+    };
+    // Cells about as wide as a typical query reaches.
+    double cell = 0.0;
+    for (std::size_t d = 0; d < nd; ++d) cell += query_radius(dets[d].box);
+    cell = std::max(cell / static_cast<double>(nd), 1e-3);
+    grid_.build(tx_, tz_, std::isfinite(cell) ? cell : 1e300);
+    for (std::size_t d = 0; d < nd; ++d) {
+      const Box3D& det = dets[d].box;
+      grid_.for_each_near(det.x, det.z, query_radius(det), [&](int ti) {
+        const auto t = static_cast<std::size_t>(ti);
+        const double dx = det.x - tx_[t], dz = det.z - tz_[t];
+        if (!in_gate(det, t, dx * dx + dz * dz)) return;
+        const double a = matrix_entry(det, t);
+        if (keep_below ? a != 0.0 : a >= min_affinity) {
+          cand_col_.push_back(ti);
+          cand_val_.push_back(a);
+        }
+      });
+      cand_begin_[d + 1] = static_cast<int>(cand_col_.size());
+    }
+  }
+
+  static double circumradius(const Box3D& b) noexcept { return 0.5 * std::hypot(b.l, b.w); }
+
+  /// The largest centre distance at which two disjoint boxes can still have GIoU >= tau. Disjoint boxes
+  /// have GIoU = U / C - 1 with U their summed volumes (areas in BEV) and C the hull's; the hull of two
+  /// rectangles with centres D apart holds the trapezoid between their chords through the centres, across
+  /// the line joining them, each at least as long as the rectangle's shorter side s, and a 3D hull is at
+  /// least as tall as the taller box h, so C >= D (s_a + s_b) / 2 * h and GIoU >= tau needs
+  /// D <= 2 U / ((1 + tau) (s_a + s_b) h). Overlapping boxes are within the sum of their circumradii.
+  static double giou_reach(double volume_sum, double short_sides, double height, double tau) noexcept {
+    const double r = 2.0 * volume_sum / ((1.0 + tau) * short_sides * height);
+    return std::isfinite(r) && r >= 0.0 ? r * (1.0 + 1e-6) : std::numeric_limits<double>::infinity();
+  }
+
+  /// Mahalanobis distance <= tau needs the BEV centre offset within tau standard deviations of the x-z
+  /// block of the innovation covariance along its major axis (the marginal distance never exceeds the
+  /// full one).
+  double mahalanobis_reach(std::size_t t) const noexcept {
+    const auto s = filters_[t].innovation_covariance(model_.h, model_.r);
+    const double a = s(0, 0), b = s(0, 2), c = s(2, 2);
+    const double lambda = 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
+    const double r = config_.threshold * std::sqrt(lambda) * (1.0 + 1e-6);
+    return std::isfinite(r) ? r : std::numeric_limits<double>::infinity();
+  }
+
+  void match_sparse(std::span<const Detection> dets) {
+    const std::size_t nd = dets.size();
+    const std::size_t nt = tracks_.size();
+    det_to_trk_.assign(nd, kUnassigned);
+    trk_matched_.assign(nt, 0);
+    if (nd == 0 || nt == 0) return;
+    build_candidates(dets);
+    const double min_affinity = is_distance(config_.metric) ? -config_.threshold : config_.threshold;
+    if (config_.algorithm == MatchAlgorithm::kHungarian) {
+      sparse_solver_.solve({static_cast<int>(nd), static_cast<int>(nt), cand_begin_, cand_col_, cand_val_},
+                           /*maximize=*/true, det_to_trk_);
+      for (std::size_t d = 0; d < nd; ++d) {
+        const int t = det_to_trk_[d];
+        if (t < 0) continue;
+        double a = 0.0;  // off the candidates the entry is 0
+        for (int k = cand_begin_[d]; k < cand_begin_[d + 1]; ++k) {
+          if (cand_col_[k] == t) a = cand_val_[k];
+        }
+        if (a < min_affinity) {
+          det_to_trk_[d] = kRejected;
+        } else {
+          trk_matched_[t] = 1;
+        }
+      }
+      return;
+    }
+    greedy_sparse(dets);
+  }
+
+  /// greedy_assignment over the full matrix takes pairs best first (ties in row-major order) until the
+  /// smaller side is used up. Every pair at or above the threshold comes before every pair below it, so the
+  /// matches are the greedy matching of the candidates alone; what follows pairs the left-over detections
+  /// with left-over tracks below the threshold (rejected), which only decides which detections are left
+  /// out when they outnumber the tracks: then the left-over block is scored and run greedily as well.
+  void greedy_sparse(std::span<const Detection> dets) {
+    const std::size_t nd = dets.size();
+    const std::size_t nt = tracks_.size();
+    const std::size_t n = cand_col_.size();
+    order_.resize(n);
+    cand_row_.resize(n);
+    for (std::size_t d = 0; d < nd; ++d) {
+      for (int k = cand_begin_[d]; k < cand_begin_[d + 1]; ++k)
+        cand_row_[static_cast<std::size_t>(k)] = static_cast<int>(d);
+    }
+    std::iota(order_.begin(), order_.end(), 0);
+    std::sort(order_.begin(), order_.end(), [&](int a, int b) {
+      const double va = cand_val_[a], vb = cand_val_[b];
+      if (va != vb) return va > vb;
+      return cand_row_[a] != cand_row_[b] ? cand_row_[a] < cand_row_[b] : cand_col_[a] < cand_col_[b];
+    });
+    for (const int k : order_) {
+      const auto d = static_cast<std::size_t>(cand_row_[k]);
+      const int t = cand_col_[k];
+      if (det_to_trk_[d] != kUnassigned || trk_matched_[t]) continue;
+      det_to_trk_[d] = t;
+      trk_matched_[t] = 1;
+    }
+    free_dets_.clear();
+    free_trks_.clear();
+    for (std::size_t d = 0; d < nd; ++d) {
+      if (det_to_trk_[d] == kUnassigned) free_dets_.push_back(static_cast<int>(d));
+    }
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (!trk_matched_[t]) free_trks_.push_back(static_cast<int>(t));
+    }
+    if (free_trks_.empty()) return;
+    if (free_dets_.size() <= free_trks_.size()) {
+      for (const int d : free_dets_) det_to_trk_[static_cast<std::size_t>(d)] = kRejected;
+      return;
+    }
+    // More left-over detections than tracks: greedy on the left-over block decides which are paired.
+    const std::size_t fd = free_dets_.size(), ft = free_trks_.size();
+    block_.resize(fd * ft);
+    for (std::size_t i = 0; i < fd; ++i) {
+      const Box3D& det = dets[static_cast<std::size_t>(free_dets_[i])].box;
+      for (std::size_t j = 0; j < ft; ++j)
+        block_[i * ft + j] = matrix_entry(det, static_cast<std::size_t>(free_trks_[j]));
+    }
+    block_pick_.resize(fd);
+    greedy_assignment({block_.data(), static_cast<int>(fd), static_cast<int>(ft)}, /*maximize=*/true, block_pick_,
+                      greedy_scratch_);
+    for (std::size_t i = 0; i < fd; ++i) {
+      if (block_pick_[i] >= 0) det_to_trk_[static_cast<std::size_t>(free_dets_[i])] = kRejected;
     }
   }
 
@@ -275,6 +515,14 @@ class Core {
   std::vector<int> greedy_scratch_;
   std::vector<Eigen::LDLT<Eigen::Matrix<double, 7, 7>>> innovation_;
   LinearAssignmentSolver solver_;
+  // Sparse association scratch, reused.
+  BevGrid grid_;
+  std::vector<double> tx_, tz_, reach_;
+  std::vector<int> cand_begin_, cand_col_, cand_row_, order_;
+  std::vector<double> cand_val_;
+  std::vector<int> free_dets_, free_trks_, block_pick_;
+  std::vector<double> block_;
+  SparseAssignmentSolver sparse_solver_;
 };
 
 }  // namespace

@@ -52,6 +52,14 @@ std::optional<MatchAlgorithm> parse_match_algorithm(std::string_view s) noexcept
   return std::nullopt;
 }
 
+std::string_view to_string(Association a) noexcept { return a == Association::kSparse ? "sparse" : "dense"; }
+
+std::optional<Association> parse_association(std::string_view s) noexcept {
+  if (s == "sparse") return Association::kSparse;
+  if (s == "dense") return Association::kDense;
+  return std::nullopt;
+}
+
 void validate(const TrackerConfig& c) {
   const double t = c.threshold;
   if (!std::isfinite(t)) invalid(fmt::format("threshold must be finite, got {}", t));

@@ -312,22 +312,28 @@ TEST(Tracker, CopiesAreIndependent) {
 TEST(Tracker, WarmUpdateAllocatesNothing) {
   for (const AffinityMetric m : {AffinityMetric::kIou3d, AffinityMetric::kMahalanobis, AffinityMetric::kGiou3d}) {
     for (const MatchAlgorithm alg : {MatchAlgorithm::kHungarian, MatchAlgorithm::kGreedy}) {
-      TrackerConfig c;
-      c.metric = m;
-      c.algorithm = alg;
-      c.threshold = m == AffinityMetric::kMahalanobis ? 5.0 : m == AffinityMetric::kGiou3d ? -0.5 : 0.01;
-      Tracker tracker(c);
-      std::vector<Detection> dets;
-      for (int k = 0; k < 8; ++k) dets.push_back(car_at(-20.0 + 5.0 * k, 30));
-      const auto frame = [&](int f) {
-        for (int k = 0; k < 8; ++k) dets[k].box.z = 30.0 + 0.5 * f + (k % 2) * 0.2;
-        // Vary the count but stay below the warm-up peak.
-        return std::span<const Detection>(dets.data(), f % 3 == 0 ? 6 : 8);
-      };
-      for (int f = 0; f < 10; ++f) tracker.update(frame(f));
-      const long before = mot3d::testing::allocation_count();
-      for (int f = 10; f < 40; ++f) tracker.update(frame(f));
-      EXPECT_EQ(mot3d::testing::allocation_count() - before, 0) << to_string(m) << " " << to_string(alg);
+      for (const Association assoc : {Association::kSparse, Association::kDense}) {
+        TrackerConfig c;
+        c.metric = m;
+        c.algorithm = alg;
+        c.association = assoc;
+        c.threshold = m == AffinityMetric::kMahalanobis ? 5.0 : m == AffinityMetric::kGiou3d ? -0.5 : 0.01;
+        Tracker tracker(c);
+        std::vector<Detection> dets;
+        for (int k = 0; k < 8; ++k) dets.push_back(car_at(-20.0 + 5.0 * k, 30));
+        const auto frame = [&](int f) {
+          for (int k = 0; k < 8; ++k) dets[k].box.z = 30.0 + 0.5 * f + (k % 2) * 0.2;
+          // Vary the count but stay below the warm-up peak.
+          return std::span<const Detection>(dets.data(), f % 3 == 0 ? 6 : 8);
+        };
+        // Warm: every buffer has held this sequence's largest frame (detections, tracks, candidate pairs).
+        for (int f = 0; f < 40; ++f) tracker.update(frame(f));
+        tracker.reset();
+        const long before = mot3d::testing::allocation_count();
+        for (int f = 0; f < 40; ++f) tracker.update(frame(f));
+        EXPECT_EQ(mot3d::testing::allocation_count() - before, 0)
+            << to_string(m) << " " << to_string(alg) << " " << to_string(assoc);
+      }
     }
   }
 }

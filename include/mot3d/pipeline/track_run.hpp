@@ -34,6 +34,7 @@ struct TrackRequest {
   std::vector<std::string> classes;  ///< empty: every class of the preset
   std::optional<std::filesystem::path> seqmap;
   int threads = 1;
+  std::optional<Association> association;  ///< overrides every class's (a matter of speed: same tracks)
 };
 
 /// What a run did: the tracks and the figures `mot3d track --json` writes.

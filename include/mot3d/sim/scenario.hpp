@@ -32,6 +32,12 @@ struct ScenarioOptions {
   double yaw_noise_rad = 0.05;     ///< standard deviation of detected yaw
   double yaw_flip_rate = 0.03;     ///< probability that a detection's heading is reversed (yaw + pi)
   double max_range_m = 60.0;       ///< objects farther than this (z) are neither labelled nor detected
+  /// The scene is this many copies of the road side by side, 80 m apart along x, with the objects (and
+  /// false positives) dealt evenly among them: one frame holding several cameras' views in one map, as a
+  /// fleet or a row of roadside sensors gives. The density of objects stays that of `cars / tiles` on one
+  /// road, so scaling objects and tiles together scales a scene without packing its boxes on top of each
+  /// other. With 1 (the default) the output is that of earlier releases.
+  int tiles = 1;
   /// The dataset whose class words label the ground truth (class ids 1, 2, 3); nullptr: KITTI.
   const Dataset* dataset = nullptr;
 };

@@ -59,14 +59,20 @@ struct Track {
 /// The AB3DMOT tracker for one object class.
 ///
 /// Each update(): every live track is predicted one frame (constant velocity); detections and predictions
-/// are compared with the configured affinity (exact IoU only for pairs whose BEV footprints may overlap);
-/// pairs are chosen (Hungarian or greedy) and those failing the threshold rejected; matched tracks are
+/// are compared with the configured affinity; pairs are chosen (Hungarian or greedy) and those failing the
+/// threshold rejected; matched tracks are
 /// updated by the Kalman filter after orientation correction; each unmatched detection starts a track;
 /// tracks are reported when they have missed fewer than max_age frames in a row and have min_hits hits or
 /// the tracker is still in its first min_hits frames; tracks that missed max_age frames are deleted.
 /// With the defaults (preset kitti-2020) the output equals AB3DMOT's 2020 release track for track.
 ///
-/// Once warm (buffers sized to the largest frame seen) update() allocates nothing.
+/// Association (TrackerConfig::association): by default only the pairs a BEV grid over the tracks puts
+/// near each detection are scored, and of those only the ones that pass a gate no pair able to match
+/// fails; the assignment is then solved on those pairs, with the full-matrix result exactly, ties included.
+/// Per frame the cost grows with the detections, tracks and candidate pairs, not their product.
+///
+/// Once warm (buffers sized to the largest frame seen: detections, tracks and candidate pairs) update()
+/// allocates nothing.
 ///
 /// A moved-from Tracker is empty: valid() is false, it has no tracks, frame_count() and next_id() are 0,
 /// config() is the default, and update(), reset(), state() and covariance() throw std::logic_error until

@@ -29,6 +29,18 @@ enum class MatchAlgorithm {
   kGreedy      ///< best pair first, then pairs failing the threshold dropped
 };
 
+/// How the tracker finds the pairs it scores. Both give the same tracks, bit for bit; they differ in cost.
+enum class Association {
+  /// Candidate pairs from a BEV grid over the tracks, cut by a gate that no pair able to match fails, and
+  /// the assignment solved on those pairs alone: cost grows with the detections, tracks and candidate pairs.
+  /// Hungarian matching on a signed metric (GIoU, distances, Mahalanobis) still scores every pair: its
+  /// result depends on the affinities of pairs that cannot match (see the README's scale section).
+  kSparse,
+  /// Every detection scored against every track and the assignment solved on the full matrix, as AB3DMOT
+  /// does: cost grows with their product. Kept as the reference the sparse path is tested against.
+  kDense
+};
+
 /// True for the metrics that are distances (lower is better).
 [[nodiscard]] constexpr bool is_distance(AffinityMetric m) noexcept {
   return m == AffinityMetric::kDist3d || m == AffinityMetric::kDistBev || m == AffinityMetric::kMahalanobis;
@@ -49,6 +61,8 @@ struct TrackerConfig {
   /// Use the 11-D state with a yaw rate instead of AB3DMOT's 10-D state.
   bool angular_velocity = false;
   MotionNoise noise{};
+  /// A matter of speed only: both give the same tracks.
+  Association association = Association::kSparse;
 };
 
 /// Throws std::invalid_argument naming the field when `config` is unusable: a non-finite threshold,
@@ -63,5 +77,8 @@ void validate(const TrackerConfig& config);
 /// `dist_3d`, `dist_bev`, `mahalanobis`; `hungarian`, `greedy`).
 [[nodiscard]] std::optional<AffinityMetric> parse_affinity_metric(std::string_view s) noexcept;
 [[nodiscard]] std::optional<MatchAlgorithm> parse_match_algorithm(std::string_view s) noexcept;
+[[nodiscard]] std::string_view to_string(Association a) noexcept;
+/// Parses `sparse` and `dense`.
+[[nodiscard]] std::optional<Association> parse_association(std::string_view s) noexcept;
 
 }  // namespace mot3d
