@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "mot3d/assign/linear_assignment.hpp"
+#include "mot3d/assign/sparse_assignment.hpp"
 
 namespace mot3d::eval {
 namespace {
@@ -56,9 +56,9 @@ ClearMotResult clear_mot(const MatchedSequence& seq, double threshold) {
   const int ng = seq.num_gt_ids;
   std::vector<double> gt_count(ng, 0.0), gt_matched(ng, 0.0), gt_frag(ng, 0.0);
   std::vector<int> prev_tracker(ng, -1), prev_step(ng, -1);  // -1 plays numpy's NaN
-  LinearAssignmentSolver solver;
+  SparseAssignmentSolver solver;
   std::vector<double> score;
-  std::vector<int> r2c;
+  std::vector<int> r2c, begin, cols;
   for (int t = 0; t < seq.num_timesteps; ++t) {
     const auto& gi = seq.gt_ids[t];
     const auto& ti = seq.tracker_ids[t];
@@ -72,23 +72,35 @@ ClearMotResult clear_mot(const MatchedSequence& seq, double threshold) {
       for (int g : gi) gt_count[g] += 1.0;
       continue;
     }
-    const auto& s = seq.similarity[t];
-    score.resize(n * m);
+    // TrackEval's score matrix (0 below the threshold) on its non-zero entries, solved exactly as the
+    // dense solver would.
+    const SparseSimilarity& s = seq.similarity[t];
+    begin.assign(1, 0);
+    cols.clear();
+    score.clear();
     for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = 0; j < m; ++j) {
-        const double sim = s[i * m + j];
-        score[i * m + j] = sim < threshold - kEps ? 0.0 : 1000.0 * (ti[j] == prev_step[gi[i]] ? 1.0 : 0.0) + sim;
+      for (int e = s.row_begin[i]; e < s.row_begin[i + 1]; ++e) {
+        const double sim = s.value[e];
+        if (sim < threshold - kEps) continue;
+        const auto j = static_cast<std::size_t>(s.col[e]);
+        cols.push_back(s.col[e]);
+        score.push_back(1000.0 * (ti[j] == prev_step[gi[i]] ? 1.0 : 0.0) + sim);
       }
+      begin.push_back(static_cast<int>(cols.size()));
     }
     r2c.assign(n, -1);
-    solver.solve({score.data(), static_cast<int>(n), static_cast<int>(m)}, /*maximize=*/true, r2c);
+    solver.solve({static_cast<int>(n), static_cast<int>(m), begin, cols, score}, /*maximize=*/true, r2c);
     std::vector<std::pair<int, int>> matched;  // (gt id, tracker id)
     double motp = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const int j = r2c[i];
-      if (j < 0 || !(score[i * m + static_cast<std::size_t>(j)] > 0.0 + kEps)) continue;
+      if (j < 0) continue;
+      const auto first = cols.begin() + begin[i], last = cols.begin() + begin[i + 1];
+      const auto it = std::lower_bound(first, last, j);
+      const double sc = it != last && *it == j ? score[static_cast<std::size_t>(it - cols.begin())] : 0.0;
+      if (!(sc > 0.0 + kEps)) continue;
       matched.emplace_back(gi[i], ti[static_cast<std::size_t>(j)]);
-      motp += s[i * m + static_cast<std::size_t>(j)];
+      motp += s(static_cast<int>(i), j);
     }
     for (const auto& [g, k] : matched) {
       if (prev_tracker[g] != -1 && prev_tracker[g] != k) ++r.IDSW;

@@ -6,7 +6,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "mot3d/assign/linear_assignment.hpp"
+#include "mot3d/assign/sparse_assignment.hpp"
 
 namespace mot3d::eval {
 namespace {
@@ -77,17 +77,19 @@ HotaResult hota(const MatchedSequence& seq) {
     const auto& gi = seq.gt_ids[t];
     const auto& ti = seq.tracker_ids[t];
     const std::size_t n = gi.size(), m = ti.size();
-    const auto& s = seq.similarity[t];
+    const SparseSimilarity& s = seq.similarity[t];
+    // Sums over the positive entries in TrackEval's order (the zeros it adds change nothing).
     std::vector<double> row_sum(n, 0.0), col_sum(m, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = 0; j < m; ++j) {
-        row_sum[i] += s[i * m + j];
-        col_sum[j] += s[i * m + j];
+      for (int e = s.row_begin[i]; e < s.row_begin[i + 1]; ++e) {
+        row_sum[i] += s.value[e];
+        col_sum[static_cast<std::size_t>(s.col[e])] += s.value[e];
       }
     }
     for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = 0; j < m; ++j) {
-        if (!(s[i * m + j] > 0.0)) continue;
+      for (int e = s.row_begin[i]; e < s.row_begin[i + 1]; ++e) {
+        const auto j = static_cast<std::size_t>(s.col[e]);
+        const double v = s.value[e];
         const std::int64_t key = static_cast<std::int64_t>(gi[i]) * nt + ti[j];
         const auto [it, inserted] = pair_index.emplace(key, static_cast<int>(pair_key.size()));
         if (inserted) {
@@ -95,8 +97,8 @@ HotaResult hota(const MatchedSequence& seq) {
           potential.push_back(0.0);
         }
         cell_pair.push_back(it->second);
-        const double denom = col_sum[j] + row_sum[i] - s[i * m + j];
-        if (denom > 0.0 + kEps) potential[static_cast<std::size_t>(it->second)] += s[i * m + j] / denom;
+        const double denom = col_sum[j] + row_sum[i] - v;
+        if (denom > 0.0 + kEps) potential[static_cast<std::size_t>(it->second)] += v / denom;
       }
     }
     for (int g : gi) gt_count[g] += 1.0;
@@ -110,7 +112,7 @@ HotaResult hota(const MatchedSequence& seq) {
     global[p] = potential[p] / (gt_count[gt_of(pair_key[p])] + trk_count[trk_of(pair_key[p])] - potential[p]);
   }
   std::vector<std::array<double, kHotaAlphas>> matches(n_pairs, std::array<double, kHotaAlphas>{});
-  LinearAssignmentSolver solver;
+  SparseAssignmentSolver solver;
   std::vector<double> score;
   std::vector<int> r2c, score_pair;
   std::size_t cell = 0;  // position in cell_pair
@@ -125,28 +127,30 @@ HotaResult hota(const MatchedSequence& seq) {
       }
       continue;
     }
-    const auto& s = seq.similarity[t];
-    score.assign(n * m, 0.0);
-    score_pair.assign(n * m, -1);
-    for (std::size_t i = 0; i < n * m; ++i) {
-      if (!(s[i] > 0.0)) continue;
-      score_pair[i] = cell_pair[cell++];
-      score[i] = global[static_cast<std::size_t>(score_pair[i])] * s[i];
+    // The per-frame problem of TrackEval's dense score matrix, on its non-zero entries, solved exactly as
+    // the dense solver would (ties included).
+    const SparseSimilarity& s = seq.similarity[t];
+    score.resize(s.value.size());
+    score_pair.resize(s.value.size());
+    for (std::size_t e = 0; e < s.value.size(); ++e) {
+      score_pair[e] = cell_pair[cell++];
+      score[e] = global[static_cast<std::size_t>(score_pair[e])] * s.value[e];
     }
     r2c.assign(n, -1);
-    solver.solve({score.data(), static_cast<int>(n), static_cast<int>(m)}, /*maximize=*/true, r2c);
+    solver.solve({static_cast<int>(n), static_cast<int>(m), s.row_begin, s.col, score}, /*maximize=*/true, r2c);
     for (int a = 0; a < kHotaAlphas; ++a) {
       const double alpha = hota_alpha(a);
       double num = 0.0, loc = 0.0;
       for (std::size_t i = 0; i < n; ++i) {
         const int j = r2c[i];
         if (j < 0) continue;
-        const std::size_t c = i * m + static_cast<std::size_t>(j);
-        const double sim = s[c];
+        const int e = s.find(static_cast<int>(i), j);
+        if (e < 0) continue;  // similarity 0: below every alpha
+        const double sim = s.value[static_cast<std::size_t>(e)];
         if (!(sim >= alpha - kEps)) continue;
         num += 1.0;
         loc += sim;
-        matches[static_cast<std::size_t>(score_pair[c])][static_cast<std::size_t>(a)] += 1.0;
+        matches[static_cast<std::size_t>(score_pair[static_cast<std::size_t>(e)])][static_cast<std::size_t>(a)] += 1.0;
       }
       r.TP[a] += num;
       r.FN[a] += static_cast<double>(n) - num;

@@ -42,10 +42,11 @@ IdentityResult identity(const MatchedSequence& seq, double threshold) {
   for (int t = 0; t < seq.num_timesteps; ++t) {
     const auto& gi = seq.gt_ids[t];
     const auto& ti = seq.tracker_ids[t];
-    const std::size_t m = ti.size();
+    const SparseSimilarity& s = seq.similarity[t];
     for (std::size_t i = 0; i < gi.size(); ++i) {
-      for (std::size_t j = 0; j < m; ++j) {
-        if (!(seq.similarity[t][i * m + j] >= threshold)) continue;
+      for (int e = s.row_begin[i]; e < s.row_begin[i + 1]; ++e) {
+        const auto j = static_cast<std::size_t>(s.col[e]);
+        if (!(s.value[e] >= threshold)) continue;
         const std::int64_t key = static_cast<std::int64_t>(gi[i]) * nt + ti[j];
         const auto [it, inserted] = pair_index.emplace(key, static_cast<int>(shared.size()));
         if (inserted) shared.push_back({gi[i], ti[j], 0.0});

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <set>
 #include <stdexcept>
 #include <unordered_map>
@@ -13,6 +14,7 @@
 
 #include "lower.hpp"
 #include "mot3d/assign/linear_assignment.hpp"
+#include "mot3d/geometry/bev_grid.hpp"
 #include "mot3d/geometry/overlap.hpp"
 #include "mot3d/io/parse_error.hpp"
 
@@ -245,18 +247,50 @@ class Evaluator {
       }
       f.trk_end = static_cast<int>(trk_.size());
       f.cand_begin = static_cast<int>(cand_.size());
-      for (std::size_t i = 0; i < gt[k].size(); ++i) {
-        for (std::size_t j = 0; j < trk[k].size(); ++j) {
-          const double c = cost(*gt[k][i], *trk[k][j]);
-          if (c < kMaxCost) cand_.push_back({f.gt_begin + static_cast<int>(i), f.trk_begin + static_cast<int>(j), c});
-        }
-      }
+      add_candidates(gt[k], trk[k], f.gt_begin, f.trk_begin);
       f.cand_end = static_cast<int>(cand_.size());
       frames_.push_back(f);
     }
     seq.frame_end = static_cast<int>(frames_.size());
     seq.traj_end = n_traj_;
     sequences_.push_back(seq);
+  }
+
+  /// The pairs of a frame that can match, GT by GT, each GT's tracker boxes in order. In the 3D modes a
+  /// BEV grid over the tracker boxes offers each GT only the boxes within reach (footprints that may touch,
+  /// or the distance threshold), so a frame costs its candidate pairs, not GT x tracker boxes.
+  void add_candidates(const std::vector<const io::KittiObject*>& gts,
+                      const std::vector<const io::KittiObject*>& trks,
+                      int gt_begin,
+                      int trk_begin) {
+    const auto push = [&](std::size_t i, std::size_t j) {
+      const double c = cost(*gts[i], *trks[j]);
+      if (c < kMaxCost) cand_.push_back({gt_begin + static_cast<int>(i), trk_begin + static_cast<int>(j), c});
+    };
+    if (o_.mode == MatchMode::kIou2d || gts.empty() || trks.size() < 16) {
+      for (std::size_t i = 0; i < gts.size(); ++i) {
+        for (std::size_t j = 0; j < trks.size(); ++j) push(i, j);
+      }
+      return;
+    }
+    grid_x_.resize(trks.size());
+    grid_z_.resize(trks.size());
+    double r_max = 0.0;
+    for (std::size_t j = 0; j < trks.size(); ++j) {
+      grid_x_[j] = trks[j]->box.x;
+      grid_z_[j] = trks[j]->box.z;
+      r_max = std::max(r_max, 0.5 * std::hypot(trks[j]->box.l, trks[j]->box.w));
+    }
+    const auto reach = [&](const Box3D& g) {
+      return o_.mode == MatchMode::kDistance ? o_.threshold : 0.5 * std::hypot(g.l, g.w) + r_max;
+    };
+    grid_.build(grid_x_, grid_z_, std::max(reach(gts[0]->box), 1e-3));
+    for (std::size_t i = 0; i < gts.size(); ++i) {
+      near_.clear();
+      grid_.for_each_near(gts[i]->box.x, gts[i]->box.z, reach(gts[i]->box), [&](int j) { near_.push_back(j); });
+      std::sort(near_.begin(), near_.end());
+      for (const int j : near_) push(i, static_cast<std::size_t>(j));
+    }
   }
 
   /// 1 - overlap (IoU modes) or distance / threshold, or kMaxCost when the pair cannot match.
@@ -280,46 +314,89 @@ class Evaluator {
   }
 
   /// Optimal GT-to-tracker assignment of one frame over the active boxes (the devkit's Munkres on 1 - overlap
-  /// with 1e9 for impossible pairs: most matches first, then least cost). Fills gt_match_, match_cost_,
+  /// with 1e9 for impossible pairs: most matches first, then least cost). Pairs that can match form
+  /// connected components that no optimal assignment links, so each is solved on its own: a lone pair
+  /// directly, a larger one as a dense problem over its own rows and columns. Fills gt_match_, match_cost_,
   /// match_box_ and valid_; returns the number of matches.
   int associate(const Frame& f, double threshold) {
-    rows_.clear();
-    cols_.clear();
+    const int ng = f.gt_end - f.gt_begin;
+    const int nt = f.trk_end - f.trk_begin;
+    parent_.resize(static_cast<std::size_t>(ng + nt));
+    std::iota(parent_.begin(), parent_.end(), 0);
+    edges_.clear();
     for (int c = f.cand_begin; c < f.cand_end; ++c) {
       if (!active(cand_[c].trk, threshold)) continue;
-      if (std::find(rows_.begin(), rows_.end(), cand_[c].gt) == rows_.end()) rows_.push_back(cand_[c].gt);
-      if (std::find(cols_.begin(), cols_.end(), cand_[c].trk) == cols_.end()) cols_.push_back(cand_[c].trk);
+      edges_.push_back(c);
+      const int a = root(cand_[c].gt - f.gt_begin), b = root(ng + cand_[c].trk - f.trk_begin);
+      if (a != b) parent_[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
     }
-    if (rows_.empty()) return 0;
-    std::sort(rows_.begin(), rows_.end());
-    std::sort(cols_.begin(), cols_.end());
-    const int nr = static_cast<int>(rows_.size());
-    const int nc = static_cast<int>(cols_.size());
-    dense_.assign(static_cast<std::size_t>(nr) * nc, kMaxCost);
-    for (int c = f.cand_begin; c < f.cand_end; ++c) {
-      if (!active(cand_[c].trk, threshold)) continue;
-      const int r = static_cast<int>(std::lower_bound(rows_.begin(), rows_.end(), cand_[c].gt) - rows_.begin());
-      const int k = static_cast<int>(std::lower_bound(cols_.begin(), cols_.end(), cand_[c].trk) - cols_.begin());
-      dense_[static_cast<std::size_t>(r) * nc + k] = cand_[c].cost;
-    }
-    row_to_col_.resize(nr);
-    solver_.solve({dense_.data(), nr, nc}, /*maximize=*/false, row_to_col_);
-    int matched = 0;
+    if (edges_.empty()) return 0;
     if (match_cost_.size() < gt_.size()) {
       match_cost_.resize(gt_.size());
       match_box_.resize(gt_.size());
     }
+    // Edges grouped by component (stable: each group keeps the frame's candidate order).
+    edge_root_.resize(edges_.size());
+    for (std::size_t e = 0; e < edges_.size(); ++e) edge_root_[e] = root(cand_[edges_[e]].gt - f.gt_begin);
+    group_.resize(edges_.size());
+    std::iota(group_.begin(), group_.end(), 0);
+    std::stable_sort(group_.begin(), group_.end(), [&](int a, int b) { return edge_root_[a] < edge_root_[b]; });
+    int matched = 0;
+    for (std::size_t begin = 0; begin < group_.size();) {
+      std::size_t end = begin + 1;
+      while (end < group_.size() && edge_root_[group_[end]] == edge_root_[group_[begin]]) ++end;
+      matched += end - begin == 1 ? take(cand_[edges_[group_[begin]]]) : solve_component(begin, end);
+      begin = end;
+    }
+    return matched;
+  }
+
+  int root(int i) {
+    while (parent_[static_cast<std::size_t>(i)] != i) {
+      parent_[static_cast<std::size_t>(i)] = parent_[static_cast<std::size_t>(parent_[static_cast<std::size_t>(i)])];
+      i = parent_[static_cast<std::size_t>(i)];
+    }
+    return i;
+  }
+
+  int take(const Candidate& c) {
+    gt_match_[c.gt] = trk_[c.trk].track;
+    match_cost_[c.gt] = c.cost;
+    match_box_[c.gt] = c.trk;
+    valid_[c.trk] = 1;
+    return 1;
+  }
+
+  /// The component of edges group_[begin, end) as a dense problem over its rows and columns, ascending.
+  int solve_component(std::size_t begin, std::size_t end) {
+    rows_.clear();
+    cols_.clear();
+    for (std::size_t e = begin; e < end; ++e) {
+      rows_.push_back(cand_[edges_[group_[e]]].gt);
+      cols_.push_back(cand_[edges_[group_[e]]].trk);
+    }
+    std::sort(rows_.begin(), rows_.end());
+    rows_.erase(std::unique(rows_.begin(), rows_.end()), rows_.end());
+    std::sort(cols_.begin(), cols_.end());
+    cols_.erase(std::unique(cols_.begin(), cols_.end()), cols_.end());
+    const int nr = static_cast<int>(rows_.size());
+    const int nc = static_cast<int>(cols_.size());
+    dense_.assign(static_cast<std::size_t>(nr) * nc, kMaxCost);
+    for (std::size_t e = begin; e < end; ++e) {
+      const Candidate& c = cand_[edges_[group_[e]]];
+      const int r = static_cast<int>(std::lower_bound(rows_.begin(), rows_.end(), c.gt) - rows_.begin());
+      const int k = static_cast<int>(std::lower_bound(cols_.begin(), cols_.end(), c.trk) - cols_.begin());
+      dense_[static_cast<std::size_t>(r) * nc + k] = c.cost;
+    }
+    row_to_col_.resize(nr);
+    solver_.solve({dense_.data(), nr, nc}, /*maximize=*/false, row_to_col_);
+    int matched = 0;
     for (int r = 0; r < nr; ++r) {
       const int k = row_to_col_[r];
       if (k < 0) continue;
       const double c = dense_[static_cast<std::size_t>(r) * nc + k];
       if (!(c < kMaxCost)) continue;
-      const int gi = rows_[r];
-      gt_match_[gi] = trk_[cols_[k]].track;
-      match_cost_[gi] = c;
-      match_box_[gi] = cols_[k];
-      valid_[cols_[k]] = 1;
-      ++matched;
+      matched += take({rows_[r], cols_[k], c});
     }
     return matched;
   }
@@ -400,6 +477,10 @@ class Evaluator {
   std::vector<int> gt_match_, match_box_;
   std::vector<double> match_cost_;
   std::vector<int> rows_, cols_, row_to_col_;
+  std::vector<int> parent_, edges_, edge_root_, group_;
+  BevGrid grid_;  // candidate search while loading
+  std::vector<double> grid_x_, grid_z_;
+  std::vector<int> near_;
   std::vector<double> dense_;
   LinearAssignmentSolver solver_;
 };

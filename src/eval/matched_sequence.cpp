@@ -9,7 +9,8 @@
 #include <fmt/format.h>
 
 #include "lower.hpp"
-#include "mot3d/assign/linear_assignment.hpp"
+#include "mot3d/assign/sparse_assignment.hpp"
+#include "mot3d/geometry/bev_grid.hpp"
 #include "mot3d/geometry/overlap.hpp"
 #include "mot3d/io/parse_error.hpp"
 
@@ -44,7 +45,85 @@ double similarity(const io::KittiObject& g, const io::KittiObject& t, const Eval
   return 0.0;
 }
 
+/// The positive similarities of a timestep's GT x tracker boxes, GT by GT. In the 3D modes a BEV grid over
+/// the tracker boxes offers each GT only those within reach (footprints that may touch, or the distance
+/// threshold): every other pair has similarity 0.
+void similarities(const std::vector<const io::KittiObject*>& g,
+                  const std::vector<const io::KittiObject*>& k,
+                  const EvalOptions& o,
+                  BevGrid& grid,
+                  SparseSimilarity& out) {
+  out.rows = static_cast<int>(g.size());
+  out.cols = static_cast<int>(k.size());
+  out.row_begin.assign(1, 0);
+  out.col.clear();
+  out.value.clear();
+  const auto push = [&](std::size_t i, std::size_t j) {
+    const double v = similarity(*g[i], *k[j], o);
+    if (v > 0.0) {
+      out.col.push_back(static_cast<int>(j));
+      out.value.push_back(v);
+    }
+  };
+  if (o.mode == MatchMode::kIou2d || k.size() < 16) {
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      for (std::size_t j = 0; j < k.size(); ++j) push(i, j);
+      out.row_begin.push_back(static_cast<int>(out.col.size()));
+    }
+    return;
+  }
+  std::vector<double> x(k.size()), z(k.size());
+  double r_max = 0.0;
+  for (std::size_t j = 0; j < k.size(); ++j) {
+    x[j] = k[j]->box.x;
+    z[j] = k[j]->box.z;
+    r_max = std::max(r_max, 0.5 * std::hypot(k[j]->box.l, k[j]->box.w));
+  }
+  const auto reach = [&](const Box3D& b) {
+    return o.mode == MatchMode::kDistance ? o.threshold : 0.5 * std::hypot(b.l, b.w) + r_max;
+  };
+  grid.build(x, z, std::max(o.mode == MatchMode::kDistance ? o.threshold : 2.0 * r_max, 1e-3));
+  std::vector<int> near;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    near.clear();
+    grid.for_each_near(g[i]->box.x, g[i]->box.z, reach(g[i]->box), [&](int j) { near.push_back(j); });
+    std::sort(near.begin(), near.end());
+    for (const int j : near) push(i, static_cast<std::size_t>(j));
+    out.row_begin.push_back(static_cast<int>(out.col.size()));
+  }
+}
+
 }  // namespace
+
+double SparseSimilarity::operator()(int i, int j) const noexcept {
+  const int e = find(i, j);
+  return e < 0 ? 0.0 : value[static_cast<std::size_t>(e)];
+}
+
+int SparseSimilarity::find(int i, int j) const noexcept {
+  const auto first = col.begin() + row_begin[static_cast<std::size_t>(i)];
+  const auto last = col.begin() + row_begin[static_cast<std::size_t>(i) + 1];
+  const auto it = std::lower_bound(first, last, j);
+  return it != last && *it == j ? static_cast<int>(it - col.begin()) : -1;
+}
+
+SparseSimilarity SparseSimilarity::from_dense(int rows, int cols, const std::vector<double>& dense) {
+  SparseSimilarity s;
+  s.rows = rows;
+  s.cols = cols;
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) {
+      const double v =
+          dense[static_cast<std::size_t>(i) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(j)];
+      if (v > 0.0) {
+        s.col.push_back(j);
+        s.value.push_back(v);
+      }
+    }
+    s.row_begin.push_back(static_cast<int>(s.col.size()));
+  }
+  return s;
+}
 
 std::string trackeval_distractor(const EvalClass& cls) {
   if (cls.name == "car") return "van";
@@ -88,9 +167,10 @@ MatchedSequence preprocess_kitti(const EvalSequence& s, const EvalClass& cls, co
   out.tracker_ids.resize(timesteps);
   out.similarity.resize(timesteps);
   const double match_threshold = similarity_threshold(o);
-  LinearAssignmentSolver solver;
-  std::vector<double> sim, scores;
-  std::vector<int> row_to_col;
+  SparseAssignmentSolver solver;
+  SparseSimilarity sim, scores;
+  BevGrid grid;
+  std::vector<int> row_to_col, col_map;
   std::vector<std::int64_t> raw_gt_ids, raw_trk_ids;
   std::vector<std::vector<std::int64_t>> kept_gt(timesteps), kept_trk(timesteps);
   for (int t = 0; t < timesteps; ++t) {
@@ -104,21 +184,30 @@ MatchedSequence preprocess_kitti(const EvalSequence& s, const EvalClass& cls, co
                              fmt::format("track id {} appears twice in frame {}", r->track_id, r->frame));
       }
     }
-    sim.assign(ng * nk, 0.0);
-    for (std::size_t i = 0; i < ng; ++i) {
-      for (std::size_t j = 0; j < nk; ++j) sim[i * nk + j] = similarity(*g[i], *k[j], o);
-    }
+    similarities(g, k, o, grid, sim);
     std::vector<char> remove(nk, 0), matched(nk, 0);
     if (ng > 0 && nk > 0) {
-      scores = sim;
-      for (double& v : scores) {
-        if (v < match_threshold - kEps) v = 0.0;
+      // TrackEval zeroes the similarities below the threshold and solves the dense problem: the same
+      // problem on the entries left, solved exactly as the dense solver would.
+      scores.rows = sim.rows;
+      scores.cols = sim.cols;
+      scores.row_begin.assign(1, 0);
+      scores.col.clear();
+      scores.value.clear();
+      for (int i = 0; i < sim.rows; ++i) {
+        for (int e = sim.row_begin[i]; e < sim.row_begin[i + 1]; ++e) {
+          if (sim.value[e] < match_threshold - kEps) continue;
+          scores.col.push_back(sim.col[e]);
+          scores.value.push_back(sim.value[e]);
+        }
+        scores.row_begin.push_back(static_cast<int>(scores.col.size()));
       }
       row_to_col.assign(ng, -1);
-      solver.solve({scores.data(), static_cast<int>(ng), static_cast<int>(nk)}, /*maximize=*/true, row_to_col);
+      solver.solve({scores.rows, scores.cols, scores.row_begin, scores.col, scores.value}, /*maximize=*/true,
+                   row_to_col);
       for (std::size_t i = 0; i < ng; ++i) {
         const int j = row_to_col[i];
-        if (j < 0 || !(scores[i * nk + static_cast<std::size_t>(j)] > 0.0 + kEps)) continue;
+        if (j < 0 || !(scores(static_cast<int>(i), j) > 0.0 + kEps)) continue;
         matched[static_cast<std::size_t>(j)] = 1;
         const bool distracting = (!distractor.empty() && lower(g[i]->type) == distractor) ||
                                  g[i]->occluded > o.max_occlusion ||
@@ -134,23 +223,30 @@ MatchedSequence preprocess_kitti(const EvalSequence& s, const EvalClass& cls, co
         drop = box_iou_2d(b, dc[t][d]->bbox_2d, true) > 0.5 + kEps;
       if (drop) remove[j] = 1;
     }
-    std::vector<std::size_t> keep_rows, keep_cols;
+    col_map.assign(nk, -1);
+    int kept_cols = 0;
+    for (std::size_t j = 0; j < nk; ++j) {
+      if (!remove[j]) {
+        col_map[j] = kept_cols++;
+        kept_trk[t].push_back(k[j]->track_id);
+      }
+    }
+    SparseSimilarity& simt = out.similarity[t];
+    simt.cols = kept_cols;
     for (std::size_t i = 0; i < ng; ++i) {
       const bool keep = g[i]->occluded <= o.max_occlusion && static_cast<int>(g[i]->truncated) <= o.max_truncation &&
                         lower(g[i]->type) == cls.type;
-      if (keep) keep_rows.push_back(i);
+      if (!keep) continue;
+      kept_gt[t].push_back(g[i]->track_id);
+      for (int e = sim.row_begin[i]; e < sim.row_begin[i + 1]; ++e) {
+        const int c = col_map[static_cast<std::size_t>(sim.col[e])];
+        if (c < 0) continue;
+        simt.col.push_back(c);
+        simt.value.push_back(sim.value[e]);
+      }
+      simt.row_begin.push_back(static_cast<int>(simt.col.size()));
+      ++simt.rows;
     }
-    for (std::size_t j = 0; j < nk; ++j) {
-      if (!remove[j]) keep_cols.push_back(j);
-    }
-    auto& simt = out.similarity[t];
-    simt.resize(keep_rows.size() * keep_cols.size());
-    for (std::size_t a = 0; a < keep_rows.size(); ++a) {
-      kept_gt[t].push_back(g[keep_rows[a]]->track_id);
-      for (std::size_t b = 0; b < keep_cols.size(); ++b)
-        simt[a * keep_cols.size() + b] = sim[keep_rows[a] * nk + keep_cols[b]];
-    }
-    for (std::size_t b = 0; b < keep_cols.size(); ++b) kept_trk[t].push_back(k[keep_cols[b]]->track_id);
     raw_gt_ids.insert(raw_gt_ids.end(), kept_gt[t].begin(), kept_gt[t].end());
     raw_trk_ids.insert(raw_trk_ids.end(), kept_trk[t].begin(), kept_trk[t].end());
   }

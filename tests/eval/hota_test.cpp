@@ -23,7 +23,7 @@ MatchedSequence make(const std::vector<std::pair<std::vector<int>, std::vector<i
     s.tracker_ids.push_back(t);
     std::vector<double> sim(g.size() * t.size(), 0.0);
     for (std::size_t i = 0; i < g.size() && i < t.size(); ++i) sim[i * t.size() + i] = 1.0;
-    s.similarity.push_back(sim);
+    s.similarity.push_back(SparseSimilarity::from_dense(static_cast<int>(g.size()), static_cast<int>(t.size()), sim));
     s.num_gt_dets += static_cast<std::int64_t>(g.size());
     s.num_tracker_dets += static_cast<std::int64_t>(t.size());
   }
@@ -105,7 +105,7 @@ TEST(Hota, TwoGtSharingOneTrack) {
 TEST(Hota, LocalisationThresholdsCutMatches) {
   // Similarity 0.62: a TP for the 12 alphas 0.05 .. 0.60, a miss and an FP for the 7 above.
   MatchedSequence s = make({{{0}, {0}}}, 1, 1);
-  s.similarity[0][0] = 0.62;
+  s.similarity[0] = SparseSimilarity::from_dense(1, 1, {0.62});
   const HotaResult h = hota(s);
   int tp = 0;
   for (int a = 0; a < kHotaAlphas; ++a) tp += h.TP[a] > 0;

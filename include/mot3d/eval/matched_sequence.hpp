@@ -11,8 +11,26 @@
 
 namespace mot3d::eval {
 
+/// One timestep's GT x tracker similarities, sparse: row i (GT i of the timestep) lists the tracker columns
+/// of positive similarity, ascending; every other entry is 0. Memory follows the pairs that overlap, not
+/// GT x tracker boxes.
+struct SparseSimilarity {
+  int rows = 0;
+  int cols = 0;
+  std::vector<int> row_begin{0};  ///< rows + 1 offsets into col and value
+  std::vector<int> col;
+  std::vector<double> value;  ///< in (0, 1]
+
+  /// Entry (i, j): its value, or 0.
+  [[nodiscard]] double operator()(int i, int j) const noexcept;
+  /// Index of entry (i, j) in col/value, or -1 when it is 0.
+  [[nodiscard]] int find(int i, int j) const noexcept;
+  /// From a dense row-major rows x cols matrix (entries <= 0 dropped).
+  [[nodiscard]] static SparseSimilarity from_dense(int rows, int cols, const std::vector<double>& dense);
+};
+
 /// One sequence after preprocessing. IDs are relabelled 0..num_gt_ids-1 and 0..num_tracker_ids-1.
-/// Invariant: similarity[t] has gt_ids[t].size() rows and tracker_ids[t].size() columns, values in [0, 1].
+/// Invariant: similarity[t] has gt_ids[t].size() rows and tracker_ids[t].size() columns, values in (0, 1].
 struct MatchedSequence {
   std::string name;
   int num_timesteps = 0;
@@ -22,7 +40,7 @@ struct MatchedSequence {
   std::int64_t num_tracker_dets = 0;
   std::vector<std::vector<int>> gt_ids;
   std::vector<std::vector<int>> tracker_ids;
-  std::vector<std::vector<double>> similarity;  ///< row-major gt x tracker per timestep
+  std::vector<SparseSimilarity> similarity;  ///< gt x tracker per timestep
 };
 
 /// TrackEval's distractor class for a KITTI class: van for car, person for pedestrian, none for cyclist.
