@@ -1,6 +1,10 @@
 #include "mot3d/io/kitti_tracking.hpp"
 
+#include <charconv>
 #include <iterator>
+#include <system_error>
+
+#include <fmt/compile.h>
 
 #include "text_reader.hpp"
 
@@ -40,14 +44,32 @@ std::vector<KittiObject> read_kitti_tracking(const std::string& path) {
   return parse_kitti_tracking(detail::read_file(path), path);
 }
 
+namespace {
+
+/// Appends v as printf's "%f" (and fmt's "{:f}") writes it: fixed, 6 decimals, correctly rounded.
+void append_fixed(fmt::memory_buffer& out, double v) {
+  char buf[400];  // the longest finite double in fixed notation with 6 decimals, and a sign
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, 6);
+  if (ec != std::errc()) {
+    fmt::format_to(std::back_inserter(out), FMT_COMPILE("{:f}"), v);  // not finite
+    return;
+  }
+  out.append(buf, end);
+}
+
+}  // namespace
+
 void append_kitti_result(
     fmt::memory_buffer& out, int frame, std::int64_t id, std::string_view type, const Track& track) {
   const Detection& d = track.detection;
   const Box3D& b = track.box;
-  fmt::format_to(std::back_inserter(out),
-                 "{} {} {} 0 0 {:f} {:f} {:f} {:f} {:f} {:f} {:f} {:f} {:f} {:f} {:f} {:f} {:f}\n", frame, id, type,
-                 d.alpha, d.bbox_2d[0], d.bbox_2d[1], d.bbox_2d[2], d.bbox_2d[3], b.h, b.w, b.l, b.x, b.y, b.z, b.yaw,
-                 d.score);
+  fmt::format_to(std::back_inserter(out), FMT_COMPILE("{} {} {} 0 0"), frame, id, type);
+  for (const double v : {d.alpha, d.bbox_2d[0], d.bbox_2d[1], d.bbox_2d[2], d.bbox_2d[3], b.h, b.w, b.l, b.x, b.y, b.z,
+                         b.yaw, d.score}) {
+    out.push_back(' ');
+    append_fixed(out, v);
+  }
+  out.push_back('\n');
 }
 
 }  // namespace mot3d::io
