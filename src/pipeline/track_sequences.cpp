@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <numeric>
 #include <chrono>
 #include <limits>
 #include <map>
@@ -114,6 +115,9 @@ std::vector<std::int64_t> track_one(const SequenceDetections& in,
     }
   }
   std::vector<std::vector<Detection>> per_class(classes.size());
+  // Reported tracks rarely outnumber the detections: one allocation, no regrowth copying (untouched
+  // capacity costs no memory).
+  out.objects.reserve(in.detections.size() + 64);
   std::size_t k = 0;
   for (int frame = first; frame <= last; ++frame) {
     for (auto& v : per_class) v.clear();
@@ -146,10 +150,22 @@ TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences,
   result.sequences.resize(sequences.size());
   std::vector<std::vector<std::int64_t>> started(sequences.size());
   const auto t0 = std::chrono::steady_clock::now();
+  // Longest first (by detections): a long sequence started last would leave the other workers idle.
+  // Results land by index, so the order of work changes nothing in them.
+  std::vector<std::size_t> order(sequences.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return sequences[a].detections.size() > sequences[b].detections.size();
+  });
   std::atomic<std::size_t> next{0};
   const auto work = [&] {
-    for (std::size_t i = next++; i < sequences.size(); i = next++) {
-      started[i] = track_one(sequences[i], options.classes, result.sequences[i]);
+    for (std::size_t k = next++; k < order.size(); k = next++) {
+      const std::size_t i = order[k];
+      // Built apart and moved in: neighbouring results share cache lines, and a worker appending to its
+      // vector would keep stealing them from the other workers.
+      SequenceTracks tracks;
+      started[i] = track_one(sequences[i], options.classes, tracks);
+      result.sequences[i] = std::move(tracks);
     }
   };
   const int n_threads =
