@@ -1,5 +1,7 @@
 #include "mot3d/io/detections.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "text_reader.hpp"
@@ -10,6 +12,7 @@ std::vector<FrameDetection> parse_ab3dmot_detections(std::string_view text,
                                                      const std::string& file_name,
                                                      const Dataset& dataset) {
   std::vector<FrameDetection> out;
+  out.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1);  // no regrowth copies
   detail::LineScanner scan(file_name, text, ',');
   int prev_frame = -1;
   while (scan.next()) {

@@ -34,10 +34,19 @@ std::string read_file(const std::string& path) {
     throw ParseError(path, 0, 0,
                      std::filesystem::exists(path, ec) ? "cannot open file (permission denied?)" : "no such file");
   }
-  std::ostringstream buf;
-  buf << in.rdbuf();
+  // One read into a string of the file's size (a stream's doubling buffer held twice the text at its peak);
+  // files whose size is unknown up front (pipes) are read in chunks.
+  std::string text;
+  const auto size = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;
+  if (!ec && size > 0) {
+    text.resize(static_cast<std::size_t>(size));
+    in.read(text.data(), static_cast<std::streamsize>(size));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  }
+  char chunk[65536];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) text.append(chunk, static_cast<std::size_t>(in.gcount()));
   if (in.bad()) throw ParseError(path, 0, 0, "read error");
-  return std::move(buf).str();
+  return text;
 }
 
 LineScanner::LineScanner(std::string file, std::string_view text, char delimiter)

@@ -94,11 +94,12 @@ TrackSummary run_tracking(const TrackRequest& r) {
   s.threads = r.threads;
   std::optional<std::vector<io::SeqmapEntry>> seqmap;
   if (r.seqmap) seqmap = io::read_seqmap(r.seqmap->string());
-  const std::vector<SequenceDetections> sequences = read_detection_folders(r.detections, *preset.dataset, seqmap);
+  std::vector<SequenceDetections> sequences = read_detection_folders(r.detections, *preset.dataset, seqmap);
   TrackRunOptions options;
   options.classes = s.classes;
   options.threads = r.threads;
   s.result = track_sequences(sequences, options);
+  std::vector<SequenceDetections>().swap(sequences);  // the detections are done with: not held while writing
   write_kitti_results(s.result, s.classes, r.out);
   s.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <atomic>
-#include <numeric>
 #include <chrono>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <stdexcept>
 #include <thread>
 #include <unordered_set>
@@ -115,9 +115,9 @@ std::vector<std::int64_t> track_one(const SequenceDetections& in,
     }
   }
   std::vector<std::vector<Detection>> per_class(classes.size());
-  // Reported tracks rarely outnumber the detections: one allocation, no regrowth copying (untouched
-  // capacity costs no memory).
-  out.objects.reserve(in.detections.size() + 64);
+  // Reported tracks (coasting ones included) rarely outnumber the detections by a quarter: one allocation,
+  // no regrowth copying (capacity never written costs no memory).
+  out.objects.reserve(in.detections.size() + in.detections.size() / 4 + 64);
   std::size_t k = 0;
   for (int frame = first; frame <= last; ++frame) {
     for (auto& v : per_class) v.clear();
@@ -199,19 +199,31 @@ TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences,
   return result;
 }
 
-std::string format_kitti_results(const SequenceTracks& sequence, const std::vector<ClassConfig>& classes) {
-  fmt::memory_buffer buf;
+namespace {
+
+void format_into(fmt::memory_buffer& buf, const SequenceTracks& sequence, const std::vector<ClassConfig>& classes) {
+  buf.clear();
+  buf.reserve(sequence.objects.size() * 160);  // a row is about 150 bytes: no regrowth copies
   for (const TrackedObject& o : sequence.objects) {
     io::append_kitti_result(buf, o.frame, o.id, classes.at(o.class_index).object_class.name, o.track);
   }
+}
+
+}  // namespace
+
+std::string format_kitti_results(const SequenceTracks& sequence, const std::vector<ClassConfig>& classes) {
+  fmt::memory_buffer buf;
+  format_into(buf, sequence, classes);
   return fmt::to_string(buf);
 }
 
 void write_kitti_results(const TrackRunResult& result,
                          const std::vector<ClassConfig>& classes,
                          const fs::path& out_dir) {
+  fmt::memory_buffer buf;  // written from in place: no copy of a whole file's text
   for (const SequenceTracks& s : result.sequences) {
-    io::write_file_atomic(out_dir / "data" / (s.name + ".txt"), format_kitti_results(s, classes));
+    format_into(buf, s, classes);
+    io::write_file_atomic(out_dir / "data" / (s.name + ".txt"), std::string_view(buf.data(), buf.size()));
   }
 }
 

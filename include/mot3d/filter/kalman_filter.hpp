@@ -85,7 +85,18 @@ class KalmanFilter {
     } else {
       i_kh -= k * h;
     }
-    const StateCov p_new = i_kh * p_ * i_kh.transpose() + k * r * k.transpose();
+    StateCov p_new;
+    if constexpr (N == 10 && M == 7) {
+      // The same sums as Eigen's general product kernel, in its order, without its packing.
+      StateCov ip;
+      Eigen::Matrix<double, N, M> kr;
+      kernel_ordered_product<false>(i_kh, p_, ip);
+      kernel_ordered_product<false>(k, r, kr);
+      kernel_ordered_product<false>(ip, i_kh.transpose(), p_new);
+      kernel_ordered_product<true>(kr, k.transpose(), p_new);
+    } else {
+      p_new = i_kh * p_ * i_kh.transpose() + k * r * k.transpose();
+    }
     if (!x_new.allFinite() || !p_new.allFinite()) return false;
     x_ = x_new;
     p_ = p_new;
@@ -132,6 +143,44 @@ class KalmanFilter {
       if (target[i] && source[i]) return -1;
     }
     return n;
+  }
+
+  /// out = a * b (Accumulate: out += a * b) rounded exactly as Eigen 3.4's general product kernel (SSE2
+  /// build) rounds the 10-row products of update(): each entry a sum from +0 over the inner index in order,
+  /// then added to the destination (0 when assigning), except that in a 10-deep product rows 8 and 9 of
+  /// the columns in full blocks of 4 (the kernel's one-packet path) alternate two partial sums over the
+  /// first 8 terms and then add the rest in order. The filter's property test holds this to Eigen's own
+  /// expression bit for bit (AB3DMOT's printed output is that sensitive), so another Eigen or an AVX build
+  /// fails that test rather than drifting silently.
+  template <bool Accumulate, typename A, typename B, typename Out>
+  static void kernel_ordered_product(const A& a, const B& b, Out& out) noexcept {
+    constexpr int kRows = Out::RowsAtCompileTime;
+    constexpr int kDepth = A::ColsAtCompileTime;
+    constexpr int kCols = Out::ColsAtCompileTime;
+    constexpr int kFullCols = kCols / 4 * 4;
+    for (int j = 0; j < kCols; ++j) {
+      Eigen::Matrix<double, kRows, 1> acc = Eigen::Matrix<double, kRows, 1>::Zero();
+      for (int q = 0; q < kDepth; ++q) acc += a.col(q) * b(q, j);
+      if constexpr (kDepth >= 8 && kRows > 8) {
+        if (j < kFullCols) {
+          for (int i = 8; i < kRows; ++i) {
+            double even = 0.0, odd = 0.0;
+            for (int q = 0; q < 8; q += 2) {
+              even += a(i, q) * b(q, j);
+              odd += a(i, q + 1) * b(q + 1, j);
+            }
+            double sum = even + odd;
+            for (int q = 8; q < kDepth; ++q) sum += a(i, q) * b(q, j);
+            acc(i) = sum;
+          }
+        }
+      }
+      if constexpr (Accumulate) {
+        out.col(j) += acc;
+      } else {
+        out.col(j) = acc.array() + 0.0;
+      }
+    }
   }
 
   /// True when H = [I 0]: the measurement is the leading M entries of the state.
