@@ -494,11 +494,20 @@ class Core {
       if (trk.time_since_update < config_.max_age && (trk.hits >= config_.min_hits || warmup)) {
         reported_.push_back(trk);
       }
-      if (trk.time_since_update >= config_.max_age) {
-        tracks_.erase(tracks_.begin() + static_cast<std::ptrdiff_t>(k));
-        filters_.erase(filters_.begin() + static_cast<std::ptrdiff_t>(k));
-      }
     }
+    // Drop the dead in one ordered pass (erasing each in place moved every later track: quadratic in a
+    // dense scene).
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < tracks_.size(); ++k) {
+      if (tracks_[k].time_since_update >= config_.max_age) continue;
+      if (kept != k) {
+        tracks_[kept] = std::move(tracks_[k]);
+        filters_[kept] = std::move(filters_[k]);
+      }
+      ++kept;
+    }
+    tracks_.resize(kept);
+    filters_.resize(kept);
   }
 
   TrackerConfig config_;
