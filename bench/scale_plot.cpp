@@ -4,10 +4,11 @@
 //
 // Scenes are `mot3d simulate --sequences 1 --cars N --tiles N/100 --pedestrians 0 --cyclists 0
 // --false-positives 5`: N cars over N/100 roads side by side, so the density of boxes stays that of 100
-// cars on one road while the frame grows. Car is tracked with kitti-2020 (3D IoU, Hungarian) and
-// kitti-2022 (GIoU 3D, Hungarian), sparse (the default) and, up to 1,000 cars, with the full-matrix path
-// for comparison. Each point is the best of 3 runs of the tracker over all frames (detections read and
-// split beforehand). Writes scale_fps.png and scale_us_per_detection.png.
+// cars on one road while the frame grows. Car is tracked with kitti-2020 (3D IoU, Hungarian) and with
+// kitti-2022's GIoU 3D (greedy, and Hungarian as that preset has it, which scores the full matrix either
+// way), sparse (the default) and, up to 1,000 cars, with the full-matrix path for comparison. Each point
+// is the best of 3 runs (1 when a run takes over a second) of the tracker over all frames (detections
+// made and split beforehand). Writes scale_fps.png and scale_us_per_detection.png.
 
 #include <algorithm>
 #include <chrono>
@@ -45,10 +46,10 @@ Frames scene(int cars, int frames) {
   return out;
 }
 
-/// Seconds per frame, best of three runs.
+/// Seconds per frame, best of three runs (one when a run takes over a second).
 double seconds_per_frame(const Frames& frames, const mot3d::TrackerConfig& config) {
   double best = 1e300;
-  for (int run = 0; run < 3; ++run) {
+  for (int run = 0; run < 3 && best * static_cast<double>(frames.size()) < 1.0; ++run) {
     mot3d::Tracker tracker(config);
     const auto t0 = std::chrono::steady_clock::now();
     for (const auto& f : frames) tracker.update(f);
@@ -61,7 +62,7 @@ double seconds_per_frame(const Frames& frames, const mot3d::TrackerConfig& confi
 
 int main(int argc, char** argv) {
   std::filesystem::path out = "docs";
-  int n_frames = 40;
+  int n_frames = 100;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--out") {
@@ -75,15 +76,20 @@ int main(int argc, char** argv) {
   }
   struct Line {
     std::string name, preset;
+    mot3d::MatchAlgorithm algorithm;
     mot3d::Association association;
     int max_cars;
     mot3d::report::Series fps, us;
   };
-  std::vector<Line> lines{{"3D IoU, sparse", "kitti-2020", mot3d::Association::kSparse, 1 << 30, {}, {}},
-                          {"GIoU 3D, sparse", "kitti-2022", mot3d::Association::kSparse, 1 << 30, {}, {}},
-                          {"3D IoU, full matrix", "kitti-2020", mot3d::Association::kDense, 1000, {}, {}},
-                          {"GIoU 3D, full matrix", "kitti-2022", mot3d::Association::kDense, 1000, {}, {}}};
-  fmt::print("{:>6} {:>10}  {:<22} {:>12} {:>10}\n", "cars", "dets/frame", "association", "frames/s", "us/det");
+  using A = mot3d::Association;
+  using M = mot3d::MatchAlgorithm;
+  std::vector<Line> lines{
+      {"3D IoU, Hungarian, sparse", "kitti-2020", M::kHungarian, A::kSparse, 1 << 30, {}, {}},
+      {"3D IoU, Hungarian, full matrix", "kitti-2020", M::kHungarian, A::kDense, 1000, {}, {}},
+      {"GIoU 3D, greedy, sparse", "kitti-2022", M::kGreedy, A::kSparse, 1 << 30, {}, {}},
+      {"GIoU 3D, greedy, full matrix", "kitti-2022", M::kGreedy, A::kDense, 1000, {}, {}},
+      {"GIoU 3D, Hungarian (full matrix)", "kitti-2022", M::kHungarian, A::kSparse, 2000, {}, {}}};
+  fmt::print("{:>6} {:>10}  {:<34} {:>12} {:>10}\n", "cars", "dets/frame", "association", "frames/s", "us/det");
   for (const int cars : {100, 250, 500, 1000, 2000, 4000}) {
     const Frames frames = scene(cars, n_frames);
     double dets = 0.0;
@@ -93,8 +99,9 @@ int main(int argc, char** argv) {
       if (cars > l.max_cars) continue;
       mot3d::TrackerConfig c = mot3d::find_preset(l.preset)->find("Car")->config;
       c.association = l.association;
+      c.algorithm = l.algorithm;
       const double s = seconds_per_frame(frames, c);
-      fmt::print("{:>6} {:>10.0f}  {:<22} {:>12.0f} {:>10.2f}\n", cars, dets, l.name, 1.0 / s, s / dets * 1e6);
+      fmt::print("{:>6} {:>10.0f}  {:<34} {:>12.0f} {:>10.2f}\n", cars, dets, l.name, 1.0 / s, s / dets * 1e6);
       l.fps.x.push_back(dets);
       l.fps.y.push_back(1.0 / s);
       l.us.x.push_back(dets);

@@ -142,7 +142,7 @@ void SparseAssignmentSolver::remove_at(int p) {
   --num_remaining_;
 }
 
-bool SparseAssignmentSolver::in_class(int j) const noexcept { return !explicit_[j]; }
+bool SparseAssignmentSolver::in_class(int j) const noexcept { return !explicit_[j] && !is_special_[j]; }
 
 int SparseAssignmentSolver::class_first() const noexcept {
   for (int p = 0; p < num_remaining_; ++p) {
@@ -174,6 +174,27 @@ int SparseAssignmentSolver::class_last_free() const noexcept {
   return best;
 }
 
+std::size_t SparseAssignmentSolver::special_rank(double v) const noexcept {
+  // special_ is ordered by dual, largest first: the first position whose dual is at most v.
+  return static_cast<std::size_t>(
+      std::partition_point(special_.begin(), special_.end(), [&](int c) { return v_[c] > v; }) - special_.begin());
+}
+
+void SparseAssignmentSolver::materialize_special(int j) {
+  // The dense scan's length for column j over the rows visited so far: for each in order, K - v(j).
+  double shortest = kInf;
+  int path = -1;
+  for (const auto& [row, k] : scan_k_) {
+    const double r = k - v_[j];
+    if (r < shortest) {
+      shortest = r;
+      path = row;
+    }
+  }
+  make_explicit(j, shortest, path);
+  --lazy_specials_;
+}
+
 void SparseAssignmentSolver::make_explicit(int j, double shortest, int path) {
   explicit_[j] = 1;
   shortest_[j] = shortest;
@@ -197,7 +218,8 @@ void SparseAssignmentSolver::dijkstra(int cur_row) {
   num_remaining_ = nc_;
   class_min_ = kInf;
   class_path_ = -1;
-  for (const int j : special_) make_explicit(j, kInf, -1);
+  lazy_specials_ = static_cast<int>(special_.size());
+  scan_k_.clear();
   int sink = -1;
   while (sink == -1) {
     if (++step_ == 0) {
@@ -209,7 +231,13 @@ void SparseAssignmentSolver::dijkstra(int cur_row) {
     for (int k = begin_[i]; k < begin_[i + 1]; ++k) {
       const int j = col_[k];
       if (removed_[j]) continue;
-      if (!explicit_[j]) make_explicit(j, class_min_, class_path_);
+      if (!explicit_[j]) {
+        if (is_special_[j]) {
+          materialize_special(j);  // over the rows before this one
+        } else {
+          make_explicit(j, class_min_, class_path_);
+        }
+      }
       stamp_[j] = step_;
       const double r = min_val + cost_[k] - u_[i] - v_[j];
       if (r < shortest_[j]) {
@@ -229,10 +257,21 @@ void SparseAssignmentSolver::dijkstra(int cur_row) {
       class_min_ = k_row;
       class_path_ = i;
     }
+    scan_k_.push_back({i, k_row});
     // The dense scan's pick: least length; among equals the last free column in scan order, else the first.
-    const bool class_nonempty = num_remaining_ > static_cast<int>(active_.size());
+    const bool class_nonempty = num_remaining_ > static_cast<int>(active_.size()) + lazy_specials_;
     double lowest = class_nonempty ? class_min_ : kInf;
     for (const int j : active_) lowest = std::min(lowest, shortest_[j]);
+    // A special column no visited row has an entry in has length min over the rows of K - v, which is
+    // (K - v is monotone in K) class_min_ - v: those that could be picked join the explicit ones, in order
+    // of their dual, largest first, until one is longer than the least length so far.
+    for (std::size_t s = 0; lazy_specials_ > 0 && s < special_.size(); ++s) {
+      const int j = special_[s];
+      if (explicit_[j]) continue;
+      if (!(class_min_ - v_[j] <= lowest)) break;
+      materialize_special(j);
+      lowest = std::min(lowest, shortest_[j]);
+    }
     if (lowest == kInf) throw std::logic_error("sparse assignment: no augmenting path");
     int free_pick = -1, free_pos = -1, first_pick = -1, first_pos = nc_;
     for (const int j : active_) {
@@ -281,11 +320,15 @@ void SparseAssignmentSolver::dijkstra(int cur_row) {
     if (r != cur_row) u_[r] += min_val - shortest_[col4row_[r]];
   }
   for (const int c : scanned_cols_) {
-    v_[c] -= min_val - shortest_[c];
-    if (v_[c] != 0.0 && !is_special_[c]) {
+    const double v_new = v_[c] - (min_val - shortest_[c]);
+    if (v_new == v_[c]) continue;
+    if (is_special_[c]) {
+      special_.erase(std::find(special_.begin() + special_rank(v_[c]), special_.end(), c));
+    } else {
       is_special_[c] = 1;
-      special_.push_back(c);
     }
+    v_[c] = v_new;
+    special_.insert(special_.begin() + special_rank(v_new), c);
   }
   // Augment along the path back to cur_row.
   int j = sink;

@@ -66,6 +66,32 @@ TEST(SparseAssignment, EqualsTheDenseSolverOnRandomProblems) {
   }
 }
 
+TEST(SparseAssignment, EqualsTheDenseSolverWhenLengthsTie) {
+  // Small integer costs make equal path lengths common, between explicit columns, the zero class and
+  // columns whose dual has moved: every tie-break of the dense scan gets exercised.
+  std::mt19937 rng(4242);
+  SparseAssignmentSolver solver;
+  for (int trial = 0; trial < 30000; ++trial) {
+    const int rows = 2 + static_cast<int>(rng() % 9);
+    const int cols = 2 + static_cast<int>(rng() % 9);
+    Problem p;
+    p.rows = rows;
+    p.cols = cols;
+    p.dense.assign(static_cast<std::size_t>(rows) * cols, 0.0);
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        if (rng() % 3 != 0) continue;
+        const double v = static_cast<double>(1 + rng() % 3);
+        p.col.push_back(c);
+        p.value.push_back(v);
+        p.dense[static_cast<std::size_t>(r) * cols + c] = v;
+      }
+      p.begin.push_back(static_cast<int>(p.col.size()));
+    }
+    expect_same_as_dense(p, trial % 2 == 0, solver, "trial " + std::to_string(trial));
+  }
+}
+
 TEST(SparseAssignment, EqualsTheDenseSolverOnLargeSparseProblems) {
   std::mt19937 rng(99);
   SparseAssignmentSolver solver;

@@ -51,6 +51,8 @@ class SparseAssignmentSolver {
   [[nodiscard]] int class_first() const noexcept;      // the class member scanned first, or -1
   [[nodiscard]] int class_last_free() const noexcept;  // the free class member scanned last, or -1
   void make_explicit(int j, double shortest, int path);
+  void materialize_special(int j);
+  [[nodiscard]] std::size_t special_rank(double v) const noexcept;
   void set_assigned(int j, int row);
 
   int nr_ = 0, nc_ = 0;
@@ -63,7 +65,9 @@ class SparseAssignmentSolver {
   std::vector<int> col4row_, row4col_;
   std::vector<std::uint64_t> free_;  // bit j set while column j is unassigned
   std::size_t first_free_word_ = 0;
-  std::vector<int> special_;  // columns whose dual is no longer 0
+  std::vector<int> special_;                    // columns whose dual is no longer 0, largest dual first
+  int lazy_specials_ = 0;                       // of them, those not explicit in the current search
+  std::vector<std::pair<int, double>> scan_k_;  // rows visited by the current search, in order, with K
   std::vector<char> is_special_;
   // Per-search state, reset through the lists of what was touched.
   std::vector<double> shortest_;
