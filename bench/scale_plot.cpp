@@ -49,11 +49,12 @@ Frames scene(int cars, int frames) {
 /// Seconds per frame, best of three runs (one when a run takes over a second).
 double seconds_per_frame(const Frames& frames, const mot3d::TrackerConfig& config) {
   double best = 1e300;
-  for (int run = 0; run < 3 && best * static_cast<double>(frames.size()) < 1.0; ++run) {
+  for (int run = 0; run < 3; ++run) {
     mot3d::Tracker tracker(config);
     const auto t0 = std::chrono::steady_clock::now();
     for (const auto& f : frames) tracker.update(f);
     best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (best > 1.0) break;
   }
   return best / static_cast<double>(frames.size());
 }
@@ -83,12 +84,11 @@ int main(int argc, char** argv) {
   };
   using A = mot3d::Association;
   using M = mot3d::MatchAlgorithm;
-  std::vector<Line> lines{
-      {"3D IoU, Hungarian, sparse", "kitti-2020", M::kHungarian, A::kSparse, 1 << 30, {}, {}},
-      {"3D IoU, Hungarian, full matrix", "kitti-2020", M::kHungarian, A::kDense, 1000, {}, {}},
-      {"GIoU 3D, greedy, sparse", "kitti-2022", M::kGreedy, A::kSparse, 1 << 30, {}, {}},
-      {"GIoU 3D, greedy, full matrix", "kitti-2022", M::kGreedy, A::kDense, 1000, {}, {}},
-      {"GIoU 3D, Hungarian (full matrix)", "kitti-2022", M::kHungarian, A::kSparse, 2000, {}, {}}};
+  std::vector<Line> lines{{"3D IoU, Hungarian, sparse", "kitti-2020", M::kHungarian, A::kSparse, 1 << 30, {}, {}},
+                          {"3D IoU, Hungarian, full matrix", "kitti-2020", M::kHungarian, A::kDense, 1000, {}, {}},
+                          {"GIoU 3D, greedy, sparse", "kitti-2022", M::kGreedy, A::kSparse, 1 << 30, {}, {}},
+                          {"GIoU 3D, greedy, full matrix", "kitti-2022", M::kGreedy, A::kDense, 1000, {}, {}},
+                          {"GIoU 3D, Hungarian (full matrix)", "kitti-2022", M::kHungarian, A::kSparse, 2000, {}, {}}};
   fmt::print("{:>6} {:>10}  {:<34} {:>12} {:>10}\n", "cars", "dets/frame", "association", "frames/s", "us/det");
   for (const int cars : {100, 250, 500, 1000, 2000, 4000}) {
     const Frames frames = scene(cars, n_frames);

@@ -12,9 +12,9 @@
 
 #include <fmt/format.h>
 
+#include "candidate_pairs.hpp"
 #include "lower.hpp"
 #include "mot3d/assign/linear_assignment.hpp"
-#include "mot3d/geometry/bev_grid.hpp"
 #include "mot3d/geometry/overlap.hpp"
 #include "mot3d/io/parse_error.hpp"
 
@@ -267,30 +267,7 @@ class Evaluator {
       const double c = cost(*gts[i], *trks[j]);
       if (c < kMaxCost) cand_.push_back({gt_begin + static_cast<int>(i), trk_begin + static_cast<int>(j), c});
     };
-    if (o_.mode == MatchMode::kIou2d || gts.empty() || trks.size() < 16) {
-      for (std::size_t i = 0; i < gts.size(); ++i) {
-        for (std::size_t j = 0; j < trks.size(); ++j) push(i, j);
-      }
-      return;
-    }
-    grid_x_.resize(trks.size());
-    grid_z_.resize(trks.size());
-    double r_max = 0.0;
-    for (std::size_t j = 0; j < trks.size(); ++j) {
-      grid_x_[j] = trks[j]->box.x;
-      grid_z_[j] = trks[j]->box.z;
-      r_max = std::max(r_max, 0.5 * std::hypot(trks[j]->box.l, trks[j]->box.w));
-    }
-    const auto reach = [&](const Box3D& g) {
-      return o_.mode == MatchMode::kDistance ? o_.threshold : 0.5 * std::hypot(g.l, g.w) + r_max;
-    };
-    grid_.build(grid_x_, grid_z_, std::max(reach(gts[0]->box), 1e-3));
-    for (std::size_t i = 0; i < gts.size(); ++i) {
-      near_.clear();
-      grid_.for_each_near(gts[i]->box.x, gts[i]->box.z, reach(gts[i]->box), [&](int j) { near_.push_back(j); });
-      std::sort(near_.begin(), near_.end());
-      for (const int j : near_) push(i, static_cast<std::size_t>(j));
-    }
+    candidates_.visit(gts, trks, o_, push, [](std::size_t) {});
   }
 
   /// 1 - overlap (IoU modes) or distance / threshold, or kMaxCost when the pair cannot match.
@@ -478,9 +455,7 @@ class Evaluator {
   std::vector<double> match_cost_;
   std::vector<int> rows_, cols_, row_to_col_;
   std::vector<int> parent_, edges_, edge_root_, group_;
-  BevGrid grid_;  // candidate search while loading
-  std::vector<double> grid_x_, grid_z_;
-  std::vector<int> near_;
+  detail::CandidatePairs candidates_;  // candidate search while loading
   std::vector<double> dense_;
   LinearAssignmentSolver solver_;
 };

@@ -8,9 +8,9 @@
 
 #include <fmt/format.h>
 
+#include "candidate_pairs.hpp"
 #include "lower.hpp"
 #include "mot3d/assign/sparse_assignment.hpp"
-#include "mot3d/geometry/bev_grid.hpp"
 #include "mot3d/geometry/overlap.hpp"
 #include "mot3d/io/parse_error.hpp"
 
@@ -45,13 +45,12 @@ double similarity(const io::KittiObject& g, const io::KittiObject& t, const Eval
   return 0.0;
 }
 
-/// The positive similarities of a timestep's GT x tracker boxes, GT by GT. In the 3D modes a BEV grid over
-/// the tracker boxes offers each GT only those within reach (footprints that may touch, or the distance
-/// threshold): every other pair has similarity 0.
+/// The positive similarities of a timestep's GT x tracker boxes, GT by GT, over the pairs that can overlap
+/// (every other pair has similarity 0).
 void similarities(const std::vector<const io::KittiObject*>& g,
                   const std::vector<const io::KittiObject*>& k,
                   const EvalOptions& o,
-                  BevGrid& grid,
+                  detail::CandidatePairs& candidates,
                   SparseSimilarity& out) {
   out.rows = static_cast<int>(g.size());
   out.cols = static_cast<int>(k.size());
@@ -65,32 +64,7 @@ void similarities(const std::vector<const io::KittiObject*>& g,
       out.value.push_back(v);
     }
   };
-  if (o.mode == MatchMode::kIou2d || k.size() < 16) {
-    for (std::size_t i = 0; i < g.size(); ++i) {
-      for (std::size_t j = 0; j < k.size(); ++j) push(i, j);
-      out.row_begin.push_back(static_cast<int>(out.col.size()));
-    }
-    return;
-  }
-  std::vector<double> x(k.size()), z(k.size());
-  double r_max = 0.0;
-  for (std::size_t j = 0; j < k.size(); ++j) {
-    x[j] = k[j]->box.x;
-    z[j] = k[j]->box.z;
-    r_max = std::max(r_max, 0.5 * std::hypot(k[j]->box.l, k[j]->box.w));
-  }
-  const auto reach = [&](const Box3D& b) {
-    return o.mode == MatchMode::kDistance ? o.threshold : 0.5 * std::hypot(b.l, b.w) + r_max;
-  };
-  grid.build(x, z, std::max(o.mode == MatchMode::kDistance ? o.threshold : 2.0 * r_max, 1e-3));
-  std::vector<int> near;
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    near.clear();
-    grid.for_each_near(g[i]->box.x, g[i]->box.z, reach(g[i]->box), [&](int j) { near.push_back(j); });
-    std::sort(near.begin(), near.end());
-    for (const int j : near) push(i, static_cast<std::size_t>(j));
-    out.row_begin.push_back(static_cast<int>(out.col.size()));
-  }
+  candidates.visit(g, k, o, push, [&](std::size_t) { out.row_begin.push_back(static_cast<int>(out.col.size())); });
 }
 
 }  // namespace
@@ -169,7 +143,7 @@ MatchedSequence preprocess_kitti(const EvalSequence& s, const EvalClass& cls, co
   const double match_threshold = similarity_threshold(o);
   SparseAssignmentSolver solver;
   SparseSimilarity sim, scores;
-  BevGrid grid;
+  detail::CandidatePairs candidates;
   std::vector<int> row_to_col, col_map;
   std::vector<std::int64_t> raw_gt_ids, raw_trk_ids;
   std::vector<std::vector<std::int64_t>> kept_gt(timesteps), kept_trk(timesteps);
@@ -184,7 +158,7 @@ MatchedSequence preprocess_kitti(const EvalSequence& s, const EvalClass& cls, co
                              fmt::format("track id {} appears twice in frame {}", r->track_id, r->frame));
       }
     }
-    similarities(g, k, o, grid, sim);
+    similarities(g, k, o, candidates, sim);
     std::vector<char> remove(nk, 0), matched(nk, 0);
     if (ng > 0 && nk > 0) {
       // TrackEval zeroes the similarities below the threshold and solves the dense problem: the same

@@ -46,30 +46,33 @@ void write_png(const Plot& plot, const std::filesystem::path& path) {
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
 
-  double y_max = 1.0;
-  if (!plot.unit_y) {
-    y_max = 0.0;
+  // An axis from 0 to 1, or to the data's largest value rounded up to a tick.
+  const auto axis_max = [&](bool unit, auto values_of) {
+    if (unit) return 1.0;
+    double m = 0.0;
     for (const Series& s : plot.series) {
-      for (double v : s.y) y_max = std::max(y_max, v);
+      for (double v : values_of(s)) m = std::max(m, v);
     }
-    if (y_max <= 0.0) y_max = 1.0;
-    y_max = std::ceil(y_max / tick_step(y_max)) * tick_step(y_max);
-  }
+    if (m <= 0.0) m = 1.0;
+    return std::ceil(m / tick_step(m)) * tick_step(m);
+  };
+  const double y_max = axis_max(plot.unit_y, [](const Series& s) -> const std::vector<double>& { return s.y; });
+  const double x_max = axis_max(plot.unit_x, [](const Series& s) -> const std::vector<double>& { return s.x; });
   const double pw = kW - kLeft - kRight, ph = kH - kTop - kBottom;
-  const auto px = [&](double x) { return kLeft + std::clamp(x, 0.0, 1.0) * pw; };
+  const auto px = [&](double x) { return kLeft + std::clamp(x / x_max, 0.0, 1.0) * pw; };
   const auto py = [&](double y) { return kTop + ph - std::clamp(y / y_max, 0.0, 1.0) * ph; };
 
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, 13);
   cairo_set_line_width(cr, 1.0);
-  for (int i = 0; i <= 5; ++i) {
-    const double x = 0.2 * i;
+  const double x_step = plot.unit_x ? 0.2 : tick_step(x_max);
+  for (double x = 0.0; x <= x_max * (1 + 1e-9); x += x_step) {
     cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
     cairo_move_to(cr, px(x), kTop);
     cairo_line_to(cr, px(x), kTop + ph);
     cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-    const std::string label = fmt::format("{:.1f}", x);
+    const std::string label = plot.unit_x ? fmt::format("{:.1f}", x) : fmt::format("{:g}", x);
     cairo_move_to(cr, px(x) - 10, kTop + ph + 18);
     cairo_show_text(cr, label.c_str());
   }

@@ -21,6 +21,7 @@ struct Plot {
   std::vector<Series> series;
   bool unit_y = true;            // y axis 0..1, else 0..max(y)
   std::vector<double> iso_hota;  // draw curves sqrt(x * y) = h (the DetA / AssA plane)
+  bool unit_x = true;            // x axis 0..1, else 0..max(x)
 };
 
 /// Renders `plot` as a 720 x 480 PNG at `path` (written atomically). Throws std::runtime_error on failure.
