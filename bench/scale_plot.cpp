@@ -116,6 +116,7 @@ int main(int argc, char** argv) {
                          {},
                          false,
                          {}};
+  fps.unit_x = us.unit_x = false;
   for (Line& l : lines) {
     l.fps.name = l.us.name = l.name;
     fps.series.push_back(l.fps);

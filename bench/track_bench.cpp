@@ -1,5 +1,6 @@
 // Tracker::update on real KITTI sequences (PointRCNN Car val) and on a dense synthetic scene.
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -82,23 +83,27 @@ void BM_TrackerDenseSynthetic(benchmark::State& state) {
 BENCHMARK(BM_TrackerDenseSynthetic)->Unit(benchmark::kMillisecond);
 
 /// The scale issue's scenario: `mot3d simulate --sequences 1 --frames 100 --cars N --pedestrians 0
-/// --cyclists 0 --false-positives 5`, Car tracked with kitti-2020 (3D IoU) or kitti-2022 (GIoU 3D).
-/// Arguments: cars, preset (0: kitti-2020, 1: kitti-2022), association (0: sparse, 1: dense).
+/// --cyclists 0 --false-positives 5`, with `--tiles N/100` (tiled: constant density) or without (all cars
+/// on one road), Car tracked with kitti-2020 (3D IoU) or kitti-2022 (GIoU 3D). Arguments: cars, preset
+/// (0: kitti-2020, 1: kitti-2022), association (0: sparse, 1: dense), tiled (0, 1).
 void BM_TrackerDenseScene(benchmark::State& state) {
-  static std::map<int, std::vector<std::vector<mot3d::Detection>>> cache;
+  static std::map<std::pair<int, bool>, std::vector<std::vector<mot3d::Detection>>> cache;
   const int cars = static_cast<int>(state.range(0));
-  auto it = cache.find(cars);
+  const bool tiled = state.range(3) != 0;
+  auto it = cache.find({cars, tiled});
   if (it == cache.end()) {
     mot3d::sim::ScenarioOptions o;
     o.sequences = 1;
     o.frames = 100;
     o.cars = cars;
+    o.tiles = tiled ? std::max(1, cars / 100) : 1;
     o.pedestrians = 0;
     o.crossing_pairs = 0;
     o.cyclists = 0;
     o.false_positives_per_frame = 5;
     const auto sim = mot3d::sim::simulate(o);
-    it = cache.emplace(cars, frames_of(mot3d::SequenceDetections{"dense", sim[0].detections}, 2)).first;
+    it = cache.emplace(std::pair{cars, tiled}, frames_of(mot3d::SequenceDetections{"dense", sim[0].detections}, 2))
+             .first;
   }
   mot3d::TrackerConfig config =
       mot3d::find_preset(state.range(1) == 0 ? "kitti-2020" : "kitti-2022")->find("Car")->config;
@@ -112,8 +117,8 @@ void BM_TrackerDenseScene(benchmark::State& state) {
                          benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_TrackerDenseScene)
-    ->ArgsProduct({{100, 1000, 4000}, {0, 1}, {0, 1}})
-    ->ArgNames({"cars", "giou", "dense"})
+    ->ArgsProduct({{100, 1000, 4000}, {0, 1}, {0, 1}, {1, 0}})
+    ->ArgNames({"cars", "giou", "dense", "tiled"})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -10,6 +10,8 @@
 namespace mot3d::python {
 
 DoubleArray real_array(const py::handle& obj, const char* what) {
+  // The common case, a C-contiguous float64 array, is taken as it is (no conversion, no dtype lookups).
+  if (py::isinstance<DoubleArray>(obj)) return py::reinterpret_borrow<DoubleArray>(obj);
   py::array a;
   try {
     a = py::array::ensure(obj);

@@ -103,7 +103,7 @@ class PyTracker {
     }
     // The info row of each track's last matched detection: this frame's row for the tracks matched now
     // (none, so NaN later, when this frame came without info).
-    for (const Track& t : tracker_.live_tracks()) {
+    for (const Track& t : info || !info_.empty() ? tracker_.live_tracks() : std::span<const Track>{}) {
       if (t.time_since_update != 0 || t.detection.tag < 0) continue;
       if (info) {
         const double* row = info->data() + t.detection.tag * info_cols_;
