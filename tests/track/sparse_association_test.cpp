@@ -20,6 +20,14 @@
 namespace mot3d {
 namespace {
 
+// The full proof runs in optimised builds (CI's Release pass); the unoptimised sanitizer pass, some 50
+// times slower on this code, runs a slice of each test so that it finishes within its time limit.
+#ifdef NDEBUG
+constexpr bool kFull = true;
+#else
+constexpr bool kFull = false;
+#endif
+
 using Frames = std::vector<std::vector<Detection>>;
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
@@ -69,18 +77,22 @@ Frames frames_of(const std::vector<io::FrameDetection>& detections, int class_id
 TEST(SparseAssociation, EqualsTheFullMatrixOnEveryKittiSetAndPreset) {
   MOT3D_REQUIRE_DATA(data);
   const std::vector<std::pair<std::string, int>> classes{{"Car", 2}, {"Pedestrian", 1}, {"Cyclist", 3}};
+  const std::vector<std::string> presets{"kitti-2020", "kitti-paper", "kitti-2022"};
+  int set = 0;
   for (const auto& [name, id] : classes) {
     for (const std::string split : {"val", "test"}) {
       const auto dir = data / "kitti/detection" / fmt::format("pointrcnn_{}_{}", name, split);
       const auto seqs = read_detection_folders({dir}, kitti_dataset(), std::nullopt);
       ASSERT_FALSE(seqs.empty()) << dir;
-      for (const std::string preset : {"kitti-2020", "kitti-paper", "kitti-2022"}) {
-        const TrackerConfig config = find_preset(preset)->find(name)->config;
-        for (const SequenceDetections& s : seqs) {
-          const std::string diff = compare_paths(frames_of(s.detections, id), config);
-          ASSERT_EQ(diff, "") << dir.filename() << " " << s.name << " " << preset;
+      for (std::size_t p = 0; p < presets.size(); ++p) {
+        if (!kFull && p != static_cast<std::size_t>(set) % presets.size()) continue;  // a slice: one preset a set
+        const TrackerConfig config = find_preset(presets[p])->find(name)->config;
+        for (std::size_t k = 0; k < seqs.size() && (kFull || k < 3); ++k) {
+          const std::string diff = compare_paths(frames_of(seqs[k].detections, id), config);
+          ASSERT_EQ(diff, "") << dir.filename() << " " << seqs[k].name << " " << presets[p];
         }
       }
+      ++set;
     }
   }
 }
@@ -116,8 +128,8 @@ TEST(SparseAssociation, EqualsTheFullMatrixOnSyntheticDenseScenes) {
   for (const int tiles : {1, 6}) {
     sim::ScenarioOptions o;
     o.sequences = 1;
-    o.frames = 15;
-    o.cars = tiles == 1 ? 300 : 600;
+    o.frames = kFull ? 15 : 6;
+    o.cars = kFull ? (tiles == 1 ? 300 : 600) : (tiles == 1 ? 80 : 150);
     o.tiles = tiles;
     o.pedestrians = 0;
     o.crossing_pairs = 0;
@@ -136,7 +148,7 @@ TEST(SparseAssociation, EqualsTheFullMatrixOnRandomScenesAroundTheGates) {
   // gate's edge, moving at random so that tracks coast, die and are reborn.
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (int scene = 0; scene < 40; ++scene) {
+  for (int scene = 0; scene < (kFull ? 40 : 3); ++scene) {
     const double spread = 4.0 + 30.0 * u(rng);
     const int objects = 5 + static_cast<int>(rng() % 40);
     std::vector<Box3D> boxes(static_cast<std::size_t>(objects));
