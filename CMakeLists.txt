@@ -47,6 +47,8 @@ add_library(mot3d
   src/geometry/box3d.cpp
   src/geometry/overlap.cpp
   src/assign/linear_assignment.cpp
+  src/assign/gated_assignment.cpp
+  src/assign/search_support.cpp
   src/assign/sparse_assignment.cpp
   src/assign/sparse_matching.cpp
   src/track/tracker_config.cpp

@@ -27,68 +27,17 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // nc - 1, ..., 0 and each pick moves the order's last column into the picked one's place, so only the
 // columns moved in this search sit elsewhere: they are listed, and everything else is where it started.
 
-void SparseAssignmentSolver::check(const SparseMatrixView& m) {
-  if (m.rows < 0 || m.cols < 0) throw std::invalid_argument("sparse matrix: negative size");
-  if (m.row_begin.size() != static_cast<std::size_t>(m.rows) + 1 || m.row_begin[0] != 0 ||
-      m.col.size() != m.value.size() || static_cast<std::size_t>(m.row_begin[m.rows]) != m.col.size()) {
-    throw std::invalid_argument("sparse matrix: row offsets do not match the entries");
-  }
-  stamp_.assign(static_cast<std::size_t>(m.cols), 0);  // reused below to find repeats, then reset
-  for (int r = 0; r < m.rows; ++r) {
-    if (m.row_begin[r + 1] < m.row_begin[r]) throw std::invalid_argument("sparse matrix: decreasing row offsets");
-    for (int k = m.row_begin[r]; k < m.row_begin[r + 1]; ++k) {
-      const int c = m.col[k];
-      if (c < 0 || c >= m.cols) {
-        throw std::invalid_argument(fmt::format("sparse matrix: column {} out of range in row {}", c, r));
-      }
-      if (!std::isfinite(m.value[k])) {
-        throw std::invalid_argument(fmt::format("sparse matrix: non-finite value at ({}, {})", r, c));
-      }
-      if (stamp_[c] == static_cast<std::uint32_t>(r) + 1) {
-        throw std::invalid_argument(fmt::format("sparse matrix: column {} repeated in row {}", c, r));
-      }
-      stamp_[c] = static_cast<std::uint32_t>(r) + 1;
-    }
-  }
-  std::fill(stamp_.begin(), stamp_.end(), 0);
-  step_ = 0;
-}
-
-void SparseAssignmentSolver::load(const SparseMatrixView& m, bool maximize, bool transpose) {
-  const double sign = maximize ? -1.0 : 1.0;
-  nr_ = transpose ? m.cols : m.rows;
-  nc_ = transpose ? m.rows : m.cols;
-  const std::size_t entries = m.col.size();
-  begin_.assign(static_cast<std::size_t>(nr_) + 1, 0);
-  col_.resize(entries);
-  cost_.resize(entries);
-  if (!transpose) {
-    std::copy(m.row_begin.begin(), m.row_begin.end(), begin_.begin());
-    std::copy(m.col.begin(), m.col.end(), col_.begin());
-    for (std::size_t k = 0; k < entries; ++k) cost_[k] = sign * m.value[k];
-    return;
-  }
-  for (const int c : m.col) ++begin_[static_cast<std::size_t>(c) + 1];
-  for (int r = 0; r < nr_; ++r) begin_[r + 1] += begin_[r];
-  count_.assign(begin_.begin(), begin_.end() - 1);
-  for (int r = 0; r < m.rows; ++r) {
-    for (int k = m.row_begin[r]; k < m.row_begin[r + 1]; ++k) {
-      const int slot = count_[m.col[k]]++;
-      col_[slot] = r;
-      cost_[slot] = sign * m.value[k];
-    }
-  }
-}
-
 void SparseAssignmentSolver::solve(const SparseMatrixView& m, bool maximize, std::span<int> row_to_col) {
   if (row_to_col.size() != static_cast<std::size_t>(std::max(m.rows, 0))) {
     throw std::invalid_argument("sparse assignment: row_to_col must have one entry per row");
   }
-  check(m);
+  detail::check_sparse_matrix(m, stamp_);
   std::fill(row_to_col.begin(), row_to_col.end(), -1);
   if (m.rows == 0 || m.cols == 0) return;
   const bool transpose = m.cols < m.rows;
-  load(m, maximize, transpose);
+  wide_.load(m, maximize ? -1.0 : 1.0, transpose);
+  nr_ = wide_.rows;
+  nc_ = wide_.cols;
   background_ = maximize ? -0.0 : 0.0;  // the dense solver's sign * 0.0
   solve_wide();
   for (int i = 0; i < nr_; ++i) {
@@ -117,8 +66,7 @@ void SparseAssignmentSolver::solve_wide() {
   explicit_.assign(nc, 0);
   removed_.assign(nc, 0);
   active_slot_.assign(nc, -1);
-  pos_of_.assign(nc, -1);
-  col_at_.assign(nc, -1);
+  scan_.start(nc_);
   stamp_.assign(nc, 0);
   step_ = 0;
   active_.clear();
@@ -126,27 +74,11 @@ void SparseAssignmentSolver::solve_wide() {
   for (int cur_row = 0; cur_row < nr_; ++cur_row) dijkstra(cur_row);
 }
 
-int SparseAssignmentSolver::position_of(int j) const noexcept { return pos_of_[j] >= 0 ? pos_of_[j] : nc_ - 1 - j; }
-
-int SparseAssignmentSolver::column_at(int p) const noexcept { return col_at_[p] >= 0 ? col_at_[p] : nc_ - 1 - p; }
-
-void SparseAssignmentSolver::remove_at(int p) {
-  const int tail = num_remaining_ - 1;
-  if (p != tail) {
-    const int moved = column_at(tail);
-    col_at_[p] = moved;
-    pos_of_[moved] = p;
-    moved_pos_.push_back(p);
-    moved_cols_.push_back(moved);
-  }
-  --num_remaining_;
-}
-
 bool SparseAssignmentSolver::in_class(int j) const noexcept { return !explicit_[j] && !is_special_[j]; }
 
 int SparseAssignmentSolver::class_first() const noexcept {
-  for (int p = 0; p < num_remaining_; ++p) {
-    const int j = column_at(p);
+  for (int p = 0; p < scan_.remaining(); ++p) {
+    const int j = scan_.column_at(p);
     if (in_class(j)) return j;
   }
   return -1;
@@ -159,16 +91,16 @@ int SparseAssignmentSolver::class_last_free() const noexcept {
   for (std::size_t w = first_free_word_; w < free_.size() && best < 0; ++w) {
     for (std::uint64_t bits = free_[w]; bits != 0; bits &= bits - 1) {
       const int j = static_cast<int>(w * 64 + static_cast<std::size_t>(std::countr_zero(bits)));
-      if (!in_class(j) || pos_of_[j] >= 0) continue;
+      if (!in_class(j) || !scan_.unmoved(j)) continue;
       best = j;
       best_pos = nc_ - 1 - j;
       break;
     }
   }
-  for (const int j : moved_cols_) {
-    if (in_class(j) && row4col_[j] == -1 && pos_of_[j] > best_pos) {
+  for (const int j : scan_.moved()) {
+    if (in_class(j) && row4col_[j] == -1 && scan_.position_of(j) > best_pos) {
       best = j;
-      best_pos = pos_of_[j];
+      best_pos = scan_.position_of(j);
     }
   }
   return best;
@@ -215,7 +147,7 @@ void SparseAssignmentSolver::set_assigned(int j, int row) {
 void SparseAssignmentSolver::dijkstra(int cur_row) {
   double min_val = 0.0;
   int i = cur_row;
-  num_remaining_ = nc_;
+  scan_.begin_search();
   class_min_ = kInf;
   class_path_ = -1;
   lazy_specials_ = static_cast<int>(special_.size());
@@ -228,8 +160,8 @@ void SparseAssignmentSolver::dijkstra(int cur_row) {
     }
     scanned_rows_.push_back(i);
     const double k_row = (min_val + background_) - u_[i];
-    for (int k = begin_[i]; k < begin_[i + 1]; ++k) {
-      const int j = col_[k];
+    for (int k = wide_.begin[i]; k < wide_.begin[i + 1]; ++k) {
+      const int j = wide_.col[k];
       if (removed_[j]) continue;
       if (!explicit_[j]) {
         if (is_special_[j]) {
@@ -239,7 +171,7 @@ void SparseAssignmentSolver::dijkstra(int cur_row) {
         }
       }
       stamp_[j] = step_;
-      const double r = min_val + cost_[k] - u_[i] - v_[j];
+      const double r = min_val + wide_.cost[k] - u_[i] - v_[j];
       if (r < shortest_[j]) {
         shortest_[j] = r;
         path_[j] = i;
@@ -259,7 +191,7 @@ void SparseAssignmentSolver::dijkstra(int cur_row) {
     }
     scan_k_.push_back({i, k_row});
     // The dense scan's pick: least length; among equals the last free column in scan order, else the first.
-    const bool class_nonempty = num_remaining_ > static_cast<int>(active_.size()) + lazy_specials_;
+    const bool class_nonempty = scan_.remaining() > static_cast<int>(active_.size()) + lazy_specials_;
     double lowest = class_nonempty ? class_min_ : kInf;
     for (const int j : active_) lowest = std::min(lowest, shortest_[j]);
     // A special column no visited row has an entry in has length min over the rows of K - v, which is
@@ -276,7 +208,7 @@ void SparseAssignmentSolver::dijkstra(int cur_row) {
     int free_pick = -1, free_pos = -1, first_pick = -1, first_pos = nc_;
     for (const int j : active_) {
       if (shortest_[j] != lowest) continue;
-      const int p = position_of(j);
+      const int p = scan_.position_of(j);
       if (row4col_[j] == -1 && p > free_pos) {
         free_pick = j;
         free_pos = p;
@@ -287,21 +219,21 @@ void SparseAssignmentSolver::dijkstra(int cur_row) {
       }
     }
     if (class_nonempty && class_min_ == lowest) {
-      if (const int j = class_last_free(); j >= 0 && position_of(j) > free_pos) {
+      if (const int j = class_last_free(); j >= 0 && scan_.position_of(j) > free_pos) {
         free_pick = j;
-        free_pos = position_of(j);
+        free_pos = scan_.position_of(j);
       }
       if (free_pick < 0) {
-        if (const int j = class_first(); j >= 0 && position_of(j) < first_pos) {
+        if (const int j = class_first(); j >= 0 && scan_.position_of(j) < first_pos) {
           first_pick = j;
-          first_pos = position_of(j);
+          first_pos = scan_.position_of(j);
         }
       }
     }
     const int j = free_pick >= 0 ? free_pick : first_pick;
     if (!explicit_[j]) make_explicit(j, class_min_, class_path_);
     min_val = lowest;
-    remove_at(position_of(j));
+    scan_.remove_at(scan_.position_of(j));
     removed_[j] = 1;
     const int slot = active_slot_[j];
     active_[slot] = active_.back();
@@ -346,10 +278,7 @@ void SparseAssignmentSolver::dijkstra(int cur_row) {
   }
   touched_.clear();
   active_.clear();
-  for (const int p : moved_pos_) col_at_[p] = -1;
-  for (const int c : moved_cols_) pos_of_[c] = -1;
-  moved_pos_.clear();
-  moved_cols_.clear();
+  scan_.end_search();
   scanned_rows_.clear();
   scanned_cols_.clear();
 }

@@ -7,6 +7,8 @@
 #include <span>
 #include <vector>
 
+#include "mot3d/assign/detail/search_support.hpp"
+
 namespace mot3d {
 
 /// A read-only sparse matrix in compressed rows: row r holds the entries k in [row_begin[r], row_begin[r+1])
@@ -39,14 +41,8 @@ class SparseAssignmentSolver {
   void solve(const SparseMatrixView& m, bool maximize, std::span<int> row_to_col);
 
  private:
-  void check(const SparseMatrixView& m);
-  void load(const SparseMatrixView& m, bool maximize, bool transpose);
   void solve_wide();
   void dijkstra(int cur_row);
-  // Scan-order bookkeeping of the dense search (remaining_[it] starts as nc - 1 - it).
-  [[nodiscard]] int position_of(int j) const noexcept;
-  [[nodiscard]] int column_at(int p) const noexcept;
-  void remove_at(int p);
   [[nodiscard]] bool in_class(int j) const noexcept;
   [[nodiscard]] int class_first() const noexcept;      // the class member scanned first, or -1
   [[nodiscard]] int class_last_free() const noexcept;  // the free class member scanned last, or -1
@@ -56,10 +52,8 @@ class SparseAssignmentSolver {
   void set_assigned(int j, int row);
 
   int nr_ = 0, nc_ = 0;
-  // The problem, wide (nr_ <= nc_), in compressed rows, costs signed for minimisation.
-  std::vector<int> begin_, col_;
-  std::vector<double> cost_;
-  std::vector<int> count_;  // transposition scratch
+  detail::WideRows wide_;  // the problem, wide (nr_ <= nc_), costs signed for minimisation
+  detail::ScanOrder scan_;
   // Persistent state of the search.
   std::vector<double> u_, v_;
   std::vector<int> col4row_, row4col_;
@@ -77,11 +71,8 @@ class SparseAssignmentSolver {
   std::vector<int> active_slot_;  // index of a column in active_
   std::vector<int> touched_;      // explicit columns of this search
   std::vector<int> scanned_rows_, scanned_cols_;
-  std::vector<int> pos_of_, col_at_;  // -1: the column sits where the dense scan order starts it
-  std::vector<int> moved_cols_, moved_pos_;
   std::vector<std::uint32_t> stamp_;  // stamp_[j] == step_: column j is in the row being visited
   std::uint32_t step_ = 0;
-  int num_remaining_ = 0;
   double background_ = 0.0;  // the dense solver's cost off the entries: sign * 0.0
   double class_min_ = 0.0;
   int class_path_ = -1;
