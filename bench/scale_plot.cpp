@@ -5,8 +5,8 @@
 // Scenes are `mot3d simulate --sequences 1 --cars N --tiles N/100 --pedestrians 0 --cyclists 0
 // --false-positives 5`: N cars over N/100 roads side by side, so the density of boxes stays that of 100
 // cars on one road while the frame grows. Car is tracked with kitti-2020 (3D IoU, Hungarian) and with
-// kitti-2022's GIoU 3D (greedy, and Hungarian as that preset has it, which scores the full matrix either
-// way), sparse (the default) and, up to 1,000 cars, with the full-matrix path for comparison. Each point
+// kitti-2022's GIoU 3D (greedy, and Hungarian as that preset has it), sparse (the default) and, up to
+// 1,000 cars (500 for GIoU Hungarian), with the full-matrix path for comparison. Each point
 // is the best of 3 runs (1 when a run takes over a second) of the tracker over all frames (detections
 // made and split beforehand). Writes scale_fps.png and scale_us_per_detection.png.
 
@@ -88,7 +88,8 @@ int main(int argc, char** argv) {
                           {"3D IoU, Hungarian, full matrix", "kitti-2020", M::kHungarian, A::kDense, 1000, {}, {}},
                           {"GIoU 3D, greedy, sparse", "kitti-2022", M::kGreedy, A::kSparse, 1 << 30, {}, {}},
                           {"GIoU 3D, greedy, full matrix", "kitti-2022", M::kGreedy, A::kDense, 1000, {}, {}},
-                          {"GIoU 3D, Hungarian (full matrix)", "kitti-2022", M::kHungarian, A::kSparse, 2000, {}, {}}};
+                          {"GIoU 3D, Hungarian, sparse", "kitti-2022", M::kHungarian, A::kSparse, 1 << 30, {}, {}},
+                          {"GIoU 3D, Hungarian, full matrix", "kitti-2022", M::kHungarian, A::kDense, 500, {}, {}}};
   fmt::print("{:>6} {:>10}  {:<34} {:>12} {:>10}\n", "cars", "dets/frame", "association", "frames/s", "us/det");
   for (const int cars : {100, 250, 500, 1000, 2000, 4000}) {
     const Frames frames = scene(cars, n_frames);

@@ -1,6 +1,7 @@
 #include "mot3d/track/tracker.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -12,6 +13,7 @@
 #include <fmt/format.h>
 #include <Eigen/Cholesky>
 
+#include "mot3d/assign/gated_assignment.hpp"
 #include "mot3d/assign/linear_assignment.hpp"
 #include "mot3d/assign/sparse_assignment.hpp"
 #include "mot3d/filter/kalman_filter.hpp"
@@ -224,12 +226,15 @@ class Core {
 
   // ---- Sparse association: the same pairs as match() on the full matrix, from candidate pairs only. ----
 
-  /// The sparse path gives match()'s result exactly for greedy matching (any metric) and for Hungarian
-  /// matching on IoU, whose entries off the candidates are all 0. Hungarian matching on a signed metric
-  /// assigns every track of the smaller side, through pairs far below the threshold whose values decide
-  /// the outcome, so it stays on the full matrix.
-  [[nodiscard]] bool sparse_applies() const noexcept {
-    return config_.association == Association::kSparse && (config_.algorithm == MatchAlgorithm::kGreedy || is_iou());
+  /// The sparse path gives match()'s result exactly for every metric and algorithm: greedy on the
+  /// candidates, Hungarian on IoU on the candidates (every other entry is 0), and Hungarian on a signed
+  /// metric on the candidates plus the far pairs its search cannot rule out by distance (FarAffinities).
+  [[nodiscard]] bool sparse_applies() const noexcept { return config_.association == Association::kSparse; }
+
+  /// Hungarian matching on a signed metric: every track of the smaller side is paired, through pairs far
+  /// below the threshold whose values decide the outcome.
+  [[nodiscard]] bool needs_far_pairs() const noexcept {
+    return config_.algorithm == MatchAlgorithm::kHungarian && !is_iou();
   }
 
   /// Fills the candidate rows cand_*_ (one per detection): every pair that can reach the threshold (for
@@ -245,8 +250,10 @@ class Core {
     prepare_innovations();
     tx_.resize(nt);
     tz_.resize(nt);
-    double r_max = 0.0, v_max = 0.0, a_max = 0.0, s_min = std::numeric_limits<double>::infinity();
+    double r_max = 0.0, v_max = 0.0, a_max = 0.0, a_min = std::numeric_limits<double>::infinity(),
+           s_min = std::numeric_limits<double>::infinity();
     reach_.resize(nt);
+    sigma_.resize(nt);
     for (std::size_t t = 0; t < nt; ++t) {
       const Box3D& b = tracks_[t].box;
       tx_[t] = b.x;
@@ -255,12 +262,19 @@ class Core {
       r_max = std::max(r_max, reach_[t]);
       v_max = std::max(v_max, b.l * b.w * b.h);
       a_max = std::max(a_max, b.l * b.w);
+      a_min = std::min(a_min, b.l * b.w);
       s_min = std::min(s_min, std::min(b.l, b.w));
-      if (config_.metric == AffinityMetric::kMahalanobis) reach_[t] = mahalanobis_reach(t);
+      if (config_.metric == AffinityMetric::kMahalanobis) {
+        sigma_[t] = mahalanobis_sigma(t);
+        reach_[t] = std::isfinite(sigma_[t]) ? config_.threshold * sigma_[t] : sigma_[t];
+      }
     }
     const double tau = config_.threshold;
     const double min_affinity = is_distance(config_.metric) ? -tau : tau;
-    const bool keep_below = config_.algorithm == MatchAlgorithm::kHungarian;  // IoU only, see sparse_applies
+    // Hungarian on IoU keeps every non-zero entry, on a signed metric every pair in the gate (the rest
+    // come from FarAffinities on demand); greedy keeps the pairs that reach the threshold.
+    const bool hungarian = config_.algorithm == MatchAlgorithm::kHungarian;
+    const bool iou = is_iou();
     double reach_max = 0.0;
     for (const double r : reach_) reach_max = std::max(reach_max, r);
     // Query radius of detection d: no track further away can reach the threshold.
@@ -270,11 +284,12 @@ class Core {
         case AffinityMetric::kIouBev:
           return circumradius(det) + r_max;
         case AffinityMetric::kGiou3d:
-          return std::max(circumradius(det) + r_max,
-                          giou_reach(det.l * det.w * det.h + v_max, std::min(det.l, det.w) + s_min, det.h, tau));
-        case AffinityMetric::kGiouBev:
-          return std::max(circumradius(det) + r_max,
-                          giou_reach(det.l * det.w + a_max, std::min(det.l, det.w) + s_min, 1.0, tau));
+        case AffinityMetric::kGiouBev: {
+          const bool bev = config_.metric == AffinityMetric::kGiouBev;
+          const GiouTerms g{bev ? det.l * det.w + a_max : det.l * det.w * det.h + v_max, std::min(det.l, det.w) + s_min,
+                            det.l * det.w + a_min, bev ? 1.0 : det.h};
+          return std::max(circumradius(det) + r_max, giou_reach(g, tau));
+        }
         case AffinityMetric::kDist3d:
         case AffinityMetric::kDistBev:
           return tau;
@@ -292,14 +307,9 @@ class Core {
         case AffinityMetric::kIouBev:
           return may_overlap_bev(det, trk);
         case AffinityMetric::kGiou3d:
-          reach = std::max(circumradius(det) + reach_[t],
-                           giou_reach(det.l * det.w * det.h + trk.l * trk.w * trk.h,
-                                      std::min(det.l, det.w) + std::min(trk.l, trk.w), std::max(det.h, trk.h), tau));
-          break;
         case AffinityMetric::kGiouBev:
-          reach = std::max(
-              circumradius(det) + reach_[t],
-              giou_reach(det.l * det.w + trk.l * trk.w, std::min(det.l, det.w) + std::min(trk.l, trk.w), 1.0, tau));
+          reach = std::max(circumradius(det) + reach_[t],
+                           giou_reach(giou_terms(det, trk, config_.metric == AffinityMetric::kGiouBev), tau));
           break;
         case AffinityMetric::kDist3d:
         case AffinityMetric::kDistBev:
@@ -324,7 +334,7 @@ class Core {
         const double dx = det.x - tx_[t], dz = det.z - tz_[t];
         if (!in_gate(det, t, dx * dx + dz * dz)) return;
         const double a = matrix_entry(det, t);
-        if (keep_below ? a != 0.0 : a >= min_affinity) {
+        if (hungarian ? (!iou || a != 0.0) : a >= min_affinity) {
           cand_col_.push_back(ti);
           cand_val_.push_back(a);
         }
@@ -335,27 +345,249 @@ class Core {
 
   static double circumradius(const Box3D& b) noexcept { return 0.5 * std::hypot(b.l, b.w); }
 
-  /// The largest centre distance at which two disjoint boxes can still have GIoU >= tau. Disjoint boxes
-  /// have GIoU = U / C - 1 with U their summed volumes (areas in BEV) and C the hull's; the hull of two
-  /// rectangles with centres D apart holds the trapezoid between their chords through the centres, across
-  /// the line joining them, each at least as long as the rectangle's shorter side s, and a 3D hull is at
-  /// least as tall as the taller box h, so C >= D (s_a + s_b) / 2 * h and GIoU >= tau needs
-  /// D <= 2 U / ((1 + tau) (s_a + s_b) h). Overlapping boxes are within the sum of their circumradii.
-  static double giou_reach(double volume_sum, double short_sides, double height, double tau) noexcept {
-    const double r = 2.0 * volume_sum / ((1.0 + tau) * short_sides * height);
-    return std::isfinite(r) && r >= 0.0 ? r * (1.0 + 1e-6) : std::numeric_limits<double>::infinity();
+  /// GIoU of boxes far apart. Boxes whose centres are further apart than their circumradii have disjoint
+  /// footprints, IoU 0 and GIoU = U / C - 1, with U their summed volumes (areas in BEV) and C their hull's.
+  /// With centres D apart the BEV hull holds three disjoint pieces: the trapezoid between the boxes' chords
+  /// through their centres across the joining line (each chord at least the box's shorter side s: at least
+  /// D (s_a + s_b) / 2) and the half of each box beyond its chord (A / 2: a rectangle is symmetric about
+  /// its centre). A 3D hull is that times the vertical span h, so C >= (D (s_a + s_b) + A_a + A_b) h / 2.
+  /// The terms of that bound for a pair, or, with the extremes of a set standing in, for a box against
+  /// any box of the set (U and A_a + A_b's largest and smallest, s's smallest, h's smallest):
+  struct GiouTerms {
+    double u;  ///< summed volumes (areas in BEV)
+    double s;  ///< summed shorter sides
+    double a;  ///< summed footprint areas
+    double h;  ///< vertical span (1 in BEV)
+  };
+
+  static GiouTerms giou_terms(const Box3D& a, const Box3D& b, bool bev) noexcept {
+    const double areas = a.l * a.w + b.l * b.w;
+    return {bev ? areas : a.l * a.w * a.h + b.l * b.w * b.h, std::min(a.l, a.w) + std::min(b.l, b.w), areas,
+            bev ? 1.0 : vertical_span(a, b)};
   }
 
-  /// Mahalanobis distance <= tau needs the BEV centre offset within tau standard deviations of the x-z
-  /// block of the innovation covariance along its major axis (the marginal distance never exceeds the
-  /// full one).
-  double mahalanobis_reach(std::size_t t) const noexcept {
+  /// The largest centre distance at which two disjoint boxes can still have GIoU >= tau: C <= U / (1 + tau)
+  /// needs D <= (2 U / ((1 + tau) h) - A_a - A_b) / (s_a + s_b). (Overlapping boxes are within the sum of
+  /// their circumradii, which callers add.)
+  static double giou_reach(const GiouTerms& g, double tau) noexcept {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    if (!(1.0 + tau > 0.0)) return kInf;  // every GIoU reaches a threshold of -1
+    const double r = (2.0 * g.u / ((1.0 + tau) * g.h) - g.a) / g.s;
+    return std::isfinite(r) ? std::max(r, 0.0) * (1.0 + 1e-6) : kInf;
+  }
+
+  /// A lower bound on the cost -GIoU of disjoint boxes with centres d apart: 1 - U / C, and at least 0
+  /// (GIoU <= IoU = 0), less a slack for rounding.
+  static double giou_cost_floor(const GiouTerms& g, double d) noexcept {
+    const double f = 1.0 - g.u / (0.5 * (d * g.s + g.a) * g.h);
+    return (f > 0.0 ? f : 0.0) - 1e-9;
+  }
+
+  /// The largest standard deviation of the x-z block of track t's innovation covariance (slightly
+  /// enlarged): a BEV centre offset D gives a Mahalanobis distance of at least D / sigma (the marginal
+  /// distance never exceeds the full one), so distance <= tau needs D <= tau sigma.
+  double mahalanobis_sigma(std::size_t t) const noexcept {
     const auto s = filters_[t].innovation_covariance(model_.h, model_.r);
     const double a = s(0, 0), b = s(0, 2), c = s(2, 2);
     const double lambda = 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
-    const double r = config_.threshold * std::sqrt(lambda) * (1.0 + 1e-6);
-    return std::isfinite(r) ? r : std::numeric_limits<double>::infinity();
+    const double sigma = std::sqrt(lambda) * (1.0 + 1e-6);
+    return std::isfinite(sigma) ? sigma : std::numeric_limits<double>::infinity();
   }
+
+  /// What the GIoU bound of a pair needs of each box, computed once a frame.
+  struct BoxTerms {
+    double x = 0.0, z = 0.0, radius = 0.0, area = 0.0, volume = 0.0, short_side = 0.0, top = 0.0, bottom = 0.0;
+
+    static BoxTerms of(const Box3D& b) noexcept {
+      return {b.x, b.z, circumradius(b), b.l * b.w, b.l * b.w * b.h, std::min(b.l, b.w), b.y_top(), b.y_bottom()};
+    }
+  };
+
+  /// The affinity matrix's pairs off the candidates, as costs (-affinity) for GatedAssignmentSolver, with
+  /// lower bounds from the BEV distance between a detection (side 0) and a predicted track (side 1):
+  ///   GIoU: boxes further apart than their circumradii are disjoint, so the cost is at least
+  ///     max(0, 1 - U / C_floor) (see GiouTerms);
+  ///   distances: the 3D distance is at least the BEV one;
+  ///   Mahalanobis: at least D / sigma (see mahalanobis_sigma).
+  /// For a whole side the other side's largest volume (area), smallest short side and largest
+  /// circumradius (sigma) stand in. Every bound leaves 1e-9 for rounding.
+  class FarAffinities final : public FarCosts {
+   public:
+    FarAffinities(const Core& core, std::span<const Detection> dets) : core_(core), dets_(dets) {
+      const auto& tracks = core.tracks_;
+      stats_[0] = side_stats(dets.size(), [&](std::size_t i) -> const Box3D& { return dets[i].box; });
+      stats_[1] = side_stats(tracks.size(), [&](std::size_t i) -> const Box3D& { return tracks[i].box; });
+      if (core.config_.metric == AffinityMetric::kMahalanobis) {
+        for (const double s : core.sigma_) stats_[1].sigma_max = std::max(stats_[1].sigma_max, s);
+      }
+      if (is_giou()) {
+        core.far_terms_[0].resize(dets.size());
+        for (std::size_t i = 0; i < dets.size(); ++i) core.far_terms_[0][i] = BoxTerms::of(dets[i].box);
+        core.far_terms_[1].resize(tracks.size());
+        for (std::size_t i = 0; i < tracks.size(); ++i) core.far_terms_[1][i] = BoxTerms::of(tracks[i].box);
+      }
+    }
+
+    [[nodiscard]] double cost(int row, int col) const override {
+      return -core_.matrix_entry(dets_[static_cast<std::size_t>(row)].box, static_cast<std::size_t>(col));
+    }
+
+    [[nodiscard]] double pair_bound(int row, int col) const override {
+      if (is_giou()) {
+        const BoxTerms& a = core_.far_terms_[0][static_cast<std::size_t>(row)];
+        const BoxTerms& b = core_.far_terms_[1][static_cast<std::size_t>(col)];
+        const double dx = a.x - b.x, dz = a.z - b.z;
+        const double d2 = dx * dx + dz * dz;
+        const double r = a.radius + b.radius;
+        if (d2 <= r * r) return -1.0 - kSlack;  // the footprints may overlap
+        const double d = std::sqrt(d2);
+        const bool bev = core_.config_.metric == AffinityMetric::kGiouBev;
+        const GiouTerms g{bev ? a.area + b.area : a.volume + b.volume, a.short_side + b.short_side, a.area + b.area,
+                          bev ? 1.0 : std::max(a.bottom, b.bottom) - std::min(a.top, b.top)};
+        return giou_cost_floor(g, d);
+      }
+      const Box3D& a = dets_[static_cast<std::size_t>(row)].box;
+      const Box3D& b = core_.tracks_[static_cast<std::size_t>(col)].box;
+      const double dx = a.x - b.x, dz = a.z - b.z;
+      const double d = std::sqrt(dx * dx + dz * dz);
+      switch (core_.config_.metric) {
+        case AffinityMetric::kMahalanobis:
+          return d / core_.sigma_[static_cast<std::size_t>(col)] * (1.0 - kSlack);
+        default:
+          return d * (1.0 - kSlack);
+      }
+    }
+
+    [[nodiscard]] double off_entry_bound() const override {
+      const double tau = core_.config_.threshold;
+      return is_distance(core_.config_.metric) ? tau * (1.0 - kSlack) - kSlack : -tau - kSlack;
+    }
+
+    [[nodiscard]] double bound_beyond(int side, int index, double radius) const override {
+      const Box3D& q = box(side, index);
+      const Stats& other = stats_[1 - side];
+      switch (core_.config_.metric) {
+        case AffinityMetric::kGiou3d:
+        case AffinityMetric::kGiouBev:
+          if (radius <= circumradius(q) + other.radius_max) return -1.0 - kSlack;
+          return giou_cost_floor(side_terms(q, other), radius);
+        case AffinityMetric::kMahalanobis:
+          return radius / sigma(side, index) * (1.0 - kSlack);
+        default:
+          return radius * (1.0 - kSlack);
+      }
+    }
+
+    [[nodiscard]] double radius_for(int side, int index, double c) const override {
+      const Box3D& q = box(side, index);
+      const Stats& other = stats_[1 - side];
+      constexpr double kInf = std::numeric_limits<double>::infinity();
+      switch (core_.config_.metric) {
+        case AffinityMetric::kGiou3d:
+        case AffinityMetric::kGiouBev: {
+          const double disjoint = (circumradius(q) + other.radius_max) * (1.0 + 1e-9);
+          if (c <= -kSlack) return disjoint;
+          // 1 - U / ((D s + a) h / 2) >= c + slack  <=>  D >= (2 U / ((1 - c - slack) h) - a) / s
+          const double room = 1.0 - c - 2.0 * kSlack;
+          if (!(room > 0.0)) return kInf;
+          const GiouTerms g = side_terms(q, other);
+          return std::max(disjoint, (2.0 * g.u / (room * g.h) - g.a) / g.s * (1.0 + 1e-9));
+        }
+        case AffinityMetric::kMahalanobis:
+          return std::max(0.0, c) * sigma(side, index) * (1.0 + 1e-8);
+        default:
+          return std::max(0.0, c) * (1.0 + 1e-8);
+      }
+    }
+
+    bool within(int side, int index, double radius, std::vector<int>& out) const override {
+      const Box3D& q = box(side, index);
+      const Stats& other = stats_[1 - side];
+      const double fx = std::max(std::abs(q.x - other.x_min), std::abs(q.x - other.x_max));
+      const double fz = std::max(std::abs(q.z - other.z_min), std::abs(q.z - other.z_max));
+      if (!(radius < std::sqrt(fx * fx + fz * fz))) {  // every point of the other side
+        const std::size_t n = side == 0 ? core_.tracks_.size() : dets_.size();
+        for (std::size_t k = 0; k < n; ++k) out.push_back(static_cast<int>(k));
+        return true;
+      }
+      const BevGrid& grid = side == 0 ? core_.grid_ : det_grid();
+      grid.for_each_near(q.x, q.z, radius, [&](int k) { out.push_back(k); });
+      return false;
+    }
+
+   private:
+    static constexpr double kSlack = 1e-9;
+
+    [[nodiscard]] bool is_giou() const noexcept {
+      return core_.config_.metric == AffinityMetric::kGiou3d || core_.config_.metric == AffinityMetric::kGiouBev;
+    }
+
+    struct Stats {
+      double volume_max = 0.0, area_max = 0.0, area_min = std::numeric_limits<double>::infinity();
+      double short_min = std::numeric_limits<double>::infinity();
+      double radius_max = 0.0, sigma_max = 0.0;
+      double x_min = 0.0, x_max = 0.0, z_min = 0.0, z_max = 0.0;
+    };
+
+    template <typename BoxAt>
+    static Stats side_stats(std::size_t n, BoxAt&& at) {
+      Stats s;
+      if (n == 0) return s;
+      s.x_min = s.x_max = at(0).x;
+      s.z_min = s.z_max = at(0).z;
+      for (std::size_t i = 0; i < n; ++i) {
+        const Box3D& b = at(i);
+        s.volume_max = std::max(s.volume_max, b.l * b.w * b.h);
+        s.area_max = std::max(s.area_max, b.l * b.w);
+        s.area_min = std::min(s.area_min, b.l * b.w);
+        s.short_min = std::min(s.short_min, std::min(b.l, b.w));
+        s.radius_max = std::max(s.radius_max, circumradius(b));
+        s.x_min = std::min(s.x_min, b.x);
+        s.x_max = std::max(s.x_max, b.x);
+        s.z_min = std::min(s.z_min, b.z);
+        s.z_max = std::max(s.z_max, b.z);
+      }
+      return s;
+    }
+
+    /// The GiouTerms of box q against any box of the other side (the weakest bound any pair can have).
+    [[nodiscard]] GiouTerms side_terms(const Box3D& q, const Stats& other) const noexcept {
+      const bool bev = core_.config_.metric == AffinityMetric::kGiouBev;
+      return {bev ? q.l * q.w + other.area_max : q.l * q.w * q.h + other.volume_max,
+              std::min(q.l, q.w) + other.short_min, q.l * q.w + other.area_min, bev ? 1.0 : q.h};
+    }
+
+    [[nodiscard]] const Box3D& box(int side, int index) const noexcept {
+      const auto i = static_cast<std::size_t>(index);
+      return side == 0 ? dets_[i].box : core_.tracks_[i].box;
+    }
+
+    [[nodiscard]] double sigma(int side, int index) const noexcept {
+      return side == 0 ? stats_[1].sigma_max : core_.sigma_[static_cast<std::size_t>(index)];
+    }
+
+    /// The grid over the detections, built on first use (only a transposed search asks for it).
+    const BevGrid& det_grid() const {
+      if (!det_grid_built_) {
+        auto& xs = core_.det_x_;
+        auto& zs = core_.det_z_;
+        xs.resize(dets_.size());
+        zs.resize(dets_.size());
+        for (std::size_t i = 0; i < dets_.size(); ++i) {
+          xs[i] = dets_[i].box.x;
+          zs[i] = dets_[i].box.z;
+        }
+        core_.det_grid_.build(xs, zs, core_.grid_.cell_size());
+        det_grid_built_ = true;
+      }
+      return core_.det_grid_;
+    }
+
+    const Core& core_;
+    std::span<const Detection> dets_;
+    std::array<Stats, 2> stats_;
+    mutable bool det_grid_built_ = false;
+  };
 
   void match_sparse(std::span<const Detection> dets) {
     const std::size_t nd = dets.size();
@@ -366,15 +598,30 @@ class Core {
     build_candidates(dets);
     const double min_affinity = is_distance(config_.metric) ? -config_.threshold : config_.threshold;
     if (config_.algorithm == MatchAlgorithm::kHungarian) {
-      sparse_solver_.solve({static_cast<int>(nd), static_cast<int>(nt), cand_begin_, cand_col_, cand_val_},
-                           /*maximize=*/true, det_to_trk_);
+      if (needs_far_pairs()) {
+        // The dense solver minimises -1 * affinity: the same values, negated exactly.
+        cand_cost_.resize(cand_val_.size());
+        for (std::size_t k = 0; k < cand_val_.size(); ++k) cand_cost_[k] = -cand_val_[k];
+        const FarAffinities far(*this, dets);
+        gated_solver_.solve({static_cast<int>(nd), static_cast<int>(nt), cand_begin_, cand_col_, cand_cost_}, far,
+                            det_to_trk_);
+      } else {
+        sparse_solver_.solve({static_cast<int>(nd), static_cast<int>(nt), cand_begin_, cand_col_, cand_val_},
+                             /*maximize=*/true, det_to_trk_);
+      }
       for (std::size_t d = 0; d < nd; ++d) {
         const int t = det_to_trk_[d];
         if (t < 0) continue;
-        double a = 0.0;  // off the candidates the entry is 0
+        // Off the candidates the entry is 0 for IoU; a pair outside a signed metric's gate is scored.
+        bool found = false;
+        double a = 0.0;
         for (int k = cand_begin_[d]; k < cand_begin_[d + 1]; ++k) {
-          if (cand_col_[k] == t) a = cand_val_[k];
+          if (cand_col_[k] == t) {
+            a = cand_val_[k];
+            found = true;
+          }
         }
+        if (!found && !is_iou()) a = matrix_entry(dets[d].box, static_cast<std::size_t>(t));
         if (a < min_affinity) {
           det_to_trk_[d] = kRejected;
         } else {
@@ -532,6 +779,12 @@ class Core {
   std::vector<int> free_dets_, free_trks_, block_pick_;
   std::vector<double> block_;
   SparseAssignmentSolver sparse_solver_;
+  GatedAssignmentSolver gated_solver_;
+  std::vector<double> sigma_, cand_cost_;
+  // The detections' grid of a transposed gated search (FarAffinities builds it, hence mutable).
+  mutable BevGrid det_grid_;
+  mutable std::vector<double> det_x_, det_z_;
+  mutable std::array<std::vector<BoxTerms>, 2> far_terms_;  // detections, tracks
 };
 
 }  // namespace

@@ -68,7 +68,8 @@ struct Track {
 ///
 /// Association (TrackerConfig::association): by default only the pairs a BEV grid over the tracks puts
 /// near each detection are scored, and of those only the ones that pass a gate no pair able to match
-/// fails; the assignment is then solved on those pairs, with the full-matrix result exactly, ties included.
+/// fails; the assignment is then solved on those pairs (Hungarian on a signed metric also scores the far
+/// pairs its search cannot rule out by distance), with the full-matrix result exactly, ties included.
 /// Per frame the cost grows with the detections, tracks and candidate pairs, not their product.
 ///
 /// Once warm (buffers sized to the largest frame seen: detections, tracks and candidate pairs) update()

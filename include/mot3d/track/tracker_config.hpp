@@ -32,9 +32,10 @@ enum class MatchAlgorithm {
 /// How the tracker finds the pairs it scores. Both give the same tracks, bit for bit; they differ in cost.
 enum class Association {
   /// Candidate pairs from a BEV grid over the tracks, cut by a gate that no pair able to match fails, and
-  /// the assignment solved on those pairs alone: cost grows with the detections, tracks and candidate pairs.
-  /// Hungarian matching on a signed metric (GIoU, distances, Mahalanobis) still scores every pair: its
-  /// result depends on the affinities of pairs that cannot match (see the README's scale section).
+  /// the assignment solved on those pairs: cost grows with the detections, tracks and candidate pairs.
+  /// Hungarian matching on a signed metric (GIoU, distances, Mahalanobis) depends on pairs that cannot
+  /// match as well; its search scores those only where a bound from the centre distance cannot rule them
+  /// out (GatedAssignmentSolver; see the README's scale section).
   kSparse,
   /// Every detection scored against every track and the assignment solved on the full matrix, as AB3DMOT
   /// does: cost grows with their product. Kept as the reference the sparse path is tested against.
