@@ -17,7 +17,7 @@ function(mot3d_test name)
 endfunction()
 
 mot3d_test(geometry_test geometry/box3d_test.cpp geometry/overlap_test.cpp)
-mot3d_test(filter_test filter/kalman_filter_test.cpp filter/motion_model_test.cpp)
+mot3d_test(filter_test filter/kalman_filter_test.cpp filter/motion_model_test.cpp filter/ordered_ldlt_test.cpp)
 mot3d_test(assign_test assign/gated_assignment_test.cpp assign/linear_assignment_test.cpp assign/sparse_assignment_test.cpp assign/sparse_matching_test.cpp)
 mot3d_test(track_test support/alloc_counter.cpp track/tracker_test.cpp track/presets_test.cpp track/tracker_config_test.cpp
            track/sparse_association_test.cpp)

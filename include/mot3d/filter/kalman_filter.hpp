@@ -9,6 +9,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "mot3d/filter/ordered_ldlt.hpp"
+
 namespace mot3d {
 
 /// Linear Kalman filter with an N-dimensional state and M-dimensional measurements.
@@ -16,7 +18,8 @@ namespace mot3d {
 /// Predict:  x <- F x,                 P <- F P F^T + Q
 /// Update:   y = z - H x,  S = H P H^T + R,  K = P H^T S^-1,
 ///           x <- x + K y, P <- (I - K H) P (I - K H)^T + K R K^T      (Joseph form, keeps P symmetric PSD)
-/// S is factorised once per update with LDLT; nothing allocates. Invariant: P is symmetric positive
+/// S is factorised once per update with LDLT (for M = 7 Eigen's LDLT replayed operation for operation,
+/// detail::OrderedLdlt); nothing allocates. Invariant: P is symmetric positive
 /// semi-definite and x, P are finite as long as the inputs are (update() refuses a non-finite or singular
 /// innovation and leaves the filter unchanged).
 ///
@@ -71,13 +74,20 @@ class KalmanFilter {
     const Measurement y =
         leading ? Measurement(z - (x_.template head<M>().array() + 0.0).matrix()) : Measurement(z - h * x_);
     const MeasurementCov s = innovation_covariance(h, r);
-    const Eigen::LDLT<MeasurementCov> ldlt(s);
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
     const Eigen::Matrix<double, N, M> pht = leading
                                                 ? Eigen::Matrix<double, N, M>(p_.template leftCols<M>().array() + 0.0)
                                                 : Eigen::Matrix<double, N, M>(p_ * h.transpose());
     // K = P H^T S^-1  <=>  S K^T = H P^T = (P H^T)^T  (S and P symmetric)
-    const Eigen::Matrix<double, N, M> k = ldlt.solve(pht.transpose()).transpose();
+    Eigen::Matrix<double, N, M> k = pht;
+    if constexpr (M == 7) {  // the box measurement: Eigen's LDLT replayed without its blocked kernels
+      detail::OrderedLdlt<M> ldlt;
+      if (!ldlt.compute(s)) return false;
+      ldlt.solve_transposed(k);
+    } else {
+      const Eigen::LDLT<MeasurementCov> ldlt(s);
+      if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+      k = ldlt.solve(pht.transpose()).transpose();
+    }
     const State x_new = x_ + k * y;
     StateCov i_kh = StateCov::Identity();
     if (leading) {
