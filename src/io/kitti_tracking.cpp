@@ -1,5 +1,7 @@
 #include "mot3d/io/kitti_tracking.hpp"
 
+#include "fixed_format.hpp"
+
 #include <charconv>
 #include <iterator>
 #include <system_error>
@@ -49,12 +51,7 @@ namespace {
 /// Appends v as printf's "%f" (and fmt's "{:f}") writes it: fixed, 6 decimals, correctly rounded.
 void append_fixed(fmt::memory_buffer& out, double v) {
   char buf[400];  // the longest finite double in fixed notation with 6 decimals, and a sign
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, 6);
-  if (ec != std::errc()) {
-    fmt::format_to(std::back_inserter(out), FMT_COMPILE("{:f}"), v);  // not finite
-    return;
-  }
-  out.append(buf, end);
+  out.append(buf, detail::write_fixed6(buf, v));
 }
 
 }  // namespace

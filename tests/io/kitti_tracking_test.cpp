@@ -1,5 +1,13 @@
 #include "mot3d/io/kitti_tracking.hpp"
 
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <string>
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "mot3d/io/parse_error.hpp"
@@ -66,6 +74,64 @@ TEST(KittiTracking, ReadsEveryRealLabelFile) {
     total += read_kitti_tracking(e.path().string()).size();
   }
   EXPECT_GT(total, 30000u);
+}
+
+/// A result row as "%f" writes each number, through std::to_chars: the oracle of the row writer's own
+/// fixed-point formatting.
+std::string row_by_to_chars(int frame, std::int64_t id, const Track& t) {
+  std::string row = fmt::format("{} {} Car 0 0", frame, id);
+  const Detection& d = t.detection;
+  const Box3D& b = t.box;
+  for (const double v : {d.alpha, d.bbox_2d[0], d.bbox_2d[1], d.bbox_2d[2], d.bbox_2d[3], b.h, b.w, b.l, b.x, b.y, b.z,
+                         b.yaw, d.score}) {
+    char buf[400];
+    const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, 6);
+    row += ' ';
+    row.append(buf, end);
+  }
+  return row + '\n';
+}
+
+TEST(KittiTracking, ResultNumbersAreWrittenAsPrintfWouldToTheLastDigit) {
+  // Values of every magnitude and sign, exact halves at the sixth decimal (k / 2^7 and the like, where
+  // "%f" rounds to even), neighbours of those, zeros of both signs, subnormals, huge values.
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  auto value = [&](int kind) -> double {
+    switch (kind % 8) {
+      case 0:
+        return unit(rng) * std::pow(10.0, static_cast<double>(rng() % 30) - 12.0);
+      case 1:  // a tie or its neighbour
+        return std::nextafter(static_cast<double>(static_cast<std::int64_t>(rng() % 200001) - 100000) / 128.0,
+                              rng() % 3 == 0   ? 1e9
+                              : rng() % 2 == 0 ? -1e9
+                                               : 0.0);
+      case 2:
+        return static_cast<double>(static_cast<std::int64_t>(rng() % 2000001) - 1000000) * 5e-7;  // near halves
+      case 3:
+        return std::bit_cast<double>(rng());  // any bit pattern (NaN and infinity included)
+      case 4:
+        return rng() % 2 == 0 ? 0.0 : -0.0;
+      case 5:
+        return std::ldexp(unit(rng), -static_cast<int>(rng() % 1100));  // down to subnormals
+      case 6:
+        return unit(rng) * std::pow(10.0, static_cast<double>(rng() % 20));  // up to 1e19
+      default:
+        return unit(rng) * 100.0;
+    }
+  };
+  fmt::memory_buffer out;
+  for (int trial = 0; trial < 40000; ++trial) {
+    Track t;
+    t.detection.alpha = value(trial);
+    for (double& v : t.detection.bbox_2d) v = value(trial + 1);
+    t.box = {value(trial + 2), value(trial + 3), value(trial + 4), value(trial + 5),
+             value(trial + 6), value(trial + 7), value(trial)};
+    t.detection.score = value(trial + 3);
+    out.clear();
+    append_kitti_result(out, 3, 7, "Car", t);
+    ASSERT_EQ(fmt::to_string(out), row_by_to_chars(3, 7, t)) << "trial " << trial;
+  }
 }
 
 }  // namespace

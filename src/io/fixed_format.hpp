@@ -1,0 +1,61 @@
+#pragma once
+/// \file
+/// printf's "%f" (fixed, 6 decimals, correctly rounded, ties to even) for the magnitudes a result file
+/// holds, at a fraction of std::to_chars's cost; everything else goes to std::to_chars.
+
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+
+#include <fmt/format.h>
+
+namespace mot3d::io::detail {
+
+__extension__ using Uint128 = unsigned __int128;  // GCC and Clang; __extension__ keeps -Wpedantic quiet
+
+/// Writes v as "%f" would into buf (at least 400 bytes) and returns the end.
+inline char* write_fixed6(char* buf, double v) noexcept {
+  const auto bits = std::bit_cast<std::uint64_t>(v);
+  const auto biased = static_cast<int>((bits >> 52) & 0x7FF);
+  const std::uint64_t fraction = bits & ((std::uint64_t{1} << 52) - 1);
+  // v = m * 2^e exactly.
+  const std::uint64_t m = biased == 0 ? fraction : fraction | (std::uint64_t{1} << 52);
+  const int e = biased == 0 ? -1074 : biased - 1075;
+  // Exact and fast while |v| * 10^6 stays below 2^62 (|v| below about 4.6e12); the rest, non-finite
+  // values included, is std::to_chars's.
+  if (biased == 0x7FF || e > 9) {
+    const auto [end, ec] = std::to_chars(buf, buf + 400, v, std::chars_format::fixed, 6);
+    return ec == std::errc() ? end : fmt::format_to(buf, "{:f}", v);
+  }
+  // r = round-half-even(|v| * 10^6), from the exact product m * 10^6 (below 2^73).
+  const Uint128 x = static_cast<Uint128>(m) * 1000000u;
+  Uint128 r = 0;
+  if (e >= 0) {
+    r = x << e;  // e <= 9: below 2^82, and below 2^62 when it matters (checked next)
+  } else if (-e < 80) {
+    const int s = -e;
+    const Uint128 q = x >> s;
+    const Uint128 rem = x - (q << s);
+    const Uint128 half = static_cast<Uint128>(1) << (s - 1);
+    r = q + ((rem > half || (rem == half && (q & 1) != 0)) ? 1 : 0);
+  }  // else x / 2^s < 2^73 / 2^80: rounds to 0
+  if (r >= (static_cast<Uint128>(1) << 62)) {
+    const auto [end, ec] = std::to_chars(buf, buf + 400, v, std::chars_format::fixed, 6);
+    return end;
+  }
+  auto n = static_cast<std::uint64_t>(r);
+  char* p = buf;
+  if ((bits >> 63) != 0) *p++ = '-';  // "%f" keeps the sign of -0.0 and of what rounds to it
+  const fmt::format_int whole(n / 1000000);
+  for (const char c : std::string_view(whole.data(), whole.size())) *p++ = c;
+  *p++ = '.';
+  std::uint64_t frac = n % 1000000;
+  for (int k = 5; k >= 0; --k) {
+    p[k] = static_cast<char>('0' + frac % 10);
+    frac /= 10;
+  }
+  return p + 6;
+}
+
+}  // namespace mot3d::io::detail
