@@ -80,7 +80,11 @@ class Core {
   using Filter = KalmanFilter<N, 7>;
 
   Core(const TrackerConfig& config, std::int64_t first_id)
-      : config_(config), model_(config.noise), next_id_(first_id) {}
+      : config_(config),
+        model_(config.noise),
+        transition_(model_.f, model_.q),
+        sensor_(model_.h, model_.r),
+        next_id_(first_id) {}
 
   std::span<const Track> update(std::span<const Detection> dets) {
     // Every detection may start a track: refuse the frame before changing anything if the IDs would run out.
@@ -126,7 +130,7 @@ class Core {
   void predict_all() {
     for (std::size_t t = 0; t < tracks_.size();) {
       Filter& kf = filters_[t];
-      kf.predict(model_.f, model_.q);
+      kf.predict(transition_);
       wrap_yaw(kf.x()(3));
       Track& trk = tracks_[t];
       ++trk.age;
@@ -180,7 +184,7 @@ class Core {
     const std::size_t nt = tracks_.size();
     innovation_.resize(nt);
     for (std::size_t t = 0; t < nt; ++t) {
-      innovation_[t].compute(filters_[t].innovation_covariance(model_.h, model_.r));
+      innovation_[t].compute(filters_[t].innovation_covariance(sensor_));
     }
   }
 
@@ -387,7 +391,7 @@ class Core {
   /// enlarged): a BEV centre offset D gives a Mahalanobis distance of at least D / sigma (the marginal
   /// distance never exceeds the full one), so distance <= tau needs D <= tau sigma.
   double mahalanobis_sigma(std::size_t t) const noexcept {
-    const auto s = filters_[t].innovation_covariance(model_.h, model_.r);
+    const auto s = filters_[t].innovation_covariance(sensor_);
     const double a = s(0, 0), b = s(0, 2), c = s(2, 2);
     const double lambda = 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
     const double sigma = std::sqrt(lambda) * (1.0 + 1e-6);
@@ -697,7 +701,7 @@ class Core {
       Filter& kf = filters_[t];
       BoxMeasurement z = to_measurement(dets[d].box);
       correct_orientation(kf.x()(3), z(3), config_.orientation_correction);
-      kf.update(z, model_.h, model_.r);  // S = HPH^T + R is positive definite: R is
+      kf.update(z, sensor_);  // S = HPH^T + R is positive definite: R is
       wrap_yaw(kf.x()(3));
       Track& trk = tracks_[t];
       trk.time_since_update = 0;
@@ -759,6 +763,8 @@ class Core {
 
   TrackerConfig config_;
   Model model_;
+  typename Filter::Transition transition_;  // model_'s F and Q, their structure found once
+  typename Filter::Sensor sensor_;          // model_'s H and R
   std::int64_t next_id_;
   int frame_count_ = 0;
   std::vector<Track> tracks_;    // oldest first

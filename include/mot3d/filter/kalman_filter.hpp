@@ -40,40 +40,70 @@ class KalmanFilter {
   using MeasurementCov = Eigen::Matrix<double, M, M>;
   using Observation = Eigen::Matrix<double, M, N>;
 
+  /// A transition F with its process noise Q, and F's structure, found once (see predict()).
+  struct Transition {
+    StateCov f, q;
+    std::array<std::pair<int, int>, N> couplings{};
+    int coupled = -1;  ///< the number of unit couplings, -1 for a general F
+    Transition(const StateCov& f_in, const StateCov& q_in) : f(f_in), q(q_in) {
+      coupled = unit_couplings(f, couplings);
+    }
+  };
+
+  /// An observation model H with its noise R, and whether H = [I 0], found once.
+  struct Sensor {
+    Observation h;
+    MeasurementCov r;
+    bool leading = false;  ///< H = [I 0]: the measurement is the leading M entries of the state
+    Sensor(const Observation& h_in, const MeasurementCov& r_in) : h(h_in), r(r_in), leading(observes_leading(h)) {}
+  };
+
   KalmanFilter() = default;
   KalmanFilter(const State& x0, const StateCov& p0) : x_(x0), p_(p0) {}
 
   /// Advances the state by the transition F with process noise Q.
-  void predict(const StateCov& f, const StateCov& q) noexcept {
-    std::array<std::pair<int, int>, N> couplings{};
-    const int n = unit_couplings(f, couplings);
-    if (n < 0) {  // a general F
-      x_ = f * x_;
-      p_ = f * p_ * f.transpose() + q;
+  void predict(const StateCov& f, const StateCov& q) noexcept { predict(Transition(f, q)); }
+
+  void predict(const Transition& t) noexcept {
+    if (t.coupled < 0) {  // a general F
+      x_ = t.f * x_;
+      p_ = t.f * p_ * t.f.transpose() + t.q;
       return;
     }
     // F = I + unit couplings (entry i gains entry j, j never itself coupled): each entry of F x, F P and
     // (F P) F^T is one sum of two exact products, a + b, the dense products' value in any order.
+    const auto& couplings = t.couplings;
+    const int n = t.coupled;
     for (int c = 0; c < n; ++c) x_(couplings[c].first) += x_(couplings[c].second);
     x_.array() += 0.0;  // -0 -> +0, as the dense sums' +0 products make it (x + 0.0 is no identity)
     for (int c = 0; c < n; ++c) p_.row(couplings[c].first) += p_.row(couplings[c].second);
     for (int c = 0; c < n; ++c) p_.col(couplings[c].first) += p_.col(couplings[c].second);
-    p_ += q;  // Q's +0 entries do the same for P
+    p_ += t.q;  // Q's +0 entries do the same for P
   }
 
   /// Innovation covariance S = H P H^T + R of the current state.
   [[nodiscard]] MeasurementCov innovation_covariance(const Observation& h, const MeasurementCov& r) const noexcept {
-    if (observes_leading(h)) return p_.template topLeftCorner<M, M>() + r;
-    return h * p_ * h.transpose() + r;
+    return innovation_covariance(Sensor(h, r));
+  }
+
+  [[nodiscard]] MeasurementCov innovation_covariance(const Sensor& o) const noexcept {
+    if (o.leading) return p_.template topLeftCorner<M, M>() + o.r;
+    return o.h * p_ * o.h.transpose() + o.r;
   }
 
   /// Fuses measurement z (model H, noise R). Returns false, leaving the filter unchanged, when the
   /// innovation covariance is not positive definite or the result would not be finite.
   bool update(const Measurement& z, const Observation& h, const MeasurementCov& r) noexcept {
-    const bool leading = observes_leading(h);
+    return update(z, Sensor(h, r));
+  }
+
+  bool update(const Measurement& z, const Sensor& o) noexcept {
+    const Observation& h = o.h;
+    const MeasurementCov& r = o.r;
+    const bool leading = o.leading;
     const Measurement y =
         leading ? Measurement(z - (x_.template head<M>().array() + 0.0).matrix()) : Measurement(z - h * x_);
-    const MeasurementCov s = innovation_covariance(h, r);
+    const MeasurementCov s = innovation_covariance(o);
     const Eigen::Matrix<double, N, M> pht = leading
                                                 ? Eigen::Matrix<double, N, M>(p_.template leftCols<M>().array() + 0.0)
                                                 : Eigen::Matrix<double, N, M>(p_ * h.transpose());
