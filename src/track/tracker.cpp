@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <numeric>
@@ -71,6 +74,65 @@ void check_detections(std::span<const Detection> detections) {
     if (!problem.empty()) throw std::invalid_argument(fmt::format("detection {}: {}", i, problem));
   }
 }
+
+/// The Kalman gains already computed, by covariance. A covariance evolves the same way whatever the
+/// measurements (predict adds Q, update depends on P, H and R alone), so tracks with the same history of
+/// hits and misses since birth share their P bit for bit: on KITTI val Car 36,770 updates see 6,323
+/// distinct ones. A hit costs a hash and a compare of P's bits instead of the factorisation and the four
+/// Joseph products, and returns exactly the computed Gain. Bounded: beyond kCapacity covariances new ones
+/// are computed and not kept.
+template <typename Filter>
+class GainMemo {
+ public:
+  using StateCov = typename Filter::StateCov;
+  using Gain = typename Filter::Gain;
+
+  /// The Gain for covariance p, or nullptr when Filter::gain fails for it.
+  const Gain* find(const StateCov& p, const typename Filter::Sensor& sensor) {
+    const std::uint64_t h = hash(p);
+    std::size_t slot = static_cast<std::size_t>(h) & (kSlots - 1);
+    if (slots_.empty()) slots_.assign(kSlots, -1);
+    for (; slots_[slot] >= 0; slot = (slot + 1) & (kSlots - 1)) {
+      const Entry& e = entries_[static_cast<std::size_t>(slots_[slot])];
+      if (e.hash == h && std::memcmp(e.p.data(), p.data(), sizeof(double) * StateCov::SizeAtCompileTime) == 0) {
+        return e.ok ? &e.gain : nullptr;
+      }
+    }
+    if (entries_.size() >= kCapacity) {
+      return Filter::gain(p, sensor, scratch_) ? &scratch_ : nullptr;
+    }
+    Entry& e = entries_.emplace_back();
+    e.hash = h;
+    e.p = p;
+    e.ok = Filter::gain(p, sensor, e.gain);
+    slots_[slot] = static_cast<int>(entries_.size() - 1);
+    return e.ok ? &e.gain : nullptr;
+  }
+
+ private:
+  static constexpr std::size_t kCapacity = 2048;  // about 4.5 MB
+  static constexpr std::size_t kSlots = 4096;     // a power of two, at least twice kCapacity
+
+  struct Entry {
+    std::uint64_t hash = 0;
+    StateCov p;
+    Gain gain;
+    bool ok = false;
+  };
+
+  static std::uint64_t hash(const StateCov& p) noexcept {
+    std::uint64_t h = 0x243F6A8885A308D3ULL;
+    for (int i = 0; i < StateCov::SizeAtCompileTime; ++i) {
+      h = (h ^ std::bit_cast<std::uint64_t>(p.data()[i])) * 0x9E3779B97F4A7C15ULL;
+      h ^= h >> 29;
+    }
+    return h;
+  }
+
+  std::vector<int> slots_;  // index into entries_, -1 for empty
+  std::vector<Entry> entries_;
+  Gain scratch_;
+};
 
 /// The tracker over an N-dimensional state; Tracker holds one of two instantiations.
 template <int N>
@@ -701,7 +763,9 @@ class Core {
       Filter& kf = filters_[t];
       BoxMeasurement z = to_measurement(dets[d].box);
       correct_orientation(kf.x()(3), z(3), config_.orientation_correction);
-      kf.update(z, sensor_);  // S = HPH^T + R is positive definite: R is
+      // kf.update(z, sensor_) with the gain looked up by covariance (GainMemo): the same bits. S = HPH^T + R
+      // is positive definite (R is), so the gain exists.
+      if (const typename Filter::Gain* g = gains_.find(kf.p(), sensor_)) kf.apply(z, sensor_, *g);
       wrap_yaw(kf.x()(3));
       Track& trk = tracks_[t];
       trk.time_since_update = 0;
@@ -765,6 +829,7 @@ class Core {
   Model model_;
   typename Filter::Transition transition_;  // model_'s F and Q, their structure found once
   typename Filter::Sensor sensor_;          // model_'s H and R
+  GainMemo<Filter> gains_;
   std::int64_t next_id_;
   int frame_count_ = 0;
   std::vector<Track> tracks_;    // oldest first

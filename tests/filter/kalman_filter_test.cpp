@@ -162,5 +162,41 @@ TEST(KalmanFilter, AGeneralTransitionTakesTheDenseProducts) {
   EXPECT_DOUBLE_EQ(kf.x()(0), 1.1);
 }
 
+TEST(KalmanFilter, AGainDependsOnTheCovarianceAloneAndAppliesAsUpdateDoes) {
+  // Two filters with the same P and different states and measurements: one Gain serves both, and
+  // gain() + apply() is update() bit for bit (the tracker reuses gains by covariance).
+  const Model m;
+  const Filter::Sensor sensor(m.h, m.r);
+  const Filter::Transition transition(m.f, m.q);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  for (int trial = 0; trial < 100; ++trial) {
+    Filter::State xa, xb;
+    for (int i = 0; i < 10; ++i) {
+      xa(i) = u(rng);
+      xb(i) = u(rng);
+    }
+    Filter a(xa, m.p0), b(xb, m.p0), reference(xa, m.p0);
+    for (int step = 0; step < 4; ++step) {
+      a.predict(transition);
+      b.predict(transition);
+      reference.predict(transition);
+      BoxMeasurement za, zb;
+      for (int i = 0; i < 7; ++i) {
+        za(i) = a.x()(i) + u(rng);
+        zb(i) = b.x()(i) + u(rng);
+      }
+      Filter::Gain g;
+      ASSERT_TRUE(Filter::gain(a.p(), sensor, g));
+      ASSERT_TRUE(a.apply(za, sensor, g));
+      ASSERT_TRUE(b.apply(zb, sensor, g));  // b's P equals a's: the same gain
+      ASSERT_TRUE(reference.update(za, sensor));
+      ASSERT_EQ(std::memcmp(a.x().data(), reference.x().data(), sizeof(double) * 10), 0) << trial;
+      ASSERT_EQ(std::memcmp(a.p().data(), reference.p().data(), sizeof(double) * 100), 0) << trial;
+      ASSERT_EQ(std::memcmp(a.p().data(), b.p().data(), sizeof(double) * 100), 0) << trial;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace mot3d

@@ -98,17 +98,32 @@ class KalmanFilter {
   }
 
   bool update(const Measurement& z, const Sensor& o) noexcept {
+    Gain g;
+    return gain(p_, o, g) && apply(z, o, g);
+  }
+
+  /// The covariance half of an update: the gain K and the new covariance for covariance p. A function of
+  /// p and the sensor alone (the measurement does not enter), so filters with the same P bit for bit get
+  /// the same Gain bit for bit and a caller may reuse one.
+  struct Gain {
+    Eigen::Matrix<double, N, M> k;
+    StateCov p;
+  };
+
+  /// Computes the Gain for covariance p. False when the innovation covariance is not positive definite or
+  /// the new covariance would not be finite.
+  static bool gain(const StateCov& p, const Sensor& o, Gain& out) noexcept {
     const Observation& h = o.h;
     const MeasurementCov& r = o.r;
     const bool leading = o.leading;
-    const Measurement y =
-        leading ? Measurement(z - (x_.template head<M>().array() + 0.0).matrix()) : Measurement(z - h * x_);
-    const MeasurementCov s = innovation_covariance(o);
+    const MeasurementCov s =
+        leading ? MeasurementCov(p.template topLeftCorner<M, M>() + r) : MeasurementCov(h * p * h.transpose() + r);
     const Eigen::Matrix<double, N, M> pht = leading
-                                                ? Eigen::Matrix<double, N, M>(p_.template leftCols<M>().array() + 0.0)
-                                                : Eigen::Matrix<double, N, M>(p_ * h.transpose());
+                                                ? Eigen::Matrix<double, N, M>(p.template leftCols<M>().array() + 0.0)
+                                                : Eigen::Matrix<double, N, M>(p * h.transpose());
     // K = P H^T S^-1  <=>  S K^T = H P^T = (P H^T)^T  (S and P symmetric)
-    Eigen::Matrix<double, N, M> k = pht;
+    Eigen::Matrix<double, N, M>& k = out.k;
+    k = pht;
     if constexpr (M == 7) {  // the box measurement: Eigen's LDLT replayed without its blocked kernels
       detail::OrderedLdlt<M> ldlt;
       if (!ldlt.compute(s)) return false;
@@ -118,28 +133,36 @@ class KalmanFilter {
       if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
       k = ldlt.solve(pht.transpose()).transpose();
     }
-    const State x_new = x_ + k * y;
     StateCov i_kh = StateCov::Identity();
     if (leading) {
       i_kh.template leftCols<M>() -= k;
     } else {
       i_kh -= k * h;
     }
-    StateCov p_new;
+    StateCov& p_new = out.p;
     if constexpr (N == 10 && M == 7) {
       // The same sums as Eigen's general product kernel, in its order, without its packing.
       StateCov ip;
       Eigen::Matrix<double, N, M> kr;
-      kernel_ordered_product<false>(i_kh, p_, ip);
+      kernel_ordered_product<false>(i_kh, p, ip);
       kernel_ordered_product<false>(k, r, kr);
       kernel_ordered_product<false>(ip, i_kh.transpose(), p_new);
       kernel_ordered_product<true>(kr, k.transpose(), p_new);
     } else {
-      p_new = i_kh * p_ * i_kh.transpose() + k * r * k.transpose();
+      p_new = i_kh * p * i_kh.transpose() + k * r * k.transpose();
     }
-    if (!x_new.allFinite() || !p_new.allFinite()) return false;
+    return p_new.allFinite();
+  }
+
+  /// The state half of an update with a Gain computed for this filter's covariance (by gain(p(), ...)):
+  /// x <- x + K (z - H x), P <- the Gain's. False, leaving the filter unchanged, when x would not be finite.
+  bool apply(const Measurement& z, const Sensor& o, const Gain& g) noexcept {
+    const Measurement y =
+        o.leading ? Measurement(z - (x_.template head<M>().array() + 0.0).matrix()) : Measurement(z - o.h * x_);
+    const State x_new = x_ + g.k * y;
+    if (!x_new.allFinite()) return false;
     x_ = x_new;
-    p_ = p_new;
+    p_ = g.p;
     return true;
   }
 
