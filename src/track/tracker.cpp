@@ -79,7 +79,8 @@ void check_detections(std::span<const Detection> detections) {
 /// measurements (predict adds Q, update depends on P, H and R alone), so tracks with the same history of
 /// hits and misses since birth share their P bit for bit: on KITTI val Car 36,770 updates see 6,323
 /// distinct ones. A hit costs a hash and a compare of P's bits instead of the factorisation and the four
-/// Joseph products, and returns exactly the computed Gain. Bounded: beyond kCapacity covariances new ones
+/// Joseph products, and returns exactly the computed Gain. Bounded (a tracker is made per sequence, and a
+/// large table costs more in fresh pages than it saves): beyond kCapacity covariances new ones
 /// are computed and not kept.
 template <typename Filter>
 class GainMemo {
@@ -110,8 +111,8 @@ class GainMemo {
   }
 
  private:
-  static constexpr std::size_t kCapacity = 2048;  // about 4.5 MB
-  static constexpr std::size_t kSlots = 4096;     // a power of two, at least twice kCapacity
+  static constexpr std::size_t kCapacity = 512;  // about 1.1 MB; young tracks share the most covariances
+  static constexpr std::size_t kSlots = 1024;    // a power of two, at least twice kCapacity
 
   struct Entry {
     std::uint64_t hash = 0;
