@@ -56,12 +56,21 @@ double hull_not_below(double hull, double uni) noexcept {
 }  // namespace
 
 bool may_overlap_bev(const Box3D& a, const Box3D& b) noexcept {
-  const double ra = 0.5 * std::hypot(a.l, a.w);
-  const double rb = 0.5 * std::hypot(b.l, b.w);
   const double dx = a.x - b.x;
   const double dz = a.z - b.z;
+  const double d2 = dx * dx + dz * dz;
+  // The test is d2 <= (ra + rb)^2 with the circumradii from hypot, which is slow. Since
+  // max(l, w) <= hypot(l, w) <= l + w, bounds on ra + rb settle almost every pair without it; only a pair
+  // within a relative 1e-9 of a bound, far above the rounding of either side, takes the hypot test, so
+  // the answer is always the hypot test's.
+  const double hi = 0.5 * ((a.l + a.w) + (b.l + b.w));
+  if (d2 > hi * hi * (1.0 + 1e-9)) return false;
+  const double lo = 0.5 * (std::max(a.l, a.w) + std::max(b.l, b.w));
+  if (d2 < lo * lo * (1.0 - 1e-9)) return true;
+  const double ra = 0.5 * std::hypot(a.l, a.w);
+  const double rb = 0.5 * std::hypot(b.l, b.w);
   const double r = ra + rb;
-  return dx * dx + dz * dz <= r * r;
+  return d2 <= r * r;
 }
 
 double intersection_area_bev(const Box3D& a, const Box3D& b) noexcept {

@@ -179,4 +179,36 @@ TEST(OverlapProperties, IntersectionAgreesWithMonteCarlo) {
 }
 
 }  // namespace
+
+TEST(Overlap, FootprintPreTestIsTheCircumcircleTestExactly) {
+  // may_overlap_bev settles most pairs from bounds on the circumradii; its answer must be the plain
+  // circumcircle test's (the IoU of a pair it rejects is taken as 0), on pairs at the circles' edge too.
+  auto circles_meet = [](const Box3D& a, const Box3D& b) {
+    const double r = 0.5 * std::hypot(a.l, a.w) + 0.5 * std::hypot(b.l, b.w);
+    const double dx = a.x - b.x, dz = a.z - b.z;
+    return dx * dx + dz * dz <= r * r;
+  };
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 300000; ++trial) {
+    Box3D a{0.0, 1.0, 0.0, 0.0, 0.05 + 6.0 * u(rng), 0.05 + 3.0 * u(rng), 1.5};
+    Box3D b{0.0, 1.0, 0.0, 0.0, 0.05 + 6.0 * u(rng), 0.05 + 3.0 * u(rng), 1.5};
+    if (trial % 5 == 0) b.w = b.l;  // squares: hypot = sqrt(2) l
+    if (trial % 7 == 0) {           // slivers: hypot(l, w) within 1e-12 of both max(l, w) and l + w, so both bounds
+      a.w = 1e-12 * a.l;            // are as tight as the margin and the edge cases reach the exact test
+      b.w = 1e-12 * b.l;
+    }
+    const double r = 0.5 * std::hypot(a.l, a.w) + 0.5 * std::hypot(b.l, b.w);
+    const double angle = 6.283185307179586 * u(rng);
+    // Distances anywhere, or on the edge within a few units in the last place.
+    double d = trial % 2 == 0 ? 3.0 * r * u(rng) : r;
+    for (int k = static_cast<int>(rng() % 9) - 4; k != 0; k += k > 0 ? -1 : 1) {
+      d = std::nextafter(d, k > 0 ? 1e9 : 0.0);
+    }
+    b.x = a.x + d * std::cos(angle);
+    b.z = a.z + d * std::sin(angle);
+    ASSERT_EQ(may_overlap_bev(a, b), circles_meet(a, b)) << "trial " << trial;
+  }
+}
+
 }  // namespace mot3d
