@@ -264,27 +264,11 @@ void GatedAssignmentSolver::dijkstra(int cur_row) {
     }
     if (lowest == kInf) throw std::logic_error("gated assignment: no augmenting path");
     // The dense scan's pick: least length; among equals the last free column in scan order, else the first.
-    int free_pick = -1, free_pos = -1, first_pick = -1, first_pos = nc_;
-    for (const int j : active_) {
-      if (shortest_[j] != lowest) continue;
-      const int p = scan_.position_of(j);
-      if (row4col_[j] == -1 && p > free_pos) {
-        free_pick = j;
-        free_pos = p;
-      }
-      if (p < first_pos) {
-        first_pick = j;
-        first_pos = p;
-      }
-    }
-    const int j = free_pick >= 0 ? free_pick : first_pick;
+    const int j = detail::pick_least(active_, shortest_, lowest, scan_, row4col_).column();
     min_val = lowest;
     scan_.remove_at(scan_.position_of(j));
     removed_[j] = 1;
-    const int slot = active_slot_[j];
-    active_[slot] = active_.back();
-    active_slot_[active_[slot]] = slot;
-    active_.pop_back();
+    detail::remove_listed(j, active_, active_slot_);
     scanned_cols_.push_back(j);
     if (row4col_[j] == -1) {
       sink = j;
@@ -301,14 +285,7 @@ void GatedAssignmentSolver::dijkstra(int cur_row) {
     v_[c] -= min_val - shortest_[c];
     v_max_ = std::max(v_max_, v_[c]);
   }
-  // Augment along the path back to cur_row.
-  int j = sink;
-  while (true) {
-    const int r = path_[j];
-    row4col_[j] = r;
-    std::swap(col4row_[r], j);
-    if (r == cur_row) break;
-  }
+  detail::augment(sink, cur_row, path_, row4col_, col4row_);
   for (const int c : touched_) {
     explicit_[c] = 0;
     removed_[c] = 0;

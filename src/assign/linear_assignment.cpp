@@ -1,5 +1,7 @@
 #include "mot3d/assign/linear_assignment.hpp"
 
+#include "mot3d/assign/detail/search_support.hpp"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -97,14 +99,7 @@ bool LinearAssignmentSolver::solve_wide(int nr, int nc) {
     for (int c = 0; c < nc; ++c) {
       if (sc_[c]) v_[c] -= min_val - shortest_[c];
     }
-    // Augment along the path back to cur_row.
-    int j = sink;
-    while (true) {
-      const int r = path_[j];
-      row4col_[j] = r;
-      std::swap(col4row_[r], j);
-      if (r == cur_row) break;
-    }
+    detail::augment(sink, cur_row, path_, row4col_, col4row_);
   }
   return true;
 }

@@ -205,40 +205,19 @@ void SparseAssignmentSolver::dijkstra(int cur_row) {
       lowest = std::min(lowest, shortest_[j]);
     }
     if (lowest == kInf) throw std::logic_error("sparse assignment: no augmenting path");
-    int free_pick = -1, free_pos = -1, first_pick = -1, first_pos = nc_;
-    for (const int j : active_) {
-      if (shortest_[j] != lowest) continue;
-      const int p = scan_.position_of(j);
-      if (row4col_[j] == -1 && p > free_pos) {
-        free_pick = j;
-        free_pos = p;
-      }
-      if (p < first_pos) {
-        first_pick = j;
-        first_pos = p;
-      }
-    }
+    detail::ScanPick pick = detail::pick_least(active_, shortest_, lowest, scan_, row4col_);
     if (class_nonempty && class_min_ == lowest) {
-      if (const int j = class_last_free(); j >= 0 && scan_.position_of(j) > free_pos) {
-        free_pick = j;
-        free_pos = scan_.position_of(j);
-      }
-      if (free_pick < 0) {
-        if (const int j = class_first(); j >= 0 && scan_.position_of(j) < first_pos) {
-          first_pick = j;
-          first_pos = scan_.position_of(j);
-        }
+      if (const int j = class_last_free(); j >= 0) pick.offer(j, scan_.position_of(j), true);
+      if (pick.free_col < 0) {
+        if (const int j = class_first(); j >= 0) pick.offer(j, scan_.position_of(j), row4col_[j] == -1);
       }
     }
-    const int j = free_pick >= 0 ? free_pick : first_pick;
+    const int j = pick.column();
     if (!explicit_[j]) make_explicit(j, class_min_, class_path_);
     min_val = lowest;
     scan_.remove_at(scan_.position_of(j));
     removed_[j] = 1;
-    const int slot = active_slot_[j];
-    active_[slot] = active_.back();
-    active_slot_[active_[slot]] = slot;
-    active_.pop_back();
+    detail::remove_listed(j, active_, active_slot_);
     scanned_cols_.push_back(j);
     if (row4col_[j] == -1) {
       sink = j;

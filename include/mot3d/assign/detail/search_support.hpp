@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace mot3d {
@@ -59,5 +60,58 @@ class ScanOrder {
   std::vector<int> pos_of_, col_at_;  // -1: where the order starts it
   std::vector<int> moved_cols_, moved_pos_;
 };
+
+/// Where the dense scan's pick stands among some columns of least length: the free one latest in scan
+/// order and the one earliest (the scan takes the first if there is one, else the second).
+struct ScanPick {
+  int free_col = -1, free_pos = -1;
+  int first_col = -1, first_pos = 0;
+  /// Considers column j at scan position p, free or not.
+  void offer(int j, int p, bool free) noexcept {
+    if (free && p > free_pos) {
+      free_col = j;
+      free_pos = p;
+    }
+    if (first_col < 0 || p < first_pos) {
+      first_col = j;
+      first_pos = p;
+    }
+  }
+  [[nodiscard]] int column() const noexcept { return free_col >= 0 ? free_col : first_col; }
+};
+
+/// The pick among `columns` (explicit in a search) whose length is `lowest`.
+inline ScanPick pick_least(std::span<const int> columns,
+                           std::span<const double> shortest,
+                           double lowest,
+                           const ScanOrder& scan,
+                           std::span<const int> row4col) noexcept {
+  ScanPick pick;
+  for (const int j : columns) {
+    if (shortest[j] == lowest) pick.offer(j, scan.position_of(j), row4col[j] == -1);
+  }
+  return pick;
+}
+
+/// Removes column j from a list that records each column's index in `slot`, in O(1) (order not kept).
+inline void remove_listed(int j, std::vector<int>& list, std::vector<int>& slot) noexcept {
+  const int k = slot[j];
+  list[k] = list.back();
+  slot[list[k]] = k;
+  list.pop_back();
+}
+
+/// Flips the alternating path that ends at free column `sink` and starts at `cur_row` (path[j]: the row
+/// before column j), as the dense solver's augmentation does.
+inline void augment(
+    int sink, int cur_row, std::span<const int> path, std::span<int> row4col, std::span<int> col4row) noexcept {
+  int j = sink;
+  while (true) {
+    const int r = path[j];
+    row4col[j] = r;
+    std::swap(col4row[r], j);
+    if (r == cur_row) break;
+  }
+}
 
 }  // namespace mot3d::detail
