@@ -94,13 +94,13 @@ TrackSummary run_tracking(const TrackRequest& r) {
   s.threads = r.threads;
   std::optional<std::vector<io::SeqmapEntry>> seqmap;
   if (r.seqmap) seqmap = io::read_seqmap(r.seqmap->string());
-  std::vector<SequenceDetections> sequences = read_detection_folders(r.detections, *preset.dataset, seqmap);
+  std::vector<SequenceDetections> sequences = read_detection_folders(r.detections, *preset.dataset, seqmap, r.threads);
   TrackRunOptions options;
   options.classes = s.classes;
   options.threads = r.threads;
   s.result = track_sequences(sequences, options);
   std::vector<SequenceDetections>().swap(sequences);  // the detections are done with: not held while writing
-  write_kitti_results(s.result, s.classes, r.out);
+  write_kitti_results(s.result, s.classes, r.out, r.threads);
   s.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
 }

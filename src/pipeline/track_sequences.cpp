@@ -1,27 +1,61 @@
 #include "mot3d/pipeline/track_sequences.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <limits>
 #include <map>
 #include <numeric>
 #include <stdexcept>
-#include <thread>
-#include <unordered_set>
 
 #include <fmt/format.h>
 
 #include "mot3d/io/atomic_file.hpp"
 #include "mot3d/io/kitti_tracking.hpp"
 #include "mot3d/io/parse_error.hpp"
+#include "mot3d/pipeline/detail/parallel_for.hpp"
 
 namespace mot3d {
 namespace fs = std::filesystem;
 
+namespace {
+
+/// One sequence's detections: its files (one a folder) merged frame by frame, checked against its seqmap range.
+SequenceDetections read_sequence(const std::string& name,
+                                 const std::vector<fs::path>& paths,
+                                 const Dataset& dataset,
+                                 const io::SeqmapEntry* range) {
+  SequenceDetections seq{name, {}};
+  for (const fs::path& p : paths) {
+    std::vector<io::FrameDetection> dets = io::read_ab3dmot_detections(p.string(), dataset);
+    if (range != nullptr) {
+      for (std::size_t i = 0; i < dets.size(); ++i) {
+        if (dets[i].frame < range->first_frame || dets[i].frame >= range->last_frame_plus_one) {
+          throw io::ParseError(p.string(), dets[i].line, 1,
+                               fmt::format("frame {} is outside the seqmap's range {}..{} for sequence {}",
+                                           dets[i].frame, range->first_frame, range->last_frame_plus_one - 1, name));
+        }
+      }
+    }
+    if (seq.detections.empty()) {
+      seq.detections = std::move(dets);
+    } else {
+      std::vector<io::FrameDetection> merged;
+      merged.reserve(seq.detections.size() + dets.size());
+      std::merge(seq.detections.begin(), seq.detections.end(), dets.begin(), dets.end(), std::back_inserter(merged),
+                 [](const auto& a, const auto& b) { return a.frame < b.frame; });
+      seq.detections = std::move(merged);
+    }
+  }
+  return seq;
+}
+
+}  // namespace
+
 std::vector<SequenceDetections> read_detection_folders(const std::vector<fs::path>& folders,
                                                        const Dataset& dataset,
-                                                       const std::optional<std::vector<io::SeqmapEntry>>& seqmap) {
+                                                       const std::optional<std::vector<io::SeqmapEntry>>& seqmap,
+                                                       int threads) {
+  if (threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", threads));
   if (folders.empty()) throw io::ParseError("<detections>", 0, 0, "no detection folder given");
   // sequence name -> files holding it, in folder order
   std::map<std::string, std::vector<fs::path>> files;
@@ -56,48 +90,44 @@ std::vector<SequenceDetections> read_detection_folders(const std::vector<fs::pat
     if (wanted.empty()) throw io::ParseError(folders.front().string(), 0, 0, "no detection files (*.txt) found");
   }
 
-  std::vector<SequenceDetections> out;
-  out.reserve(wanted.size());
-  for (const auto& [name, range] : wanted) {
-    SequenceDetections seq{name, {}};
-    for (const fs::path& p : files.at(name)) {
-      std::vector<io::FrameDetection> dets = io::read_ab3dmot_detections(p.string(), dataset);
-      if (range != nullptr) {
-        for (std::size_t i = 0; i < dets.size(); ++i) {
-          if (dets[i].frame < range->first_frame || dets[i].frame >= range->last_frame_plus_one) {
-            throw io::ParseError(p.string(), dets[i].line, 1,
-                                 fmt::format("frame {} is outside the seqmap's range {}..{} for sequence {}",
-                                             dets[i].frame, range->first_frame, range->last_frame_plus_one - 1, name));
-          }
-        }
-      }
-      if (seq.detections.empty()) {
-        seq.detections = std::move(dets);
-      } else {
-        std::vector<io::FrameDetection> merged;
-        merged.reserve(seq.detections.size() + dets.size());
-        std::merge(seq.detections.begin(), seq.detections.end(), dets.begin(), dets.end(), std::back_inserter(merged),
-                   [](const auto& a, const auto& b) { return a.frame < b.frame; });
-        seq.detections = std::move(merged);
-      }
+  // Each sequence read on its own (its files merged frame by frame), largest first so no worker is left
+  // with a big file at the end.
+  std::vector<std::uintmax_t> bytes(wanted.size(), 0);
+  for (std::size_t i = 0; i < wanted.size(); ++i) {
+    for (const fs::path& p : files.at(wanted[i].first)) {
+      std::error_code ec;
+      const std::uintmax_t size = fs::file_size(p, ec);
+      if (!ec) bytes[i] += size;
     }
-    out.push_back(std::move(seq));
   }
+  const std::vector<std::size_t> order = detail::largest_first(bytes);
+  std::vector<SequenceDetections> out(wanted.size());
+  detail::parallel_for(order, threads, [&] {
+    return [&](std::size_t i) {
+      out[i] = read_sequence(wanted[i].first, files.at(wanted[i].first), dataset, wanted[i].second);
+    };
+  });
   return out;
 }
 
 namespace {
 
-/// Tracks one sequence with local IDs (1, 2, ... per class); returns the tracks each class started.
-std::vector<std::int64_t> track_one(const SequenceDetections& in,
-                                    const std::vector<ClassConfig>& classes,
-                                    SequenceTracks& out) {
+/// Tracks one sequence with local IDs (1, 2, ... per class) on `trackers` (one per class, each reset here:
+/// a worker keeps its trackers from sequence to sequence, so their buffers and gain memo stay warm, which
+/// changes nothing in the tracks). Counts, per class, the tracks started and the distinct tracks reported.
+struct ClassCounts {
+  std::vector<std::int64_t> started;
+  std::vector<std::int64_t> reported;
+};
+
+ClassCounts track_one(const SequenceDetections& in,
+                      const std::vector<ClassConfig>& classes,
+                      std::vector<Tracker>& trackers,
+                      SequenceTracks& out) {
   out.name = in.name;
-  std::vector<Tracker> trackers;
-  trackers.reserve(classes.size());
-  for (const ClassConfig& c : classes) trackers.emplace_back(c.config, 1);
-  std::vector<std::int64_t> started(classes.size(), 0);
-  if (in.detections.empty()) return started;
+  for (Tracker& t : trackers) t.reset(1);
+  ClassCounts counts{std::vector<std::int64_t>(classes.size(), 0), std::vector<std::int64_t>(classes.size(), 0)};
+  if (in.detections.empty()) return counts;
   const int first = in.detections.front().frame;
   const int last = in.detections.back().frame;
   out.first_frame = first;
@@ -134,8 +164,18 @@ std::vector<std::int64_t> track_one(const SequenceDetections& in,
       }
     }
   }
-  for (std::size_t c = 0; c < classes.size(); ++c) started[c] = trackers[c].next_id() - 1;
-  return started;
+  // Local IDs run 1..started, so one flag an ID counts the distinct ones reported.
+  std::vector<std::vector<char>> seen(classes.size());
+  for (std::size_t c = 0; c < classes.size(); ++c) {
+    counts.started[c] = trackers[c].next_id() - 1;
+    seen[c].assign(static_cast<std::size_t>(counts.started[c]) + 1, 0);
+  }
+  for (const TrackedObject& o : out.objects) {
+    char& flag = seen[static_cast<std::size_t>(o.class_index)][static_cast<std::size_t>(o.id)];
+    counts.reported[static_cast<std::size_t>(o.class_index)] += flag == 0;
+    flag = 1;
+  }
+  return counts;
 }
 
 }  // namespace
@@ -148,54 +188,48 @@ TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences,
 
   TrackRunResult result;
   result.sequences.resize(sequences.size());
-  std::vector<std::vector<std::int64_t>> started(sequences.size());
+  std::vector<ClassCounts> counts(sequences.size());
   const auto t0 = std::chrono::steady_clock::now();
   // Longest first (by detections): a long sequence started last would leave the other workers idle.
   // Results land by index, so the order of work changes nothing in them.
-  std::vector<std::size_t> order(sequences.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return sequences[a].detections.size() > sequences[b].detections.size();
-  });
-  std::atomic<std::size_t> next{0};
-  const auto work = [&] {
-    for (std::size_t k = next++; k < order.size(); k = next++) {
-      const std::size_t i = order[k];
+  std::vector<std::uintmax_t> sizes(sequences.size());
+  for (std::size_t i = 0; i < sequences.size(); ++i) sizes[i] = sequences[i].detections.size();
+  const std::vector<std::size_t> order = detail::largest_first(sizes);
+  detail::parallel_for(order, options.threads, [&] {
+    std::vector<Tracker> trackers;
+    trackers.reserve(options.classes.size());
+    for (const ClassConfig& c : options.classes) trackers.emplace_back(c.config, 1);
+    return [&, trackers = std::move(trackers)](std::size_t i) mutable {
       // Built apart and moved in: neighbouring results share cache lines, and a worker appending to its
       // vector would keep stealing them from the other workers.
       SequenceTracks tracks;
-      started[i] = track_one(sequences[i], options.classes, tracks);
+      counts[i] = track_one(sequences[i], options.classes, trackers, tracks);
       result.sequences[i] = std::move(tracks);
-    }
-  };
-  const int n_threads =
-      static_cast<int>(std::min<std::size_t>(options.threads, std::max<std::size_t>(1, sequences.size())));
-  if (n_threads == 1) {
-    work();
-  } else {
-    std::vector<std::jthread> pool;
-    for (int t = 0; t < n_threads; ++t) pool.emplace_back(work);
-  }
+    };
+  });
   result.tracking_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  // Run-wide IDs: offset each (sequence, class) block by the tracks started before it.
+  // Run-wide IDs: offset each (sequence, class) block by the tracks started before it. The blocks' IDs are
+  // disjoint, so the distinct tracks of the run are the sum of each block's.
   std::int64_t offset = 0;
-  std::unordered_set<std::int64_t> ids;
+  std::vector<std::vector<std::int64_t>> base(sequences.size(), std::vector<std::int64_t>(options.classes.size()));
   for (std::size_t i = 0; i < sequences.size(); ++i) {
-    std::vector<std::int64_t> base(options.classes.size());
     for (std::size_t c = 0; c < options.classes.size(); ++c) {
-      base[c] = offset;
-      offset += started[i][c];
-      result.sequences[i].ids_used += started[i][c];
-    }
-    for (TrackedObject& o : result.sequences[i].objects) {
-      o.id += base[o.class_index];
-      o.track.id = o.id;
-      ids.insert(o.id);
+      base[i][c] = offset;
+      offset += counts[i].started[c];
+      result.sequences[i].ids_used += counts[i].started[c];
+      result.tracks += counts[i].reported[c];
     }
     result.frames += result.sequences[i].frames;
   }
-  result.tracks = static_cast<std::int64_t>(ids.size());
+  detail::parallel_for(order, options.threads, [&] {
+    return [&](std::size_t i) {
+      for (TrackedObject& o : result.sequences[i].objects) {
+        o.id += base[i][static_cast<std::size_t>(o.class_index)];
+        o.track.id = o.id;
+      }
+    };
+  });
   return result;
 }
 
@@ -219,12 +253,19 @@ std::string format_kitti_results(const SequenceTracks& sequence, const std::vect
 
 void write_kitti_results(const TrackRunResult& result,
                          const std::vector<ClassConfig>& classes,
-                         const fs::path& out_dir) {
-  fmt::memory_buffer buf;  // written from in place: no copy of a whole file's text
-  for (const SequenceTracks& s : result.sequences) {
-    format_into(buf, s, classes);
-    io::write_file_atomic(out_dir / "data" / (s.name + ".txt"), std::string_view(buf.data(), buf.size()));
-  }
+                         const fs::path& out_dir,
+                         int threads) {
+  if (threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", threads));
+  std::vector<std::uintmax_t> sizes(result.sequences.size());
+  for (std::size_t i = 0; i < sizes.size(); ++i) sizes[i] = result.sequences[i].objects.size();
+  const std::vector<std::size_t> order = detail::largest_first(sizes);
+  detail::parallel_for(order, threads, [&] {
+    return [&, buf = fmt::memory_buffer()](std::size_t i) mutable {  // written from in place: no copy of the text
+      const SequenceTracks& s = result.sequences[i];
+      format_into(buf, s, classes);
+      io::write_file_atomic(out_dir / "data" / (s.name + ".txt"), std::string_view(buf.data(), buf.size()));
+    };
+  });
 }
 
 }  // namespace mot3d

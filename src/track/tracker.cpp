@@ -92,7 +92,10 @@ class GainMemo {
   const Gain* find(const StateCov& p, const typename Filter::Sensor& sensor) {
     const std::uint64_t h = hash(p);
     std::size_t slot = static_cast<std::size_t>(h) & (kSlots - 1);
-    if (slots_.empty()) slots_.assign(kSlots, -1);
+    if (slots_.empty()) {
+      slots_.assign(kSlots, -1);
+      entries_.reserve(kCapacity);  // grown by doubling, it touched twice the pages and copied every entry
+    }
     for (; slots_[slot] >= 0; slot = (slot + 1) & (kSlots - 1)) {
       const Entry& e = entries_[static_cast<std::size_t>(slots_[slot])];
       if (e.hash == h && std::memcmp(e.p.data(), p.data(), sizeof(double) * StateCov::SizeAtCompileTime) == 0) {

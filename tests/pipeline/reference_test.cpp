@@ -1,8 +1,11 @@
 // Differential test against AB3DMOT's 2020 release: its tracks on PointRCNN Car val, frame by frame.
 
 #include <algorithm>
+#include <cstring>
 #include <map>
+#include <span>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "mot3d/io/kitti_tracking.hpp"
@@ -69,22 +72,64 @@ TEST(Reference, Kitti2020PresetReproducesAB3DMOTOnCarVal) {
 TEST(Reference, OutputIsByteIdenticalForAnyThreadCount) {
   MOT3D_REQUIRE_DATA(data);
   const Preset& preset = *find_preset("kitti-2020");
-  const auto seqs = read_detection_folders(
-      {data / "kitti/detection/pointrcnn_Car_val", data / "kitti/detection/pointrcnn_Pedestrian_val",
-       data / "kitti/detection/pointrcnn_Cyclist_val"},
-      kitti_dataset(), std::nullopt);
+  const std::vector<fs::path> folders = {data / "kitti/detection/pointrcnn_Car_val",
+                                         data / "kitti/detection/pointrcnn_Pedestrian_val",
+                                         data / "kitti/detection/pointrcnn_Cyclist_val"};
   TrackRunOptions options;
   options.classes = preset.classes;
   std::vector<std::string> first;
+  std::int64_t first_tracks = 0;
   for (int threads : {1, 2, 3}) {
+    const auto seqs = read_detection_folders(folders, kitti_dataset(), std::nullopt, threads);
     options.threads = threads;
     const TrackRunResult r = track_sequences(seqs, options);
     std::vector<std::string> files;
     for (const auto& s : r.sequences) files.push_back(format_kitti_results(s, options.classes));
     if (first.empty()) {
       first = files;
+      first_tracks = r.tracks;
     } else {
       EXPECT_EQ(files, first) << threads << " threads";
+      EXPECT_EQ(r.tracks, first_tracks) << threads << " threads";
+    }
+  }
+}
+
+// A worker keeps its trackers from sequence to sequence (reset between them), so their gain memo is warm
+// with the covariances of earlier sequences: the tracks must be those of a fresh tracker, bit for bit.
+TEST(Reference, AResetTrackerTracksEverySequenceAsAFreshOne) {
+  MOT3D_REQUIRE_DATA(data);
+  for (const char* preset : {"kitti-2020", "kitti-2022"}) {
+    for (const char* cls : {"Car", "Pedestrian"}) {
+      const auto seqs = read_detection_folders({data / fmt::format("kitti/detection/pointrcnn_{}_val", cls)},
+                                               kitti_dataset(), std::nullopt);
+      const TrackerConfig config = find_preset(preset)->find(cls)->config;
+      Tracker reused(config);
+#ifdef NDEBUG
+      const std::size_t n = seqs.size();
+#else
+      const std::size_t n = 4;  // the sanitizer build runs about 50 times slower: a slice, warm all the same
+#endif
+      for (const SequenceDetections& s : std::span(seqs).first(std::min(n, seqs.size()))) {
+        if (s.detections.empty()) continue;
+        reused.reset();
+        Tracker fresh(config);
+        std::size_t k = 0;
+        for (int frame = s.detections.front().frame; frame <= s.detections.back().frame; ++frame) {
+          std::vector<Detection> dets;
+          for (; k < s.detections.size() && s.detections[k].frame == frame; ++k)
+            dets.push_back(s.detections[k].detection);
+          const auto a = fresh.update(dets);
+          const std::vector<Track> want(a.begin(), a.end());
+          const auto b = reused.update(dets);
+          ASSERT_EQ(b.size(), want.size()) << preset << " " << cls << " " << s.name << " frame " << frame;
+          for (std::size_t t = 0; t < want.size(); ++t) {
+            ASSERT_EQ(b[t].id, want[t].id);
+            ASSERT_EQ(std::memcmp(&b[t].box, &want[t].box, sizeof(Box3D)), 0)
+                << preset << " " << cls << " " << s.name << " frame " << frame << " track " << want[t].id;
+          }
+        }
+      }
     }
   }
 }

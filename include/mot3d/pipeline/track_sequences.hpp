@@ -26,11 +26,13 @@ struct SequenceDetections {
 /// several folders (say one folder per class) are merged frame by frame. With a seqmap only its sequences
 /// are read, each must have a file in at least one folder, and every frame must lie in its range.
 /// Sequences come back sorted by name. ParseError for every bad input (missing folder, missing file,
-/// malformed line, frame outside the seqmap).
+/// malformed line, frame outside the seqmap). `threads` workers read sequences side by side; the result,
+/// and the error reported when several files are bad (the first by sequence name), do not depend on it.
 [[nodiscard]] std::vector<SequenceDetections> read_detection_folders(
     const std::vector<std::filesystem::path>& folders,
     const Dataset& dataset,
-    const std::optional<std::vector<io::SeqmapEntry>>& seqmap);
+    const std::optional<std::vector<io::SeqmapEntry>>& seqmap,
+    int threads = 1);
 
 /// One reported track in one frame, with its run-wide ID.
 struct TrackedObject {
@@ -72,9 +74,10 @@ struct TrackRunResult {
 /// The KITTI tracking result file of one sequence (io::append_kitti_result rows).
 [[nodiscard]] std::string format_kitti_results(const SequenceTracks& sequence, const std::vector<ClassConfig>& classes);
 
-/// Writes `<out_dir>/data/<sequence>.txt` for every sequence, each atomically.
+/// Writes `<out_dir>/data/<sequence>.txt` for every sequence, each atomically, on `threads` workers.
 void write_kitti_results(const TrackRunResult& result,
                          const std::vector<ClassConfig>& classes,
-                         const std::filesystem::path& out_dir);
+                         const std::filesystem::path& out_dir,
+                         int threads = 1);
 
 }  // namespace mot3d
