@@ -2,8 +2,10 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -98,12 +100,49 @@ void LineScanner::expect_fields(std::size_t n) const {
   if (fields_.size() != n) fail(fmt::format("expected {} fields, got {}", n, fields_.size()));
 }
 
+namespace {
+
+/// A plain decimal ("-12.3456": an optional minus, digits, optionally a point and digits, no exponent)
+/// whose digits make an integer m <= 2^53 and whose fraction has at most 22 digits, as the exact double:
+/// m and 10^k are both exact doubles, so m / 10^k is the correctly rounded value, the double from_chars
+/// gives (Clinger's fast path). nullopt for anything else, which from_chars then reads. KITTI's and
+/// AB3DMOT's files hold nothing else, and from_chars cost a third of reading them.
+std::optional<double> plain_decimal(const char* p, const char* end) {
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                      1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  constexpr std::uint64_t kExact = std::uint64_t{1} << 53;
+  const bool negative = p != end && *p == '-';
+  if (negative) ++p;
+  // Unsigned arithmetic wraps past 19 digits, and such a number is turned down by its digit count.
+  std::uint64_t m = 0;
+  const auto digits = [&] {
+    const char* start = p;
+    for (; p != end && static_cast<unsigned char>(*p - '0') < 10; ++p) m = m * 10 + static_cast<unsigned>(*p - '0');
+    return p - start;
+  };
+  const std::ptrdiff_t whole = digits();
+  std::ptrdiff_t fraction = 0;
+  if (p != end && *p == '.') {
+    ++p;
+    fraction = digits();
+    if (fraction == 0) return std::nullopt;
+  }
+  if (p != end || whole == 0 || whole + fraction > 19 || fraction > 22 || m > kExact) return std::nullopt;
+  const double v = static_cast<double>(m) / kPow10[fraction];
+  return negative ? -v : v;
+}
+
+}  // namespace
+
 double LineScanner::number(std::size_t i, std::string_view what) const {
   const std::string_view s = fields_.at(i).text;
   double v = 0.0;
   const char* first = s.data();
   const char* last = s.data() + s.size();
-  if (!s.empty() && *first == '+') ++first;
+  if (!s.empty() && *first == '+' && ++first != last && *first == '-') {
+    fail(fmt::format("expected a number for {}, got {}", what, quoted(s)), i);
+  }
+  if (const std::optional<double> plain = plain_decimal(first, last)) return *plain;
   const auto [ptr, ec] = std::from_chars(first, last, v);
   if (s.empty() || ec == std::errc::invalid_argument || ptr != last) {
     fail(fmt::format("expected a number for {}, got {}", what, quoted(s)), i);
@@ -119,7 +158,9 @@ long long LineScanner::integer(std::size_t i, std::string_view what) const {
   long long v = 0;
   const char* first = s.data();
   const char* last = s.data() + s.size();
-  if (!s.empty() && *first == '+') ++first;
+  if (!s.empty() && *first == '+' && ++first != last && *first == '-') {
+    fail(fmt::format("expected an integer for {}, got {}", what, quoted(s)), i);
+  }
   const auto [ptr, ec] = std::from_chars(first, last, v);
   if (s.empty() || ec != std::errc{} || ptr != last) {
     fail(fmt::format("expected an integer for {}, got {}", what, quoted(s)), i);

@@ -1,5 +1,11 @@
 #include "mot3d/io/detections.hpp"
 
+#include <bit>
+#include <charconv>
+#include <cstdint>
+#include <random>
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "mot3d/io/parse_error.hpp"
@@ -79,6 +85,62 @@ TEST(Detections, NonNumbersNaNAndInfinity) {
   EXPECT_EQ(error_of(with_field(12, "")), "dets/0007.txt:1:84: expected a number for z, got \"\"");
   EXPECT_EQ(error_of(with_field(12, "1e999")), "dets/0007.txt:1:84: z must be finite, got \"1e999\"");
   EXPECT_EQ(error_of(with_field(0, "1.5")), "dets/0007.txt:1:1: expected an integer for frame, got \"1.5\"");
+}
+
+TEST(Detections, ASignAfterAPlusIsNotANumber) {
+  EXPECT_EQ(error_of(with_field(10, "+-4.5")), "dets/0007.txt:1:69: expected a number for x, got \"+-4.5\"");
+  EXPECT_EQ(error_of(with_field(0, "+-0")), "dets/0007.txt:1:1: expected an integer for frame, got \"+-0\"");
+  EXPECT_EQ(parse_ab3dmot_detections(with_field(10, "+4.5"), "d", kitti_dataset()).at(0).detection.box.x, 4.5);
+}
+
+// Plain decimals take a fast exact path (digits over a power of ten); everything else goes to from_chars.
+// Either way a field must read as the very double std::from_chars gives: checked on random decimals of
+// 1 to 21 digits with 0 to 24 after the point (both sides of the path's 2^53 and 10^22 limits), the
+// limits themselves, zeros of either sign, exponents and leading zeros.
+TEST(Detections, NumbersReadAsFromCharsReadsThem) {
+  std::mt19937_64 rng(20261217);
+  std::vector<std::string> values = {"0",
+                                     "-0",
+                                     "0.0",
+                                     "-0.000",
+                                     "9007199254740992",
+                                     "9007199254740993",
+                                     "-9007199254740992.5",
+                                     "0.1",
+                                     "1.0000000000000000000001",
+                                     "0.0000000000000000000001",
+                                     "00012.5000",
+                                     "1e5",
+                                     "-2.5E-3",
+                                     "123.",
+                                     ".5",
+                                     "4503599627370495.5",
+                                     "0.30000000000000004"};
+  for (int k = 0; k < 20000; ++k) {
+    const int digits = 1 + static_cast<int>(rng() % 21);
+    const int point = static_cast<int>(rng() % (digits + 4));  // digits after the point (may exceed digits)
+    std::string d;
+    for (int i = 0; i < digits; ++i) d += static_cast<char>('0' + rng() % 10);
+    if (point > 0) {
+      // Zeros in front when the point goes further left than the digits, then split whole and fraction.
+      const std::string padded = std::string(static_cast<std::size_t>(std::max(0, point - digits + 1)), '0') + d;
+      const std::size_t whole = padded.size() - static_cast<std::size_t>(point);
+      d = padded.substr(0, whole) + "." + padded.substr(whole);
+    }
+    values.push_back((rng() % 2 ? "-" : "") + d);
+  }
+  std::string text;
+  for (const std::string& v : values) text += with_field(10, v) + "\n";
+  const auto dets = parse_ab3dmot_detections(text, "d", kitti_dataset());
+  ASSERT_EQ(dets.size(), values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    double want = 0.0;
+    const std::string& v = values[i];
+    const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), want);
+    ASSERT_EQ(ec, std::errc{}) << v;
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(dets[i].detection.box.x), std::bit_cast<std::uint64_t>(want))
+        << v << " read as " << fmt::format("{}", dets[i].detection.box.x) << ", from_chars gives " << want;
+  }
 }
 
 TEST(Detections, NegativeAndZeroSizes) {
