@@ -1,5 +1,7 @@
 // Bindings of track (Tracker, presets) and the batch tracking pipeline.
 
+#include <array>
+#include <initializer_list>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -25,16 +27,34 @@ bool hwl_order(const std::string& s) {
   throw py::value_error(fmt::format("box_order must be \"hwlxyzr\" or \"xyzylwh\", got \"{}\"", s));
 }
 
-/// What Tracker.update returns: numpy arrays over the tracks reported in the frame.
+/// What Tracker.update returns: numpy arrays over the tracks reported in the frame. Plain objects, not
+/// py::array_t: a default py::array_t is an empty array made by numpy, three of them for every result.
 struct TrackResult {
-  py::array_t<std::int64_t> ids;
-  py::array_t<double> boxes;
-  py::array_t<double> scores;
-  py::object info;  // (M, K) float64 array, or None when no info was ever given
+  py::object ids;     // int64 (M,)
+  py::object boxes;   // float64 (M, 7)
+  py::object scores;  // float64 (M,)
+  py::object info;    // float64 (M, K), or None when no info was ever given
+  py::ssize_t size = 0;
 };
 
 const char* status_name(TrackStatus s) {
   return s == TrackStatus::kTentative ? "tentative" : s == TrackStatus::kConfirmed ? "confirmed" : "coasting";
+}
+
+/// A new C-contiguous numpy array of T, made without the heap-allocated shape and stride vectors of
+/// py::array_t's constructors (a third of Tracker.update's binding cost went to such small allocations).
+template <typename T>
+py::array_t<T> new_array(std::initializer_list<py::ssize_t> shape) {
+  auto& api = py::detail::npy_api::get();
+  std::array<Py_intptr_t, 2> dims{};
+  std::copy(shape.begin(), shape.end(), dims.begin());
+  // PyArray_NewFromDescr steals the descriptor reference PyArray_DescrFromType returns.
+  PyObject* descr = api.PyArray_DescrFromType_(py::detail::npy_format_descriptor<T>::value);
+  if (descr == nullptr) throw py::error_already_set();
+  PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, descr, static_cast<int>(shape.size()), dims.data(),
+                                          nullptr, nullptr, 0, nullptr);
+  if (a == nullptr) throw py::error_already_set();
+  return py::reinterpret_steal<py::array_t<T>>(a);
 }
 
 /// The Python Tracker. Thread-safe: every method takes the tracker's lock, and waits for it with the GIL
@@ -68,39 +88,9 @@ class PyTracker {
     if (info && info_cols_ >= 0 && info->shape(1) != info_cols_) {
       throw py::value_error(fmt::format("info must keep its {} columns, got {}", info_cols_, info->shape(1)));
     }
-    dets_.resize(static_cast<std::size_t>(n));
-    const double* b = n > 0 ? boxes.data() : nullptr;
-    for (py::ssize_t i = 0; i < n; ++i) {
-      const double* r = b + 7 * i;
-      Detection& d = dets_[static_cast<std::size_t>(i)];
-      d.box = hwl ? Box3D{r[3], r[4], r[5], r[6], r[2], r[1], r[0]} : Box3D{r[0], r[1], r[2], r[3], r[4], r[5], r[6]};
-      d.score = scores ? scores->data()[i] : 1.0;
-      d.tag = i;
-      const std::string problem = detection_error(d);
-      if (!problem.empty()) throw py::value_error(fmt::format("boxes row {}: {}", i, problem));
-    }
-    std::span<const Track> out;
-    {
-      py::gil_scoped_release release;
-      out = tracker_.update(dets_);
-    }
+    load(n > 0 ? boxes.data() : nullptr, n, scores ? scores->data() : nullptr, hwl);
+    const std::span<const Track> out = run();
     if (info) info_cols_ = static_cast<int>(info->shape(1));
-    const auto m = static_cast<py::ssize_t>(out.size());
-    TrackResult res;
-    res.ids = py::array_t<std::int64_t>(m);
-    res.boxes = py::array_t<double>({m, py::ssize_t{7}});
-    res.scores = py::array_t<double>(m);
-    std::int64_t* ids = res.ids.mutable_data();
-    double* ob = res.boxes.mutable_data();
-    double* os = res.scores.mutable_data();
-    double* oi = nullptr;
-    if (info_cols_ >= 0) {
-      py::array_t<double> arr({m, static_cast<py::ssize_t>(info_cols_)});
-      oi = arr.mutable_data();
-      res.info = arr;
-    } else {
-      res.info = py::none();
-    }
     // The info row of each track's last matched detection: this frame's row for the tracks matched now
     // (none, so NaN later, when this frame came without info).
     for (const Track& t : info || !info_.empty() ? tracker_.live_tracks() : std::span<const Track>{}) {
@@ -111,6 +101,54 @@ class PyTracker {
       } else {
         info_.erase(t.id);
       }
+    }
+    TrackResult res = result(out, hwl);
+    prune_info();
+    return res;
+  }
+
+  /// Tracker.update's entry from Python (a METH_FASTCALL method, see bind_track): the common call, float64
+  /// C-contiguous boxes and scores and no info ever, is read here straight from its arguments; any other
+  /// is handed to `_update` (update() above, through pybind11), which reads every form and raises every
+  /// argument error. The two share load(), run() and result(): the same checks and the same tracks.
+  static PyObject* fast_update(PyObject* self, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) noexcept;
+
+ private:
+  /// The frame's detections from (n, 7) boxes; ValueError naming the row for a box the tracker refuses.
+  void load(const double* b, py::ssize_t n, const double* scores, bool hwl) {
+    dets_.resize(static_cast<std::size_t>(n));
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const double* r = b + 7 * i;
+      Detection& d = dets_[static_cast<std::size_t>(i)];
+      d.box = hwl ? Box3D{r[3], r[4], r[5], r[6], r[2], r[1], r[0]} : Box3D{r[0], r[1], r[2], r[3], r[4], r[5], r[6]};
+      d.score = scores != nullptr ? scores[i] : 1.0;
+      d.tag = i;
+      const std::string problem = detection_error(d);
+      if (!problem.empty()) throw py::value_error(fmt::format("boxes row {}: {}", i, problem));
+    }
+  }
+
+  /// The C++ tracker on the loaded frame, with the GIL released.
+  std::span<const Track> run() {
+    py::gil_scoped_release release;
+    return tracker_.update(dets_);
+  }
+
+  /// The reported tracks as numpy arrays (info from info_ when info was ever given).
+  TrackResult result(std::span<const Track> out, bool hwl) const {
+    const auto m = static_cast<py::ssize_t>(out.size());
+    auto ids_array = new_array<std::int64_t>({m});
+    auto boxes_array = new_array<double>({m, 7});
+    auto scores_array = new_array<double>({m});
+    std::int64_t* ids = ids_array.mutable_data();
+    double* ob = boxes_array.mutable_data();
+    double* os = scores_array.mutable_data();
+    TrackResult res{std::move(ids_array), std::move(boxes_array), std::move(scores_array), py::none(), m};
+    double* oi = nullptr;
+    if (info_cols_ >= 0) {
+      auto arr = new_array<double>({m, static_cast<py::ssize_t>(info_cols_)});
+      oi = arr.mutable_data();
+      res.info = std::move(arr);
     }
     for (py::ssize_t k = 0; k < m; ++k) {
       const Track& t = out[static_cast<std::size_t>(k)];
@@ -127,10 +165,10 @@ class PyTracker {
         }
       }
     }
-    prune_info();
     return res;
   }
 
+ public:
   void reset() {
     const auto lock = acquire();
     tracker_.reset(first_id_);
@@ -206,6 +244,127 @@ class PyTracker {
   std::unordered_map<std::int64_t, std::vector<double>> info_;
   int info_cols_ = -1;
 };
+
+namespace fast {
+
+/// `obj` as float64 data when it is an aligned, C-contiguous, native-order float64 ndarray of `nd`
+/// dimensions (the shape is left to the caller); nullptr for anything else, including non-arrays.
+const Py_intptr_t* float64_dims(PyObject* obj, int nd, const double** data) {
+  const auto& api = py::detail::npy_api::get();
+  if (!api.PyArray_Check_(obj)) return nullptr;
+  const auto* a = py::detail::array_proxy(obj);
+  constexpr int kFlags = py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_ | py::detail::npy_api::NPY_ARRAY_ALIGNED_;
+  if (a->nd != nd || (a->flags & kFlags) != kFlags) return nullptr;
+  static PyObject* const float64 = py::dtype::of<double>().release().ptr();  // kept for the process
+  if (a->descr != float64 && !api.PyArray_EquivTypes_(a->descr, float64)) return nullptr;
+  *data = reinterpret_cast<const double*>(a->data);
+  return a->dimensions;
+}
+
+/// update()'s parameter for keyword `name`: 0 boxes, 1 scores, 2 info, 3 box_order; -1 for another.
+int parameter(PyObject* name) {
+  static const std::array<PyObject*, 4> interned = {
+      PyUnicode_InternFromString("boxes"), PyUnicode_InternFromString("scores"), PyUnicode_InternFromString("info"),
+      PyUnicode_InternFromString("box_order")};
+  for (std::size_t k = 0; k < interned.size(); ++k) {
+    if (name == interned[k]) return static_cast<int>(k);  // keywords in calls are interned: the usual match
+  }
+  for (std::size_t k = 0; k < interned.size(); ++k) {
+    if (PyUnicode_Check(name) && PyUnicode_Compare(name, interned[k]) == 0) return static_cast<int>(k);
+  }
+  PyErr_Clear();
+  return -1;
+}
+
+/// Sets the Python error for the exception being handled, as pybind11's dispatcher does.
+void set_python_error() noexcept {
+  try {
+    throw;
+  } catch (py::error_already_set& e) {
+    e.restore();
+  } catch (const py::builtin_exception& e) {
+    e.set_error();
+  } catch (...) {
+    if (py::detail::apply_exception_translators(py::detail::get_local_internals().registered_exception_translators))
+      return;
+    if (py::detail::apply_exception_translators(py::detail::get_internals().registered_exception_translators)) return;
+    PyErr_SetString(PyExc_SystemError, "mot3d: an exception escaped Tracker.update");
+  }
+}
+
+}  // namespace fast
+
+PyObject* PyTracker::fast_update(PyObject* self, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) noexcept {
+  const auto general = [&]() -> PyObject* {
+    PyObject* method = PyObject_GetAttrString(self, "_update");
+    if (method == nullptr) return nullptr;
+    PyObject* r = PyObject_Vectorcall(method, args, static_cast<std::size_t>(nargs), kwnames);
+    Py_DECREF(method);
+    return r;
+  };
+  try {
+    // The arguments as update(boxes, scores=None, info=None, box_order="hwlxyzr") binds them.
+    std::array<PyObject*, 4> arg{};
+    if (nargs > 4) return general();
+    for (Py_ssize_t k = 0; k < nargs; ++k) arg[static_cast<std::size_t>(k)] = args[k];
+    const Py_ssize_t n_kw = kwnames != nullptr ? PyTuple_GET_SIZE(kwnames) : 0;
+    for (Py_ssize_t k = 0; k < n_kw; ++k) {
+      const int p = fast::parameter(PyTuple_GET_ITEM(kwnames, k));
+      if (p < 0 || arg[static_cast<std::size_t>(p)] != nullptr) return general();  // its TypeError
+      arg[static_cast<std::size_t>(p)] = args[nargs + k];
+    }
+    const auto given = [&](int p) {
+      return arg[static_cast<std::size_t>(p)] != nullptr && arg[static_cast<std::size_t>(p)] != Py_None;
+    };
+    if (arg[0] == nullptr || given(2)) return general();
+    bool hwl = true;
+    if (arg[3] != nullptr) {
+      if (!PyUnicode_Check(arg[3])) return general();
+      if (PyUnicode_CompareWithASCIIString(arg[3], "xyzylwh") == 0) {
+        hwl = false;
+      } else if (PyUnicode_CompareWithASCIIString(arg[3], "hwlxyzr") != 0) {
+        return general();
+      }
+    }
+    const double* boxes = nullptr;
+    const Py_intptr_t* dims = fast::float64_dims(arg[0], 2, &boxes);
+    if (dims == nullptr || dims[1] != 7) return general();
+    const py::ssize_t n = dims[0];
+    const double* scores = nullptr;
+    if (given(1)) {
+      const Py_intptr_t* sd = fast::float64_dims(arg[1], 1, &scores);
+      if (sd == nullptr || sd[0] != n) return general();
+    }
+    // pybind11's records of the two classes, found once: each lookup hashes the type's mangled name.
+    static const py::detail::type_info* const tracker_type = py::detail::get_type_info(typeid(PyTracker));
+    static const py::detail::type_info* const result_type = py::detail::get_type_info(typeid(TrackResult));
+    // `self` is a Tracker (CPython checks it before calling a method descriptor), perhaps a subclass whose
+    // __init__ never built the C++ object: update() raises pybind11's error for that.
+    const py::detail::value_and_holder vh =
+        reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder(tracker_type, false);
+    if (!vh || !vh.holder_constructed()) return general();
+    PyTracker& t = *vh.value_ptr<PyTracker>();
+    TrackResult res;
+    {
+      auto lock = t.acquire();
+      if (t.info_cols_ >= 0 || !t.info_.empty()) {
+        lock.unlock();  // info was given before: its rows follow the tracks, which update() keeps
+        return general();
+      }
+      t.load(boxes, n, scores, hwl);
+      res = t.result(t.run(), hwl);
+    }
+    const auto move = [](const void* p) -> void* {
+      return new TrackResult(std::move(*static_cast<TrackResult*>(const_cast<void*>(p))));
+    };
+    return py::detail::type_caster_generic::cast(&res, py::return_value_policy::move, py::handle(), result_type,
+                                                 nullptr, move)
+        .ptr();
+  } catch (...) {
+    fast::set_python_error();
+    return nullptr;
+  }
+}
 
 TrackerConfig make_config(const std::optional<std::string>& preset,
                           const std::optional<std::string>& category,
@@ -297,6 +456,22 @@ std::int64_t checked_first_id(const py::int_& first_id) {
 
 }  // namespace
 
+/// Tracker.update's docstring, with the signature line CPython's inspect reads from a C method.
+constexpr char kUpdateDoc[] = R"doc(update($self, /, boxes, scores=None, info=None, box_order='hwlxyzr')
+--
+
+Processes one frame; call it for every frame, with an empty (0, 7) array when there is nothing.
+
+boxes: (N, 7) real array, AB3DMOT's order h, w, l, x, y, z, rot_y (box_order="xyzylwh" for x, y, z, yaw,
+l, w, h); float or integer dtype, any strides (booleans and complex numbers are refused). scores: (N,)
+(default 1). info: (N, K) rows carried to the tracks they feed: TrackResult.info holds, per track, the row
+of its last matched detection, NaN when that detection's frame came without info. Returns a TrackResult
+(ids, boxes in the same order, scores, info). The GIL is released while the C++ tracker runs; calls on
+one Tracker from several threads are safe and take turns. Raises ValueError naming the row and field for
+a wrong shape, a NaN or infinite value or a size that is not positive (as the file readers do), and
+OverflowError when the track IDs would run out.
+)doc";
+
 void bind_track(py::module_& m) {
   py::class_<TrackResult>(m, "TrackResult", "The tracks reported in one frame, as numpy arrays (M rows).")
       .def_readonly("ids", &TrackResult::ids, "int64 (M,): positive track IDs")
@@ -304,10 +479,10 @@ void bind_track(py::module_& m) {
       .def_readonly("scores", &TrackResult::scores, "float64 (M,): score of each track's last matched detection")
       .def_readonly("info", &TrackResult::info,
                     "float64 (M, K): info row of each track's last matched detection, or None")
-      .def("__len__", [](const TrackResult& r) { return r.ids.size(); })
-      .def("__repr__", [](const TrackResult& r) { return fmt::format("TrackResult({} tracks)", r.ids.size()); });
+      .def("__len__", [](const TrackResult& r) { return r.size; })
+      .def("__repr__", [](const TrackResult& r) { return fmt::format("TrackResult({} tracks)", r.size); });
 
-  py::class_<PyTracker>(m, "Tracker", R"doc(
+  py::class_<PyTracker> tracker(m, "Tracker", R"doc(
 AB3DMOT's online 3D multi-object tracker for one object class.
 
 Tracker(preset="kitti-2020", category="Car") takes a preset's settings for a class; keyword arguments set
@@ -315,7 +490,8 @@ or override every field: metric ("iou_3d", "giou_3d", "iou_bev", "giou_bev", "di
 "mahalanobis"), threshold (IoU-like: minimum affinity; distances: maximum, metres), algorithm ("hungarian",
 "greedy"), min_hits, max_age (frames), orientation_correction, angular_velocity, noise (dict of variances),
 first_id. Boxes are in the KITTI camera frame (x right, y down, z forward; (x, y, z) the bottom centre).
-)doc")
+)doc");
+  tracker
       .def(py::init([](std::optional<std::string> preset, std::optional<std::string> category,
                        std::optional<std::string> metric, std::optional<double> threshold,
                        std::optional<std::string> algorithm, std::optional<int> min_hits, std::optional<int> max_age,
@@ -330,19 +506,9 @@ first_id. Boxes are in the KITTI camera frame (x right, y down, z forward; (x, y
            py::arg("min_hits") = py::none(), py::arg("max_age") = py::none(),
            py::arg("orientation_correction") = py::none(), py::arg("angular_velocity") = py::none(),
            py::arg("noise") = py::none(), py::arg("first_id") = 1)
-      .def("update", &PyTracker::update, py::arg("boxes"), py::arg("scores") = py::none(), py::arg("info") = py::none(),
-           py::arg("box_order") = "hwlxyzr", R"doc(
-Processes one frame; call it for every frame, with an empty (0, 7) array when there is nothing.
-
-boxes: (N, 7) real array, AB3DMOT's order h, w, l, x, y, z, rot_y (box_order="xyzylwh" for x, y, z, yaw,
-l, w, h); float or integer dtype, any strides (booleans and complex numbers are refused). scores: (N,)
-(default 1). info: (N, K) rows carried to the tracks they feed: TrackResult.info holds, per track, the row
-of its last matched detection, NaN when that detection's frame came without info. Returns a TrackResult
-(ids, boxes in the same order, scores, info). The GIL is released while the C++ tracker runs; calls on
-one Tracker from several threads are safe and take turns. Raises ValueError naming the row and field for
-a wrong shape, a NaN or infinite value or a size that is not positive (as the file readers do), and
-OverflowError when the track IDs would run out.
-)doc")
+      .def("_update", &PyTracker::update, py::arg("boxes"), py::arg("scores") = py::none(),
+           py::arg("info") = py::none(), py::arg("box_order") = "hwlxyzr",
+           "update() for every argument form (update() hands it what it does not read)")
       .def("reset", &PyTracker::reset, "Forgets every track and the frame count; IDs restart at first_id.")
       .def_property_readonly("tracks", &PyTracker::tracks,
                              "Live tracks as dicts: id, box (hwlxyzr), velocity, state, covariance, hits, "
@@ -353,6 +519,14 @@ OverflowError when the track IDs would run out.
           "config", [](const PyTracker& t) { return config_dict(t.config()); },
           "Every setting: metric, threshold, algorithm, min_hits, max_age, orientation_correction, "
           "angular_velocity, noise (dict of variances).");
+  // update() as a C method taking its arguments as CPython passes them (vectorcall), not through pybind11's
+  // dispatcher: that took 2 of the 3 microseconds a KITTI frame spent in the binding.
+  static PyMethodDef update_def = {"update",
+                                   reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&PyTracker::fast_update)),
+                                   METH_FASTCALL | METH_KEYWORDS, kUpdateDoc};
+  PyObject* update = PyDescr_NewMethod(reinterpret_cast<PyTypeObject*>(tracker.ptr()), &update_def);
+  if (update == nullptr) throw py::error_already_set();
+  py::setattr(tracker, "update", py::reinterpret_steal<py::object>(update));
 
   m.def(
       "presets",

@@ -1,5 +1,6 @@
 """The Python tracker: same tracks as the CLI, input handling, reuse, threads."""
 
+import inspect
 import subprocess
 import threading
 
@@ -164,3 +165,79 @@ def test_info_follows_coasting_tracks():
     r = t.update(np.zeros((0, 7)), info=np.zeros((0, 2)))
     assert len(r) == 1
     np.testing.assert_array_equal(r.info, [[3.0, 7.0]])  # the last matched detection's row
+
+
+def test_every_argument_form_gives_the_same_tracks(data_dir):
+    """update() reads float64 C-contiguous arrays itself and hands every other form (lists, float32,
+    strided views, positional or keyword, the long box_order spellings) to the general path: same tracks."""
+    dets = load_dets(data_dir / "kitti/detection/pointrcnn_Car_val/0001.txt")
+    frames = []
+    for frame in range(int(dets[:, 0].min()), int(dets[:, 0].max()) + 1):
+        sel = dets[dets[:, 0] == frame]
+        frames.append((np.ascontiguousarray(sel[:, 7:14]), np.ascontiguousarray(sel[:, 6])))
+    forms = {
+        "float64 keyword": lambda b, s: dict(boxes=b, scores=s),
+        "float64 positional": lambda b, s: dict(args=(b, s)),
+        "float64 all positional": lambda b, s: dict(args=(b, s, None, "hwlxyzr")),
+        "float32": lambda b, s: dict(boxes=b.astype(np.float32).astype(np.float64), scores=s),
+        "strided": lambda b, s: dict(boxes=np.repeat(b, 2, axis=1)[:, ::2], scores=s),
+        "lists": lambda b, s: dict(boxes=b.tolist(), scores=s.tolist()),
+        "long order name": lambda b, s: dict(boxes=b, scores=s, box_order="h,w,l,x,y,z,rot_y"),
+    }
+    results = {}
+    for name, form in forms.items():
+        t = mot3d.Tracker(preset="kitti-2020", category="Car")
+        out = []
+        for b, s in frames:
+            kw = form(b, s)
+            r = t.update(*kw.pop("args", ()), **kw)
+            out.append((r.ids.tolist(), r.boxes.tobytes(), r.scores.tobytes(), r.info))
+        results[name] = out
+    want = results.pop("float64 keyword")
+    assert len(want) == len(frames) and sum(len(ids) for ids, *_ in want) > 100
+    for name, got in results.items():
+        if name == "float32":  # its boxes differ by float32 rounding: only the float64 forms must agree bit for bit
+            continue
+        assert got == want, name
+
+
+def test_update_argument_errors_are_python_type_errors():
+    t = mot3d.Tracker(preset="kitti-2020", category="Car")
+    b = np.array([[1.5, 1.6, 3.9, 0.0, 1.6, 10.0, 0.0]])
+    with pytest.raises(TypeError):
+        t.update(b, boxes=b)  # given twice
+    with pytest.raises(TypeError):
+        t.update(b, score=[1.0])  # no such parameter
+    with pytest.raises(TypeError):
+        t.update(b, None, None, "hwlxyzr", 5)  # too many
+    with pytest.raises(TypeError):
+        t.update()
+    with pytest.raises(ValueError, match="box_order"):
+        t.update(b, box_order="xyz")
+    assert t.frame_count == 0
+    sig = inspect.signature(mot3d.Tracker.update)
+    assert list(sig.parameters) == ["self", "boxes", "scores", "info", "box_order"]
+    assert "Processes one frame" in mot3d.Tracker.update.__doc__
+
+
+def test_subclasses_update_only_once_built():
+    class Mine(mot3d.Tracker):
+        def __init__(self):
+            super().__init__(preset="kitti-2020", category="Car")
+
+    class Unbuilt(mot3d.Tracker):
+        def __init__(self):
+            pass
+
+    b = np.array([[1.5, 1.6, 3.9, 0.0, 1.6, 10.0, 0.0]])
+    assert Mine().update(b).ids.tolist() == [1]
+    with pytest.raises(TypeError):
+        Unbuilt().update(b)
+
+
+def test_info_rows_stay_once_given_whatever_the_array_form():
+    t = mot3d.Tracker(preset="kitti-2020", category="Car")
+    b = np.array([[1.5, 1.6, 3.9, 0.0, 1.6, 10.0, 0.0]])
+    assert t.update(b, info=np.array([[5.0, 6.0]])).info.tolist() == [[5.0, 6.0]]
+    r = t.update(b, scores=np.array([0.9]))  # float64 arrays, no info: still an info column, NaN for this frame
+    assert r.info.shape == (1, 2) and np.isnan(r.info).all()
