@@ -3,7 +3,9 @@
 
     PYTHONPATH=build/python python3 bench/python_bench.py [--repeat 5] [--data ../shared/data]
 
-Frames are split into numpy arrays first; only the update calls are timed (best of --repeat runs).
+Frames are split into numpy arrays first; only the update calls are timed (best of --repeat runs). The
+binding's own cost a call is measured on empty frames (an empty (0, 7) array and scores): what is left of an
+update when the C++ tracker has nothing to do.
 """
 
 import argparse
@@ -41,6 +43,15 @@ def main():
         best = min(best, time.perf_counter() - start)
     print(f"python_bench: {n_frames} frames in {best:.4f} s: {n_frames / best:,.0f} frames/s "
           f"({best / n_frames * 1e6:.1f} us per update, best of {args.repeat})")
+    empty, no_scores, calls = np.zeros((0, 7)), np.zeros(0), 100_000
+    t = mot3d.Tracker(preset="kitti-2020", category="Car")
+    overhead = float("inf")
+    for _ in range(args.repeat):
+        start = time.perf_counter()
+        for _ in range(calls):
+            t.update(empty, scores=no_scores)
+        overhead = min(overhead, time.perf_counter() - start)
+    print(f"python_bench: an empty frame's update (the binding's cost a call) {overhead / calls * 1e6:.2f} us")
 
 
 if __name__ == "__main__":
