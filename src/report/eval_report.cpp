@@ -398,6 +398,9 @@ std::string to_json(const std::vector<eval::ClassEvaluation>& results,
   j["threshold"] = options.threshold;
   j["compat"] = options.compat == eval::Compat::kAb3dmot2020 ? nlohmann::json("ab3dmot-2020") : nlohmann::json(nullptr);
   j["classes"] = std::move(classes);
+  j["null"] =
+      "a figure the data leaves undefined (no ground truth, no true positive, no track): n/a in the tables, "
+      "left out of every average";
   j["summary"] = {{"classes", averaged},
                   {"sAMOTA", number(s.sAMOTA)},
                   {"AMOTA", number(s.AMOTA)},
@@ -575,13 +578,17 @@ void html_report(const std::vector<eval::ClassEvaluation>& results,
   fmt::format_to(o, R"(<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{0}</title>
 <style>
-body {{ font-family: sans-serif; margin: 2em auto; max-width: 1500px; color: #222; }}
-h1 {{ font-size: 1.6em; }} h2 {{ margin-top: 1.6em; border-bottom: 1px solid #ccc; }}
-table {{ border-collapse: collapse; margin: 0.6em 0; font-size: 0.92em; }}
-th, td {{ border: 1px solid #ccc; padding: 3px 8px; text-align: right; }}
-tr:first-child th {{ background: #eef2f8; }} th:first-child {{ text-align: left; }}
-.plots {{ display: flex; flex-wrap: wrap; gap: 8px; }} .plots img {{ width: 480px; border: 1px solid #ddd; }}
-.note {{ color: #555; font-size: 0.9em; }}
+body {{ font: 16px/1.55 system-ui, -apple-system, "Segoe UI", Roboto, "Helvetica Neue", Arial, sans-serif;
+  color: #1f2328; background: #fff; max-width: 68rem; margin: 0 auto; padding: 2.5rem 2rem 4rem; }}
+p {{ max-width: 46rem; }}
+h1 {{ font-size: 1.75rem; line-height: 1.25; margin: 0 0 0.75rem; }}
+h2 {{ font-size: 1.3rem; margin: 2.2rem 0 0.6rem; padding-bottom: 0.25rem; border-bottom: 1px solid #d8dee4; }}
+table {{ border-collapse: collapse; margin: 0.8rem 0; font-size: 0.875rem; font-variant-numeric: tabular-nums;
+  display: block; overflow-x: auto; max-width: 100%; }}
+th, td {{ border: 1px solid #d8dee4; padding: 0.3rem 0.6rem; text-align: right; white-space: nowrap; }}
+tr:first-child th {{ background: #f3f5f8; }} th:first-child {{ text-align: left; }}
+.plots {{ display: flex; flex-wrap: wrap; gap: 0.75rem; }} .plots img {{ width: 31rem; max-width: 100%; border: 1px solid #d8dee4; }}
+.note {{ color: #57606a; font-size: 0.9rem; }}
 </style></head><body>
 <h1>{0}</h1>
 <p class="note">Matching: {1}, threshold {2}{3}. Percentages. sAMOTA, AMOTA, AMOTP, MOTA, MOTP, IDS, FRAG, FP, FN,

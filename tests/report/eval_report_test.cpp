@@ -86,6 +86,8 @@ TEST(EvalReport, JsonHasEveryFigureAndNullForNonFinite) {
   EXPECT_EQ(car["hota_alpha"]["HOTA"].size(), 19u);
   EXPECT_TRUE(car["sequences"].contains("0000"));
   EXPECT_EQ(j["mode"], "3d");
+  ASSERT_TRUE(j.contains("null"));  // the JSON says how an undefined figure is written
+  EXPECT_NE(j["null"].get<std::string>().find("undefined"), std::string::npos);
   // Perfect boxes: DetRe is the fraction of GT boxes tracked (150 of 200) and LocA 1; AssA averages over the
   // TPs |TPA| / (|TPA| + |FNA| + |FPA|): 1 for the 100 TPs of the first car, 50 / 100 for the 50 of the second.
   EXPECT_NEAR(car["DetRe"].get<double>(), 0.75, 1e-12);
