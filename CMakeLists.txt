@@ -61,6 +61,7 @@ add_library(mot3d
   src/io/seqmap.cpp
   src/io/atomic_file.cpp
   src/io/config_yaml.cpp
+  src/io/kitti_calib.cpp
   src/pipeline/track_sequences.cpp
   src/pipeline/track_run.cpp
   src/sim/scenario.cpp
@@ -77,6 +78,11 @@ add_library(mot3d
   src/pipeline/eval_run.cpp
   src/report/eval_report.cpp
   src/report/plot.cpp
+  src/render/projection.cpp
+  src/render/canvas.cpp
+  src/render/draw.cpp
+  src/render/video.cpp
+  src/pipeline/render_run.cpp
 )
 add_library(mot3d::mot3d ALIAS mot3d)
 target_compile_features(mot3d PUBLIC cxx_std_20)
@@ -96,7 +102,8 @@ if(MOT3D_BUILD_APPS)
     apps/mot3d/simulate_command.cpp
     apps/mot3d/demo_command.cpp
     apps/mot3d/presets_command.cpp
-    apps/mot3d/eval_command.cpp)
+    apps/mot3d/eval_command.cpp
+    apps/mot3d/render_command.cpp)
   set_target_properties(mot3d_cli PROPERTIES OUTPUT_NAME mot3d RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
   target_link_libraries(mot3d_cli PRIVATE mot3d fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json
                         mot3d_warnings)

@@ -9,6 +9,7 @@ packages=(
   python3 python3-dev python3-numpy python3-pytest pybind11-dev python3-distributed python3-matplotlib
   python3-pip python3-setuptools python3-wheel
   clang-format
+  ffmpeg
 )
 
 missing=()

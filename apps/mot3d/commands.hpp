@@ -17,5 +17,6 @@ Action add_simulate_command(CLI::App& app);
 Action add_demo_command(CLI::App& app);
 Action add_presets_command(CLI::App& app);
 Action add_eval_command(CLI::App& app);
+Action add_render_command(CLI::App& app);
 
 }  // namespace mot3d::cli

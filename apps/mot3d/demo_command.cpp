@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "mot3d/eval/eval_class.hpp"
 #include "mot3d/pipeline/eval_run.hpp"
+#include "mot3d/pipeline/render_run.hpp"
 #include "mot3d/pipeline/track_run.hpp"
 #include "mot3d/sim/scenario.hpp"
 
@@ -88,6 +89,19 @@ int run_demo(DemoArgs a) {
       "{0}/report/index.html):\n",
       a.out);
   fmt::print("{}", eval_table(run, false));
+  // The first sequence's first 100 frames drawn in bird's-eye view: tracks, ground truth, detections.
+  RenderRequest picture;
+  picture.results = fs::path(a.out) / "tracks";
+  picture.gt = fs::path(a.out) / "label_02";
+  picture.detections = fs::path(a.out) / "detection";
+  picture.sequences = {seqs.front().name};
+  picture.max_frames = 100;
+  picture.out = fs::path(a.out) / "render";
+  picture.threads = a.threads;
+  const RenderSummary drawn = run_render(picture);
+  fmt::print("  pictures      {} bird's-eye-view frames of sequence {} ({}/render/{}/bev/){}\n", drawn.frames,
+             seqs.front().name, a.out, seqs.front().name,
+             drawn.videos > 0 ? std::string(" and their video (bev.mp4)") : fmt::format("; {}", drawn.video_note));
   fmt::print("Track your own detections with: mot3d track DETECTION_FOLDER --out RESULTS\n");
   fmt::print("Evaluate them with:             mot3d eval --gt LABEL_DIR --results RESULTS --seqmap SEQMAP\n");
   return 0;

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   const cli::Action demo = cli::add_demo_command(app);
   const cli::Action presets = cli::add_presets_command(app);
   const cli::Action evaluate = cli::add_eval_command(app);
+  const cli::Action render = cli::add_render_command(app);
   if (argc > 1 && argv[1][0] != '-') {  // CLI11 would only say that a subcommand is required
     std::string known;
     bool found = false;
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("demo")) return finish(demo());
     if (app.got_subcommand("presets")) return finish(presets());
     if (app.got_subcommand("eval")) return finish(evaluate());
+    if (app.got_subcommand("render")) return finish(render());
   } catch (const io::ParseError& e) {
     print_error(e.what());
     return 2;

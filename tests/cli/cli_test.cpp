@@ -264,3 +264,35 @@ TEST(CliEval, HtmlReportAndPerSequence) {
 
 }  // namespace
 }  // namespace mot3d
+
+namespace mot3d {
+namespace {
+
+TEST(CliRender, DrawsKittiValInBothViewsAndRefusesImagesWithoutCalib) {
+  MOT3D_REQUIRE_DATA(data);
+  testing::TempDir dir;
+  const std::string k = (data / "kitti").string();
+  const std::string base = kCli + " render --results " + (data / "reference/ab3dmot_2020_car_val").string() + " --gt " +
+                           k + "/label_02 --images " + k + "/image_02/training";
+  // KITTI val: sequence 0001 (images of frames 10, 15, 20) and 0016 (2, 7, 12), 25 frames each.
+  auto r = run_command(base + " --calib " + k + "/calib/training --seqmap " + k +
+                       "/seqmap_val.txt --sequences 0001,0016 --max-frames 25 --no-video --size 200 --out " +
+                       (dir / "out").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("2 sequences, 50 bird's-eye-view frames, 6 camera frames"), std::string::npos) << r.out;
+  for (const char* f :
+       {"0001/bev/000000.png", "0001/bev/000024.png", "0001/camera/000015.png", "0016/combined/000012.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
+  }
+  r = run_command(base + " --out " + (dir / "bad").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("camera images need --calib"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad"));
+  r = run_command(kCli + " render --results " + (data / "reference/ab3dmot_2020_car_val").string() +
+                  " --sequences 9999 --out " + (dir / "bad").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("sequence 9999 is not in"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace mot3d

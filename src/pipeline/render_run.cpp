@@ -1,0 +1,209 @@
+#include "mot3d/pipeline/render_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "mot3d/io/detections.hpp"
+#include "mot3d/io/kitti_calib.hpp"
+#include "mot3d/io/kitti_tracking.hpp"
+#include "mot3d/io/parse_error.hpp"
+#include "mot3d/io/seqmap.hpp"
+#include "mot3d/pipeline/detail/parallel_for.hpp"
+#include "mot3d/render/draw.hpp"
+#include "mot3d/render/video.hpp"
+#include "mot3d/track/presets.hpp"
+
+namespace mot3d {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lower(std::string_view s) {
+  std::string o(s);
+  for (char& c : o) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  return o;
+}
+
+/// One sequence's inputs, read and checked before any drawing.
+struct SequenceInput {
+  std::string name;
+  int first = 0, last = -1;  // frames to draw, inclusive
+  std::map<int, render::FrameScene> frames;
+  std::optional<io::KittiCalib> calib;
+  fs::path image_dir;
+};
+
+void require_folder(const fs::path& p, const char* what) {
+  std::error_code ec;
+  if (!fs::is_directory(p, ec)) throw io::ParseError(p.string(), 0, 0, fmt::format("not a folder of {}", what));
+}
+
+SequenceInput read_sequence(const RenderRequest& r,
+                            const fs::path& results_file,
+                            const std::string& name,
+                            const std::optional<io::SeqmapEntry>& range,
+                            const std::set<std::string>& classes) {
+  SequenceInput s;
+  s.name = name;
+  const auto wanted = [&](std::string_view type) { return classes.empty() || classes.contains(lower(type)); };
+  for (const io::KittiObject& o : io::read_kitti_tracking(results_file.string())) {
+    if (!wanted(o.type)) continue;
+    render::FrameScene& f = s.frames[o.frame];
+    f.tracks.push_back({o.box, o.track_id, fmt::format("{} {}", o.track_id, o.type)});
+  }
+  if (r.gt) {
+    const fs::path file = *r.gt / (name + ".txt");
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) throw io::ParseError(file.string(), 0, 0, "missing ground-truth file");
+    for (const io::KittiObject& o : io::read_kitti_tracking(file.string())) {
+      if (o.track_id < 0 || !wanted(o.type)) continue;  // DontCare regions, other classes
+      s.frames[o.frame].ground_truth.push_back({o.box, o.track_id, o.type});
+    }
+  }
+  if (r.detections) {
+    const fs::path file = *r.detections / (name + ".txt");
+    std::error_code ec;
+    if (fs::is_regular_file(file, ec)) {
+      for (const io::FrameDetection& d : io::read_ab3dmot_detections(file.string(), kitti_dataset())) {
+        const ObjectClass* c = kitti_dataset().find(d.detection.class_id);
+        if (c == nullptr || !wanted(c->name)) continue;
+        s.frames[d.frame].detections.push_back({d.detection.box, -1, std::string(c->name)});
+      }
+    }
+  }
+  if (range) {
+    s.first = range->first_frame;
+    s.last = range->last_frame_plus_one - 1;
+  } else if (!s.frames.empty()) {
+    s.first = s.frames.begin()->first;
+    s.last = s.frames.rbegin()->first;
+  }
+  if (r.calib) {
+    const fs::path file = *r.calib / (name + ".txt");
+    std::error_code ec;
+    if (fs::is_regular_file(file, ec)) s.calib = io::read_kitti_calib(file.string());
+  }
+  if (r.max_frames > 0) s.last = std::min(s.last, s.first + r.max_frames - 1);
+  if (r.images) s.image_dir = *r.images / name;
+  return s;
+}
+
+}  // namespace
+
+RenderSummary run_render(const RenderRequest& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (r.max_frames < 0)
+    throw std::invalid_argument(fmt::format("max_frames must be 0 (all) or more, got {}", r.max_frames));
+  if (r.trail < 0) throw std::invalid_argument(fmt::format("trail must be 0 or more frames, got {}", r.trail));
+  if (r.fps < 1 || r.fps > 240) throw std::invalid_argument(fmt::format("fps must be in 1..240, got {}", r.fps));
+  if (r.threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", r.threads));
+  if (r.images && !r.calib) {
+    throw std::invalid_argument("camera images need --calib (the P2 of each sequence) to place the boxes");
+  }
+  const render::BevRenderer bev(r.view);  // checks the view
+  require_folder(r.results, "tracking results");
+  std::error_code ec;
+  const fs::path res = fs::is_directory(r.results / "data", ec) ? r.results / "data" : r.results;
+  if (r.gt) require_folder(*r.gt, "ground-truth labels");
+  if (r.calib) require_folder(*r.calib, "calibration files");
+  if (r.images) require_folder(*r.images, "camera images");
+  if (r.detections) require_folder(*r.detections, "detections");
+  std::set<std::string> classes;
+  for (const std::string& c : r.classes) classes.insert(lower(c));
+
+  // Which sequences: the seqmap's, those asked for, or every results file.
+  std::map<std::string, std::optional<io::SeqmapEntry>> wanted;
+  if (r.seqmap) {
+    for (const io::SeqmapEntry& e : io::read_seqmap(r.seqmap->string())) wanted[e.name] = e;
+  } else {
+    for (const fs::directory_entry& e : fs::directory_iterator(res)) {
+      if (e.is_regular_file() && e.path().extension() == ".txt") wanted[e.path().stem().string()] = std::nullopt;
+    }
+  }
+  if (!r.sequences.empty()) {
+    std::map<std::string, std::optional<io::SeqmapEntry>> only;
+    for (const std::string& s : r.sequences) {
+      if (!wanted.contains(s)) throw std::invalid_argument(fmt::format("sequence {} is not in {}", s, res.string()));
+      only[s] = wanted[s];
+    }
+    wanted = std::move(only);
+  }
+  if (wanted.empty()) throw io::ParseError(res.string(), 0, 0, "no results files (*.txt) to draw");
+  std::vector<SequenceInput> inputs;
+  for (const auto& [name, range] : wanted) {
+    const fs::path file = res / (name + ".txt");
+    if (!fs::is_regular_file(file, ec)) throw io::ParseError(file.string(), 0, 0, "missing results file");
+    inputs.push_back(read_sequence(r, file, name, range, classes));
+  }
+
+  RenderSummary summary;
+  summary.sequences = inputs.size();
+  std::size_t total = 0;
+  for (const SequenceInput& s : inputs) total += static_cast<std::size_t>(std::max(0, s.last - s.first + 1));
+  std::optional<fs::path> ffmpeg;
+  if (r.video) {
+    ffmpeg = render::find_ffmpeg();
+    if (!ffmpeg) summary.video_note = "ffmpeg is not installed (Debian: apt-get install ffmpeg): frames only, no video";
+  } else {
+    summary.video_note = "video not asked for";
+  }
+
+  std::mutex mutex;  // guards the counts and the progress callback
+  std::size_t done = 0;
+  std::vector<std::size_t> order(inputs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  detail::parallel_for(order, r.threads, [&] {
+    return [&, canvas = render::Canvas(r.view.width, r.view.height)](std::size_t i) mutable {
+      const SequenceInput& s = inputs[i];
+      const fs::path dir = r.out / s.name;
+      fs::create_directories(dir / "bev");
+      render::Trails trails(r.trail);
+      std::size_t cameras = 0;
+      for (int frame = s.first; frame <= s.last; ++frame) {
+        const auto it = s.frames.find(frame);
+        render::FrameScene scene = it != s.frames.end() ? it->second : render::FrameScene{};
+        scene.frame = frame;
+        trails.add(scene);
+        bev.draw(scene, trails, {}, canvas);
+        canvas.write_png(dir / "bev" / fmt::format("{:06d}.png", frame));
+        const fs::path image = s.image_dir / fmt::format("{:06d}.png", frame);
+        if (s.calib && fs::is_regular_file(image)) {
+          render::Canvas camera = render::Canvas::from_png(image);
+          render::draw_camera(camera, s.calib->P2, scene);
+          fs::create_directories(dir / "camera");
+          fs::create_directories(dir / "combined");
+          camera.write_png(dir / "camera" / fmt::format("{:06d}.png", frame));
+          // Side by side: the camera picture, then the bird's-eye view scaled to its height.
+          const double k = static_cast<double>(camera.height()) / canvas.height();
+          render::Canvas both(camera.width() + static_cast<int>(std::lround(canvas.width() * k)), camera.height());
+          both.paste(camera, 0, 0);
+          both.paste(canvas, camera.width(), 0, k);
+          both.write_png(dir / "combined" / fmt::format("{:06d}.png", frame));
+          ++cameras;
+        }
+        const std::lock_guard lock(mutex);
+        ++done;
+        if (r.progress) r.progress(done, total);
+      }
+      bool made = false;
+      if (ffmpeg && s.last >= s.first) {
+        render::encode_video(*ffmpeg, dir / "bev", s.first, r.fps, dir / "bev.mp4");
+        made = true;
+      }
+      const std::lock_guard lock(mutex);
+      summary.frames += static_cast<std::size_t>(std::max(0, s.last - s.first + 1));
+      summary.camera_frames += cameras;
+      summary.videos += made;
+    };
+  });
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return summary;
+}
+
+}  // namespace mot3d
