@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -43,7 +44,11 @@ int run_render_command(const RenderArgs& a) {
   if (!a.seqmap.empty()) r.seqmap = a.seqmap;
   r.sequences = a.sequences;
   r.classes = a.classes;
-  r.view = render::BevView{-a.range, a.range, -a.behind, a.ahead, a.size, a.size};
+  // The longer side of the view gets `size` pixels, the other its share: a metre is as wide as it is tall.
+  const double wide = 2 * a.range, deep = a.ahead + a.behind;
+  const int w = wide >= deep ? a.size : std::max(1, static_cast<int>(std::lround(a.size * wide / deep)));
+  const int h = deep >= wide ? a.size : std::max(1, static_cast<int>(std::lround(a.size * deep / wide)));
+  r.view = render::BevView{-a.range, a.range, -a.behind, a.ahead, w, h};
   r.trail = a.trail;
   r.max_frames = a.max_frames;
   r.fps = a.fps;
@@ -84,7 +89,7 @@ Action add_render_command(CLI::App& app) {
   cmd->add_option("--seqmap", args->seqmap, "KITTI seqmap: its sequences and frame ranges")->check(CLI::ExistingFile);
   cmd->add_option("--sequences", args->sequences, "Only these sequences, comma separated")->delimiter(',');
   cmd->add_option("--classes", args->classes, "Only these classes, comma separated (default: all)")->delimiter(',');
-  cmd->add_option("--size", args->size, "Bird's-eye view size in pixels (square)")
+  cmd->add_option("--size", args->size, "Bird's-eye view size in pixels (its longer side)")
       ->check(CLI::Range(100, 4096))
       ->capture_default_str();
   cmd->add_option("--range", args->range, "Bird's-eye view half width, metres")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <mutex>
 #include <set>
@@ -159,7 +160,10 @@ RenderSummary run_render(const RenderRequest& r) {
   std::vector<std::size_t> order(inputs.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   detail::parallel_for(order, r.threads, [&] {
-    return [&, canvas = render::Canvas(r.view.width, r.view.height)](std::size_t i) mutable {
+    // The side-by-side picture's bird's-eye view is drawn at the camera picture's height (not scaled down,
+    // which would shrink its labels): one renderer for that height, made on the first camera frame.
+    std::optional<render::BevRenderer> side;
+    return [&, canvas = render::Canvas(r.view.width, r.view.height), side](std::size_t i) mutable {
       const SequenceInput& s = inputs[i];
       const fs::path dir = r.out / s.name;
       fs::create_directories(dir / "bev");
@@ -179,11 +183,18 @@ RenderSummary run_render(const RenderRequest& r) {
           fs::create_directories(dir / "camera");
           fs::create_directories(dir / "combined");
           camera.write_png(dir / "camera" / fmt::format("{:06d}.png", frame));
-          // Side by side: the camera picture, then the bird's-eye view scaled to its height.
-          const double k = static_cast<double>(camera.height()) / canvas.height();
-          render::Canvas both(camera.width() + static_cast<int>(std::lround(canvas.width() * k)), camera.height());
+          // Side by side: the camera picture, then the bird's-eye view at its height.
+          if (!side || side->view().height != camera.height()) {
+            render::BevView v = r.view;
+            v.height = camera.height();
+            v.width = std::max(
+                1, static_cast<int>(std::lround(static_cast<double>(r.view.width) * v.height / r.view.height)));
+            side.emplace(v);
+          }
+          const render::Canvas beside = side->draw(scene, trails);
+          render::Canvas both(camera.width() + beside.width(), camera.height());
           both.paste(camera, 0, 0);
-          both.paste(canvas, camera.width(), 0, k);
+          both.paste(beside, camera.width(), 0);
           both.write_png(dir / "combined" / fmt::format("{:06d}.png", frame));
           ++cameras;
         }

@@ -94,7 +94,7 @@ void draw_grid(cairo_t* cr, const BevView& v) {
   set_font(cr, 12);
   set_colour(cr, 0x4A525C);
   cairo_move_to(cr, 8, v.height - 8);
-  cairo_show_text(cr, "bird's-eye view: x right, z forward; grid and rings every 10 m");
+  cairo_show_text(cr, "bird's-eye view, 10 m grid");
 }
 
 }  // namespace
