@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <unordered_map>
@@ -49,10 +50,12 @@ double overlap_2d(const std::array<double, 4>& a, const std::array<double, 4>& b
 struct GtBox {
   int traj = 0;
   bool ignorable = false;
+  const io::KittiObject* row = nullptr;  // for locate_errors
 };
 struct TrkBox {
   int track = 0;
   bool ignorable = false;  // ignored when unmatched
+  const io::KittiObject* row = nullptr;
 };
 struct Candidate {
   int gt = 0;   // index into gt_
@@ -60,6 +63,7 @@ struct Candidate {
   double cost = 0.0;
 };
 struct Frame {
+  int sequence = 0;  // index into the sequences evaluated
   int gt_begin = 0, gt_end = 0;
   int trk_begin = 0, trk_end = 0;
   int cand_begin = 0, cand_end = 0;
@@ -74,6 +78,9 @@ class Evaluator {
  public:
   Evaluator(const std::vector<EvalSequence>& seqs, const EvalClass& cls, const EvalOptions& o) : o_(o) {
     for (const EvalSequence& s : seqs) add_sequence(s, cls);
+    gt_sequence_.resize(gt_.size());
+    for (const Frame& f : frames_)
+      std::fill(gt_sequence_.begin() + f.gt_begin, gt_sequence_.begin() + f.gt_end, f.sequence);
     traj_boxes_.resize(gt_.size());
     traj_offsets_.assign(n_traj_ + 1, 0);
     for (const GtBox& g : gt_) ++traj_offsets_[g.traj + 1];
@@ -87,6 +94,9 @@ class Evaluator {
   }
 
   bool has_tracks() const { return tracker_trajectories_ > 0; }
+
+  /// Where the next passes record each error they count (nullptr: nowhere).
+  void record_errors(std::vector<ErrorEvent>* events) { events_ = events; }
 
   /// One pass at `threshold`; appends the TPs' confidences to `scores` when given.
   ClearMetrics run(double threshold, double recall_point, std::vector<double>* scores) {
@@ -135,6 +145,7 @@ class Evaluator {
           ++ignored_fn;
         }
       }
+      if (events_ != nullptr) record_frame_errors(f, threshold);
       m.TP += matched;
       m.ITP += ignored_tp;
       m.FN += n_gt - matched - ignored_fn;
@@ -184,6 +195,32 @@ class Evaluator {
 
   bool active(int trk_box, double threshold) const { return !(confidence_[trk_[trk_box].track] < threshold); }
 
+  void record(ErrorKind kind, const Frame& f, const io::KittiObject& row) const {
+    events_->push_back({kind, static_cast<std::size_t>(f.sequence), row.frame, row.track_id, row.box, &row});
+  }
+  void record(ErrorKind kind, int gt_box) const {
+    const io::KittiObject& row = *gt_[gt_box].row;
+    events_->push_back({kind, static_cast<std::size_t>(gt_sequence_[gt_box]), row.frame, row.track_id, row.box, &row});
+  }
+
+  /// The frame's false positives and misses, as run() counts them: an active tracker box is a false positive
+  /// unless matched in this pass or ignored (ignorable and never valid); a GT box is a miss unless matched
+  /// or ignorable.
+  void record_frame_errors(const Frame& f, double threshold) {
+    hit_.assign(static_cast<std::size_t>(f.trk_end - f.trk_begin), 0);
+    for (int i = f.gt_begin; i < f.gt_end; ++i) {
+      if (gt_match_[i] >= 0) hit_[static_cast<std::size_t>(match_box_[i] - f.trk_begin)] = 1;
+    }
+    for (int j = f.trk_begin; j < f.trk_end; ++j) {
+      if (!active(j, threshold) || hit_[static_cast<std::size_t>(j - f.trk_begin)]) continue;
+      if (trk_[j].ignorable && !valid_[j]) continue;
+      record(ErrorKind::kFalsePositive, f, *trk_[j].row);
+    }
+    for (int i = f.gt_begin; i < f.gt_end; ++i) {
+      if (gt_match_[i] < 0 && !gt_[i].ignorable) record(ErrorKind::kMiss, f, *gt_[i].row);
+    }
+  }
+
   void add_sequence(const EvalSequence& s, const EvalClass& cls) {
     Sequence seq;
     seq.frame_begin = static_cast<int>(frames_.size());
@@ -229,11 +266,12 @@ class Evaluator {
 
     for (int k = 0; k < s.n_frames; ++k) {
       Frame f;
+      f.sequence = static_cast<int>(sequences_.size());
       f.gt_begin = static_cast<int>(gt_.size());
       for (const io::KittiObject* g : gt[k]) {
         const bool ignorable = g->occluded > o_.max_occlusion || static_cast<int>(g->truncated) > o_.max_truncation ||
                                (!cls.neighbour.empty() && lower(g->type) == cls.neighbour);
-        gt_.push_back({gt_traj.at(g->track_id), ignorable});
+        gt_.push_back({gt_traj.at(g->track_id), ignorable, g});
       }
       f.gt_end = static_cast<int>(gt_.size());
       f.trk_begin = static_cast<int>(trk_.size());
@@ -243,7 +281,7 @@ class Evaluator {
         for (std::size_t d = 0; !ignorable && d < dc[k].size(); ++d) {
           ignorable = overlap_2d(t->bbox_2d, dc[k][d]->bbox_2d, true) > 0.5;
         }
-        trk_.push_back({track_index.at(t->track_id), ignorable});
+        trk_.push_back({track_index.at(t->track_id), ignorable, t});
       }
       f.trk_end = static_cast<int>(trk_.size());
       f.cand_begin = static_cast<int>(cand_.size());
@@ -408,15 +446,24 @@ class Evaluator {
           last_id = -1;
           continue;
         }
-        if (last_id != id(f) && last_id != -1 && id(f) != -1 && id(f - 1) != -1) ++m.IDS;
-        if (f < n - 1 && id(f - 1) != id(f) && last_id != -1 && id(f) != -1 && id(f + 1) != -1) ++m.FRAG;
+        if (last_id != id(f) && last_id != -1 && id(f) != -1 && id(f - 1) != -1) {
+          ++m.IDS;
+          if (events_ != nullptr) record(ErrorKind::kIdSwitch, traj_boxes_[begin + f]);
+        }
+        if (f < n - 1 && id(f - 1) != id(f) && last_id != -1 && id(f) != -1 && id(f + 1) != -1) {
+          ++m.FRAG;
+          if (events_ != nullptr) record(ErrorKind::kFragmentation, traj_boxes_[begin + f]);
+        }
         if (id(f) != -1) {
           ++tracked;
           last_id = id(f);
         }
       }
       f = n - 1;  // the devkit checks the last frame once more after its loop
-      if (n > 1 && id(f - 1) != id(f) && last_id != -1 && id(f) != -1 && !ign(f)) ++m.FRAG;
+      if (n > 1 && id(f - 1) != id(f) && last_id != -1 && id(f) != -1 && !ign(f)) {
+        ++m.FRAG;
+        if (events_ != nullptr) record(ErrorKind::kFragmentation, traj_boxes_[begin + f]);
+      }
       const double ratio = tracked / static_cast<double>(n - n_ign);
       if (ratio > 0.8) {
         ++mt;
@@ -450,6 +497,9 @@ class Evaluator {
   std::vector<double> confidence_;
   std::vector<char> valid_;
   int passes_ = 0;
+  std::vector<ErrorEvent>* events_ = nullptr;
+  std::vector<int> gt_sequence_;  // per GT box: its sequence (for errors found per trajectory)
+  std::vector<char> hit_;
   // per-pass scratch
   std::vector<int> gt_match_, match_box_;
   std::vector<double> match_cost_;
@@ -508,7 +558,15 @@ void validate(const EvalOptions& o) {
   }
 }
 
-ClassResult evaluate_class(const std::vector<EvalSequence>& sequences, const EvalClass& cls, const EvalOptions& o) {
+namespace {
+
+/// evaluate_class's passes; the last one (the best-MOTA threshold, or `final_threshold` when given)
+/// records its errors into `events` when given.
+ClassResult evaluate(const std::vector<EvalSequence>& sequences,
+                     const EvalClass& cls,
+                     const EvalOptions& o,
+                     std::optional<double> final_threshold,
+                     std::vector<ErrorEvent>* events) {
   validate(o);
   for (const EvalSequence& s : sequences) check_type_words(s);
   Evaluator ev(sequences, cls, o);
@@ -517,13 +575,21 @@ ClassResult evaluate_class(const std::vector<EvalSequence>& sequences, const Eva
   r.has_tracks = ev.has_tracks();
   std::vector<double> scores;
   const double first = first_pass_threshold(o);
+  if (events != nullptr) ev.record_errors(events);
   const ClearMetrics all = ev.run(first, 1.0, &scores);
+  ev.record_errors(nullptr);
   r.has_ground_truth = all.gt_objects - all.ignored_gt > 0;
   if (!r.has_ground_truth) {  // nothing to recall: the integral metrics are undefined, the counts stand
     r.best = all;
     r.sAMOTA = r.AMOTA = r.AMOTP = kNaN;
+    if (events != nullptr && final_threshold) {  // another threshold than the one pass asked for
+      events->clear();
+      ev.record_errors(events);
+      r.best = ev.run(*final_threshold, 1.0, nullptr);
+    }
     return r;
   }
+  if (events != nullptr) events->clear();
   double best_mota = 0.0;
   double best_threshold = first;
   double s_sum = 0.0, mota_sum = 0.0, motp_sum = 0.0;
@@ -538,12 +604,29 @@ ClassResult evaluate_class(const std::vector<EvalSequence>& sequences, const Eva
     }
     r.curve.push_back(m);
   }
-  r.best = ev.run(best_threshold, 1.0, nullptr);
+  ev.record_errors(events);
+  r.best = ev.run(final_threshold.value_or(best_threshold), 1.0, nullptr);
   const double k = static_cast<double>(o.recall_points);
   r.sAMOTA = s_sum / k;
   r.AMOTA = mota_sum / k;
   r.AMOTP = motp_sum / k;
   return r;
+}
+
+}  // namespace
+
+ClassResult evaluate_class(const std::vector<EvalSequence>& sequences, const EvalClass& cls, const EvalOptions& o) {
+  return evaluate(sequences, cls, o, std::nullopt, nullptr);
+}
+
+LocatedErrors locate_errors(const std::vector<EvalSequence>& sequences,
+                            const EvalClass& cls,
+                            const EvalOptions& options,
+                            std::optional<double> threshold) {
+  LocatedErrors out;
+  const ClassResult r = evaluate(sequences, cls, options, threshold, &out.events);
+  out.metrics = r.best;
+  return out;
 }
 
 void check_type_words(const EvalSequence& s) {

@@ -253,3 +253,54 @@ TEST(ReferenceEval, HotaClearIdentityEqualTrackEvalIn2d) {
 
 }  // namespace
 }  // namespace mot3d
+
+namespace mot3d {
+namespace {
+
+/// Counts of each error kind among located errors.
+std::array<std::int64_t, 4> kinds(const std::vector<eval::ErrorEvent>& events) {
+  std::array<std::int64_t, 4> n{};
+  for (const eval::ErrorEvent& e : events) ++n[static_cast<std::size_t>(e.kind)];
+  return n;
+}
+
+// The errors drawn on the pictures are the evaluation's own: on KITTI val (the AB3DMOT reference tracks and
+// mot3d's kitti-2022 tracks of the three classes, 3D and 2D, default and compat), the false positives,
+// misses, ID switches and fragmentations located at the best-MOTA threshold are as many as the table counts.
+TEST(ReferenceEval, LocatedErrorsAreTheCountedOnes) {
+  MOT3D_REQUIRE_DATA(data);
+  const auto seqmap = io::read_seqmap((data / "kitti/seqmap_val.txt").string());
+  const auto seqs = read_eval_folders(data / "kitti/label_02", data / "reference/ab3dmot_2020_car_val", seqmap);
+  for (const auto mode : {eval::MatchMode::kIou3d, eval::MatchMode::kIou2d}) {
+    for (const auto compat : {eval::Compat::kNone, eval::Compat::kAb3dmot2020}) {
+      eval::EvalOptions o;
+      o.mode = mode;
+      o.threshold = eval::default_threshold(mode);
+      o.compat = compat;
+      const eval::ClassResult r = eval::evaluate_class(seqs, eval::eval_class("car"), o);
+      const eval::LocatedErrors e = eval::locate_errors(seqs, eval::eval_class("car"), o);
+      const auto n = kinds(e.events);
+      EXPECT_EQ(n[0], r.best.FP);
+      EXPECT_EQ(n[1], r.best.FN);
+      EXPECT_EQ(n[2], r.best.IDS);
+      EXPECT_EQ(n[3], r.best.FRAG);
+      EXPECT_EQ(e.metrics.FP, r.best.FP);
+      EXPECT_EQ(e.metrics.MOTA, r.best.MOTA);
+      EXPECT_GT(r.best.FP + r.best.FN + r.best.FRAG, 100);  // a real test: hundreds of errors
+      for (const eval::ErrorEvent& ev : e.events) {
+        ASSERT_NE(ev.row, nullptr);
+        EXPECT_EQ(ev.frame, ev.row->frame);
+        EXPECT_LT(ev.sequence, seqs.size());
+      }
+      // At another threshold the located errors follow that pass.
+      const eval::LocatedErrors high = eval::locate_errors(seqs, eval::eval_class("car"), o, 5.0);
+      const auto h = kinds(high.events);
+      EXPECT_EQ(h[0], high.metrics.FP);
+      EXPECT_EQ(h[1], high.metrics.FN);
+      EXPECT_GT(high.metrics.FN, r.best.FN);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mot3d

@@ -5,6 +5,7 @@
 /// `evaluate_kitti3dmot.py` (which extends the KITTI tracking devkit).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -104,6 +105,35 @@ struct ClassResult {
 [[nodiscard]] ClassResult evaluate_class(const std::vector<EvalSequence>& sequences,
                                          const EvalClass& cls,
                                          const EvalOptions& options);
+
+/// The kinds of error a CLEAR pass counts.
+enum class ErrorKind { kFalsePositive, kMiss, kIdSwitch, kFragmentation };
+
+/// One counted error: a false positive is a tracker row; a miss, an ID switch or a fragmentation is the GT
+/// row of the frame where the devkit's rules count it (the frame a trajectory's match changes or resumes).
+struct ErrorEvent {
+  ErrorKind kind = ErrorKind::kMiss;
+  std::size_t sequence = 0;  ///< index into the sequences evaluated
+  int frame = 0;
+  std::int64_t id = 0;  ///< the row's track ID (tracker or GT)
+  Box3D box;
+  const io::KittiObject* row = nullptr;  ///< the row itself, in the sequences given (valid while they live)
+};
+
+/// The errors of one pass, box by box, and the pass's figures.
+struct LocatedErrors {
+  ClearMetrics metrics;
+  std::vector<ErrorEvent> events;  ///< per kind, as many as metrics counts: FP, FN, IDS, FRAG
+};
+
+/// Where the errors are: the very passes of evaluate_class (its counting code, in its order, so compat
+/// ab3dmot-2020's state carried from pass to pass is the same), the last one at `threshold`, by default the
+/// best-MOTA threshold that evaluate_class reports as `best`, recording every false positive, miss, ID switch
+/// and fragmentation it counts. Throws as evaluate_class does.
+[[nodiscard]] LocatedErrors locate_errors(const std::vector<EvalSequence>& sequences,
+                                          const EvalClass& cls,
+                                          const EvalOptions& options,
+                                          std::optional<double> threshold = std::nullopt);
 
 /// Checks every row's type word (is_known_type; DontCare is not a result type). Throws io::ParseError
 /// naming the file and line of the first bad one. Every protocol calls it on its input.
