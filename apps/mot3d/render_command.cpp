@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -19,7 +20,9 @@ struct RenderArgs {
   std::vector<std::string> sequences, classes;
   int size = 800, trail = 20, fps = 10, threads = 1, max_frames = 0;
   double range = 40.0, behind = 10.0, ahead = 70.0;
-  bool no_video = false, quiet = false;
+  bool no_video = false, quiet = false, no_errors = false;
+  std::string mode = "3d", compat;
+  std::optional<double> threshold, score_threshold;
 };
 
 /// A progress bar on the terminal (standard error, only when it is a terminal).
@@ -54,11 +57,26 @@ int run_render_command(const RenderArgs& a) {
   r.fps = a.fps;
   r.video = !a.no_video;
   r.threads = a.threads;
+  r.errors = !a.no_errors;
+  r.eval.mode = a.mode == "2d"     ? eval::MatchMode::kIou2d
+                : a.mode == "dist" ? eval::MatchMode::kDistance
+                                   : eval::MatchMode::kIou3d;
+  r.eval.threshold = a.threshold.value_or(eval::default_threshold(r.eval.mode));
+  if (a.compat == "ab3dmot-2020") r.eval.compat = eval::Compat::kAb3dmot2020;
+  r.score_threshold = a.score_threshold;
   if (!a.quiet) r.progress = progress_bar;
   const RenderSummary s = run_render(r);
   if (!a.quiet) {
     fmt::print("mot3d render: {} sequences, {} bird's-eye-view frames, {} camera frames, {:.2f} s\n", s.sequences,
                s.frames, s.camera_frames, s.seconds);
+    if (!s.evaluated.empty()) {
+      fmt::print("  errors     FP {}, FN {}, IDS {}, FRAG {} marked\n", s.errors_drawn[0], s.errors_drawn[1],
+                 s.errors_drawn[2], s.errors_drawn[3]);
+      for (const auto& [cls, m] : s.evaluated) {
+        fmt::print("             {}: the evaluation counts FP {}, FN {}, IDS {}, FRAG {} at score threshold {:.4f}\n",
+                   cls, m.FP, m.FN, m.IDS, m.FRAG, m.threshold);
+      }
+    }
     if (s.videos > 0) fmt::print("  videos     {} (OUT/<seq>/bev.mp4)\n", s.videos);
     if (!s.video_note.empty()) fmt::print("  video      {}\n", s.video_note);
     fmt::print("  frames     {}/<seq>/bev/<frame>.png{}\n", a.out,
@@ -109,6 +127,15 @@ Action add_render_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--fps", args->fps, "Video frame rate")->check(CLI::Range(1, 240))->capture_default_str();
   cmd->add_flag("--no-video", args->no_video, "Write the frames only");
+  cmd->add_flag("--no-errors", args->no_errors, "With --gt: do not mark the evaluation's errors");
+  cmd->add_option("--mode", args->mode, "Error marking: the evaluation's matching, 3d, 2d or dist (as mot3d eval)")
+      ->check(CLI::IsMember({"3d", "2d", "dist"}))
+      ->capture_default_str();
+  cmd->add_option("--threshold", args->threshold, "Error marking: the match threshold (default: the mode's)");
+  cmd->add_option("--compat", args->compat, "Error marking: ab3dmot-2020 counts as AB3DMOT's script does")
+      ->check(CLI::IsMember({"ab3dmot-2020"}));
+  cmd->add_option("--score-threshold", args->score_threshold,
+                  "Error marking: drop tracks whose mean score is below this (default: the best-MOTA threshold)");
   cmd->add_option("--threads,-j", args->threads, "Sequences drawn side by side; output is identical for any count")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();

@@ -16,6 +16,7 @@
 #include "mot3d/io/parse_error.hpp"
 #include "mot3d/io/seqmap.hpp"
 #include "mot3d/pipeline/detail/parallel_for.hpp"
+#include "mot3d/pipeline/evaluate_folders.hpp"
 #include "mot3d/render/draw.hpp"
 #include "mot3d/render/video.hpp"
 #include "mot3d/track/presets.hpp"
@@ -35,6 +36,7 @@ std::string lower(std::string_view s) {
 struct SequenceInput {
   std::string name;
   int first = 0, last = -1;  // frames to draw, inclusive
+  int last_seen = -1;        // the last frame with a box (last may stop earlier: max_frames)
   std::map<int, render::FrameScene> frames;
   std::optional<io::KittiCalib> calib;
   fs::path image_dir;
@@ -90,9 +92,51 @@ SequenceInput read_sequence(const RenderRequest& r,
     std::error_code ec;
     if (fs::is_regular_file(file, ec)) s.calib = io::read_kitti_calib(file.string());
   }
+  s.last_seen = s.last;
   if (r.max_frames > 0) s.last = std::min(s.last, s.first + r.max_frames - 1);
   if (r.images) s.image_dir = *r.images / name;
   return s;
+}
+
+/// Marks on each frame the errors the evaluation counts: each class (those asked for, or every evaluable
+/// class in the results) evaluated over the sequences drawn, with eval::locate_errors.
+void add_errors(const RenderRequest& r,
+                const fs::path& results,
+                const std::map<std::string, std::optional<io::SeqmapEntry>>& wanted,
+                std::vector<SequenceInput>& inputs,
+                RenderSummary& summary) {
+  eval::validate(r.eval);
+  std::optional<std::vector<io::SeqmapEntry>> seqmap;
+  if (r.seqmap) {
+    seqmap.emplace();
+    for (const auto& [name, range] : wanted) seqmap->push_back(*range);
+  } else {
+    seqmap.emplace();  // as `mot3d eval` without a seqmap: every frame up to the last one seen
+    for (const SequenceInput& s : inputs) seqmap->push_back({s.name, 0, std::max(s.last_seen, 0) + 1});
+  }
+  const std::vector<eval::EvalSequence> seqs = read_eval_folders(*r.gt, results, seqmap);
+  std::vector<std::string> names = r.classes;
+  if (names.empty()) {
+    std::set<std::string> present;
+    for (const eval::EvalSequence& s : seqs) {
+      for (const io::KittiObject& o : s.tracks) present.insert(lower(o.type));
+    }
+    for (const std::string_view c : eval::eval_class_names()) {
+      if (present.contains(eval::eval_class(c).type)) names.emplace_back(c);
+    }
+  }
+  std::map<std::string, std::size_t> input_of;
+  for (std::size_t i = 0; i < inputs.size(); ++i) input_of[inputs[i].name] = i;
+  for (const std::string& name : names) {
+    const eval::EvalClass cls = eval::eval_class(name);
+    const eval::LocatedErrors located = eval::locate_errors(seqs, cls, r.eval, r.score_threshold);
+    summary.evaluated.emplace_back(cls.name, located.metrics);
+    for (const eval::ErrorEvent& e : located.events) {
+      SequenceInput& in = inputs[input_of.at(seqs[e.sequence].name)];
+      if (e.frame < in.first || e.frame > in.last) continue;
+      in.frames[e.frame].errors.push_back({static_cast<render::ErrorMark>(e.kind), e.box, e.id});
+    }
+  }
 }
 
 }  // namespace
@@ -145,6 +189,8 @@ RenderSummary run_render(const RenderRequest& r) {
 
   RenderSummary summary;
   summary.sequences = inputs.size();
+  const bool mark_errors = r.gt && r.errors;
+  if (mark_errors) add_errors(r, res, wanted, inputs, summary);
   std::size_t total = 0;
   for (const SequenceInput& s : inputs) total += static_cast<std::size_t>(std::max(0, s.last - s.first + 1));
   std::optional<fs::path> ffmpeg;
@@ -169,17 +215,21 @@ RenderSummary run_render(const RenderRequest& r) {
       fs::create_directories(dir / "bev");
       render::Trails trails(r.trail);
       std::size_t cameras = 0;
+      std::array<std::int64_t, 4> drawn{};
       for (int frame = s.first; frame <= s.last; ++frame) {
         const auto it = s.frames.find(frame);
         render::FrameScene scene = it != s.frames.end() ? it->second : render::FrameScene{};
         scene.frame = frame;
         trails.add(scene);
-        bev.draw(scene, trails, {}, canvas);
+        render::Layers layers;
+        layers.errors = mark_errors;
+        for (const render::SceneError& e : scene.errors) ++drawn[static_cast<std::size_t>(e.kind)];
+        bev.draw(scene, trails, layers, canvas);
         canvas.write_png(dir / "bev" / fmt::format("{:06d}.png", frame));
         const fs::path image = s.image_dir / fmt::format("{:06d}.png", frame);
         if (s.calib && fs::is_regular_file(image)) {
           render::Canvas camera = render::Canvas::from_png(image);
-          render::draw_camera(camera, s.calib->P2, scene);
+          render::draw_camera(camera, s.calib->P2, scene, layers);
           fs::create_directories(dir / "camera");
           fs::create_directories(dir / "combined");
           camera.write_png(dir / "camera" / fmt::format("{:06d}.png", frame));
@@ -191,7 +241,7 @@ RenderSummary run_render(const RenderRequest& r) {
                 1, static_cast<int>(std::lround(static_cast<double>(r.view.width) * v.height / r.view.height)));
             side.emplace(v);
           }
-          const render::Canvas beside = side->draw(scene, trails);
+          const render::Canvas beside = side->draw(scene, trails, layers);
           render::Canvas both(camera.width() + beside.width(), camera.height());
           both.paste(camera, 0, 0);
           both.paste(beside, camera.width(), 0);
@@ -211,6 +261,7 @@ RenderSummary run_render(const RenderRequest& r) {
       summary.frames += static_cast<std::size_t>(std::max(0, s.last - s.first + 1));
       summary.camera_frames += cameras;
       summary.videos += made;
+      for (std::size_t k = 0; k < 4; ++k) summary.errors_drawn[k] += drawn[k];
     };
   });
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -97,7 +97,85 @@ void draw_grid(cairo_t* cr, const BevView& v) {
   cairo_show_text(cr, "bird's-eye view, 10 m grid");
 }
 
+/// The four error marks with this frame's count of each, in a box at the top left.
+void legend(cairo_t* cr, const FrameScene& scene) {
+  std::array<int, 4> n{};
+  for (const SceneError& e : scene.errors) ++n[static_cast<std::size_t>(e.kind)];
+  set_font(cr, 12, true);
+  const double x0 = 8, y0 = 8, row = 17, w = 118;
+  cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+  cairo_rectangle(cr, x0, y0, w, 4 * row + 8);
+  cairo_fill(cr);
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto kind = static_cast<ErrorMark>(k);
+    const double y = y0 + 4 + row * static_cast<double>(k);
+    set_colour(cr, error_colour(kind));
+    cairo_rectangle(cr, x0 + 6, y + 3, 12, 10);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0.12, 0.14, 0.16);
+    cairo_move_to(cr, x0 + 24, y + 13);
+    cairo_show_text(cr, fmt::format("{} {}", error_name(kind), n[k]).c_str());
+  }
+}
+
+/// A mark centred on (x, y), `r` pixels across: an X for a false positive, a ring for a miss... as the legend.
+void error_glyph(cairo_t* cr, ErrorMark kind, double x, double y, double r) {
+  set_colour(cr, error_colour(kind));
+  cairo_set_line_width(cr, 2.5);
+  switch (kind) {
+    case ErrorMark::kFalsePositive:
+      cairo_move_to(cr, x - r, y - r);
+      cairo_line_to(cr, x + r, y + r);
+      cairo_move_to(cr, x + r, y - r);
+      cairo_line_to(cr, x - r, y + r);
+      break;
+    case ErrorMark::kMiss:
+      cairo_new_sub_path(cr);
+      cairo_arc(cr, x, y, r, 0, 2 * std::numbers::pi);
+      break;
+    case ErrorMark::kIdSwitch:  // two arrows swapping: a square rotated, with its centre crossed
+      cairo_rectangle(cr, x - r, y - r, 2 * r, 2 * r);
+      break;
+    case ErrorMark::kFragmentation:
+      cairo_move_to(cr, x, y - r);
+      cairo_line_to(cr, x + r, y);
+      cairo_line_to(cr, x, y + r);
+      cairo_line_to(cr, x - r, y);
+      cairo_close_path(cr);
+      break;
+  }
+  cairo_stroke(cr);
+}
+
 }  // namespace
+
+unsigned error_colour(ErrorMark kind) noexcept {
+  switch (kind) {
+    case ErrorMark::kFalsePositive:
+      return 0xE0242F;
+    case ErrorMark::kMiss:
+      return 0xF08C00;
+    case ErrorMark::kIdSwitch:
+      return 0xC2187E;
+    case ErrorMark::kFragmentation:
+      return 0x1565C0;
+  }
+  return 0;
+}
+
+const char* error_name(ErrorMark kind) noexcept {
+  switch (kind) {
+    case ErrorMark::kFalsePositive:
+      return "FP";
+    case ErrorMark::kMiss:
+      return "FN";
+    case ErrorMark::kIdSwitch:
+      return "IDS";
+    case ErrorMark::kFragmentation:
+      return "FRAG";
+  }
+  return "";
+}
 
 unsigned colour_of(std::int64_t id) noexcept {
   // Hue by the golden angle; saturation and value alternate a little so neighbours differ in more than hue.
@@ -223,6 +301,17 @@ void BevRenderer::draw(const FrameScene& scene, const Trails& trails, const Laye
       tag(cr, fmt::format("{}", t.id), centre.x() + 6, centre.y() - 6, c, view_.width, view_.height);
     }
   }
+  if (layers.errors && !scene.errors.empty()) {
+    for (const SceneError& e : scene.errors) {
+      footprint(cr, view_, e.box);
+      set_colour(cr, error_colour(e.kind));
+      cairo_set_line_width(cr, 3.0);
+      cairo_stroke(cr);
+      const Eigen::Vector2d c = view_.to_pixel(e.box.x, e.box.z);
+      error_glyph(cr, e.kind, c.x(), c.y(), std::max(7.0, 0.5 * e.box.l * view_.scale() + 4.0));
+    }
+  }
+  if (layers.errors) legend(cr, scene);
   cairo_restore(cr);
 }
 
@@ -286,6 +375,26 @@ void draw_camera(Canvas& image, const Eigen::Matrix<double, 3, 4>& P, const Fram
       }
       tag(cr, t.label.empty() ? fmt::format("{}", t.id) : t.label, left, top - 2, c, w, h);
     }
+  }
+  if (layers.errors) {
+    for (const SceneError& e : scene.errors) {
+      set_colour(cr, error_colour(e.kind));
+      cairo_set_line_width(cr, 3.5);
+      const int n = stroke_box(e.box);
+      cairo_stroke(cr);
+      if (n == 0) continue;
+      // The mark at the centre of the box's seen edges, sized by their extent.
+      Eigen::Vector2d lo(w, h), hi(0, 0);
+      for (int i = 0; i < n; ++i) {
+        for (const Eigen::Vector2d& p : {seg[static_cast<std::size_t>(i)].a, seg[static_cast<std::size_t>(i)].b}) {
+          lo = lo.cwiseMin(p);
+          hi = hi.cwiseMax(p);
+        }
+      }
+      const Eigen::Vector2d mid = 0.5 * (lo + hi);
+      error_glyph(cr, e.kind, mid.x(), mid.y(), std::clamp(0.2 * (hi - lo).minCoeff(), 6.0, 30.0));
+    }
+    legend(cr, scene);
   }
   cairo_restore(cr);
 }

@@ -226,3 +226,52 @@ TEST(Video, EncodesNumberedFramesIntoAnMp4WhenFfmpegIsInstalled) {
 
 }  // namespace
 }  // namespace mot3d::render
+
+namespace mot3d::render {
+namespace {
+
+// The errors on the pictures are mot3d eval's: on KITTI val Car (AB3DMOT's reference tracks), every frame
+// drawn, the false positives, misses, ID switches and fragmentations marked sum to the evaluation's counts
+// at its best-MOTA threshold, by default and in compat ab3dmot-2020, 3D and 2D.
+TEST(Render, ErrorsMarkedSumToTheEvaluationsCountsOnKittiValCar) {
+  MOT3D_REQUIRE_DATA(data);
+  TempDir dir;
+  RenderRequest r;
+  r.results = data / "reference/ab3dmot_2020_car_val";
+  r.gt = data / "kitti/label_02";
+  r.seqmap = data / "kitti/seqmap_val.txt";
+#ifndef NDEBUG
+  r.sequences = {"0006", "0019"};  // the sanitizer build runs far slower: two sequences (their counts all the same)
+#endif
+  r.classes = {"Car"};
+  r.video = false;
+  r.trail = 0;
+  r.view.width = r.view.height = 100;
+  r.threads = 2;
+  for (const auto mode : {eval::MatchMode::kIou3d, eval::MatchMode::kIou2d}) {
+    for (const auto compat : {eval::Compat::kNone, eval::Compat::kAb3dmot2020}) {
+      r.eval.mode = mode;
+      r.eval.threshold = eval::default_threshold(mode);
+      r.eval.compat = compat;
+      r.out = dir / fmt::format("out{}{}", static_cast<int>(mode), static_cast<int>(compat));
+      const RenderSummary s = run_render(r);
+      ASSERT_EQ(s.evaluated.size(), 1u);
+      const eval::ClearMetrics& m = s.evaluated.front().second;
+      EXPECT_EQ(s.errors_drawn[0], m.FP);
+      EXPECT_EQ(s.errors_drawn[1], m.FN);
+      EXPECT_EQ(s.errors_drawn[2], m.IDS);
+      EXPECT_EQ(s.errors_drawn[3], m.FRAG);
+      EXPECT_GT(m.FP + m.FN, 10);
+#ifdef NDEBUG
+      if (mode == eval::MatchMode::kIou3d && compat == eval::Compat::kNone) {  // the table's own figures
+        EXPECT_EQ(m.FP, 367);
+        EXPECT_EQ(m.FN, 738);
+        EXPECT_EQ(m.FRAG, 15);
+      }
+#endif
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mot3d::render

@@ -3,12 +3,15 @@
 /// `mot3d render`: tracking results drawn frame by frame, in bird's-eye view always and on the camera image
 /// where there is one, as PNG frames and a video.
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "mot3d/eval/kitti_eval.hpp"
 #include "mot3d/render/projection.hpp"
 
 namespace mot3d {
@@ -28,7 +31,12 @@ struct RenderRequest {
   int trail = 20;                                   ///< frames of each track's trail
   int fps = 10;                                     ///< video frame rate
   bool video = true;                                ///< encode OUT/<seq>/bev.mp4 when ffmpeg is installed
-  int threads = 1;                                  ///< sequences drawn side by side
+  /// With `gt`: mark the errors `mot3d eval` counts (eval::locate_errors, these options) at `score_threshold`,
+  /// by default each class's best-MOTA threshold, as the evaluation table reports.
+  bool errors = true;
+  eval::EvalOptions eval;
+  std::optional<double> score_threshold;
+  int threads = 1;  ///< sequences drawn side by side
   /// Called after each frame drawn (frames done, frames in all), from the drawing threads, serialised.
   std::function<void(std::size_t, std::size_t)> progress;
 };
@@ -39,6 +47,10 @@ struct RenderSummary {
   std::size_t camera_frames = 0;  ///< camera (and side-by-side) frames written
   std::size_t videos = 0;
   std::string video_note;  ///< why no video was made, when none was (empty otherwise)
+  /// Errors marked on the frames drawn, by kind (FP, FN, IDS, FRAG), and per class the evaluation's own
+  /// counts over the same sequences (equal when every frame is drawn).
+  std::array<std::int64_t, 4> errors_drawn{};
+  std::vector<std::pair<std::string, eval::ClearMetrics>> evaluated;
   double seconds = 0.0;
 };
 

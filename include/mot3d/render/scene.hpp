@@ -21,12 +21,22 @@ struct SceneBox {
   std::string label;
 };
 
+/// An error the evaluation counted in this frame (see eval::locate_errors): a false positive marks a
+/// track's box; a miss, an ID switch and a fragmentation mark the ground-truth box.
+enum class ErrorMark { kFalsePositive, kMiss, kIdSwitch, kFragmentation };
+struct SceneError {
+  ErrorMark kind = ErrorMark::kMiss;
+  Box3D box;
+  std::int64_t id = -1;
+};
+
 /// One frame: the boxes of each layer (KITTI rectified camera frame).
 struct FrameScene {
   int frame = 0;
   std::vector<SceneBox> tracks;
   std::vector<SceneBox> detections;
   std::vector<SceneBox> ground_truth;
+  std::vector<SceneError> errors;
 };
 
 /// Which layers a picture shows.
@@ -35,7 +45,13 @@ struct Layers {
   bool detections = true;
   bool ground_truth = true;
   bool trails = true;
+  bool errors = true;
 };
+
+/// The colour and short name of each error mark: false positive red "FP", miss orange "FN", ID switch
+/// magenta "IDS", fragmentation blue "FRAG".
+[[nodiscard]] unsigned error_colour(ErrorMark kind) noexcept;
+[[nodiscard]] const char* error_name(ErrorMark kind) noexcept;
 
 /// Each track's centre (x, z) in the last `length` frames it was reported, oldest first: the trails of the
 /// bird's-eye view. A track not reported for `length` frames is forgotten.
