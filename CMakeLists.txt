@@ -78,6 +78,7 @@ add_library(mot3d
   src/pipeline/eval_run.cpp
   src/report/eval_report.cpp
   src/report/plot.cpp
+  src/report/viewer.cpp
   src/render/projection.cpp
   src/render/canvas.cpp
   src/render/draw.cpp
@@ -85,6 +86,11 @@ add_library(mot3d
   src/pipeline/render_run.cpp
 )
 add_library(mot3d::mot3d ALIAS mot3d)
+# The viewer page is written as an HTML file and compiled in as a string.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/src/report/viewer_page.html MOT3D_VIEWER_HTML)
+configure_file(src/report/viewer_page.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/viewer_page.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/report/viewer_page.html)
+target_include_directories(mot3d PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_features(mot3d PUBLIC cxx_std_20)
 set_target_properties(mot3d PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
 target_include_directories(mot3d PUBLIC

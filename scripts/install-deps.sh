@@ -10,6 +10,7 @@ packages=(
   python3-pip python3-setuptools python3-wheel
   clang-format
   ffmpeg
+  chromium nodejs
 )
 
 missing=()

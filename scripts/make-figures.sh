@@ -19,3 +19,5 @@ ffmpeg -nostdin -y -loglevel error -i "$c/000012.png" -i "$c/000017.png" -i "$c/
 "$build/mot3d" demo --out "$tmp/demo" > /dev/null
 cp "$tmp/demo/render/0000/bev/000060.png" docs/bev_demo.png
 echo "make-figures: docs/fig4_kitti_test_0003.jpg docs/bev_demo.png"
+# The report's frame viewer, as the browser test sees it (needs chromium and npm ci --prefix tests/browser).
+node tests/browser/viewer_test.mjs "$build/mot3d" docs/viewer.png > /dev/null && echo "make-figures: docs/viewer.png"

@@ -23,7 +23,8 @@ mot3d_test(track_test support/alloc_counter.cpp track/tracker_test.cpp track/pre
            track/sparse_association_test.cpp)
 mot3d_test(io_test io/detections_test.cpp io/kitti_tracking_test.cpp io/seqmap_test.cpp io/config_yaml_test.cpp
            io/atomic_file_test.cpp)
-mot3d_test(eval_test eval/hota_test.cpp eval/nuscenes_protocol_test.cpp eval/kitti_eval_test.cpp eval/reference_eval_test.cpp report/eval_report_test.cpp)
+mot3d_test(eval_test eval/hota_test.cpp eval/nuscenes_protocol_test.cpp eval/kitti_eval_test.cpp eval/reference_eval_test.cpp report/eval_report_test.cpp
+           report/viewer_test.cpp)
 mot3d_test(pipeline_test pipeline/track_sequences_test.cpp pipeline/parallel_for_test.cpp pipeline/reference_test.cpp
            sim/scenario_test.cpp)
 mot3d_test(render_test render/render_test.cpp)
@@ -47,4 +48,15 @@ endif()
 if(NOT MOT3D_SANITIZERS)
   add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_SOURCE_DIR})
   set_tests_properties(install_consumer PROPERTIES TIMEOUT 900)
+endif()
+
+# The report's frame viewer in Debian's chromium, driven by playwright-core from npm (scripts/test.sh installs
+# it from tests/browser/package-lock.json). Skipped (77) without them, except under CI=true.
+find_program(MOT3D_NODE node)
+if(TARGET mot3d_cli AND MOT3D_NODE)
+  add_test(NAME viewer_browser_test
+           COMMAND ${MOT3D_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/viewer_test.mjs $<TARGET_FILE:mot3d_cli>)
+  set_tests_properties(viewer_browser_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+elseif(TARGET mot3d_cli AND "$ENV{CI}" STREQUAL "true")
+  message(FATAL_ERROR "node is missing: the browser test cannot run (scripts/install-deps.sh installs nodejs)")
 endif()

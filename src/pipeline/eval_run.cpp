@@ -91,6 +91,12 @@ EvalRun run_evaluation(const EvalRequest& request) {
       run.kitti.push_back(eval::evaluate_all(seqs, c, run.plan.kitti, per_sequence));
     }
   }
+  if (request.report && run.plan.protocol == EvalProtocol::kKitti) {
+    // The viewer pages: every error of the table, located by the same counting code.
+    std::vector<eval::LocatedErrors> errors;
+    for (const eval::EvalClass& c : run.plan.classes) errors.push_back(eval::locate_errors(seqs, c, run.plan.kitti));
+    run.views = report::build_views(seqs, run.plan.classes, errors);
+  }
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return run;
 }
@@ -110,8 +116,11 @@ void write_eval_outputs(const EvalRequest& r, const EvalRun& run) {
   if (run.plan.protocol == EvalProtocol::kNuscenes) return;  // plan_evaluation refused the other outputs
   if (r.curves) io::write_file_atomic(*r.curves, report::curves_csv(run.kitti));
   if (r.plots) report::plot_curves(run.kitti, *r.plots);
-  if (r.report)
-    report::html_report(run.kitti, run.plan.kitti, *r.report, "mot3d evaluation: " + r.results_dir.string());
+  if (r.report) {
+    const std::string title = "mot3d evaluation: " + r.results_dir.string();
+    const std::vector<std::string> pages = report::write_viewer_pages(run.views, *r.report, title);
+    report::html_report(run.kitti, run.plan.kitti, *r.report, title, pages);
+  }
   if (r.ab3dmot_report) {
     std::vector<eval::ClassResult> classes;
     for (const auto& e : run.kitti) classes.push_back(e.kitti);

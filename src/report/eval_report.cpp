@@ -568,7 +568,8 @@ const char* kTableHead =
 void html_report(const std::vector<eval::ClassEvaluation>& results,
                  const eval::EvalOptions& options,
                  const std::filesystem::path& dir,
-                 const std::string& title) {
+                 const std::string& title,
+                 const std::vector<std::string>& viewer_pages) {
   const std::vector<std::filesystem::path> plots = plot_curves(results, dir);
   fmt::memory_buffer out;
   auto o = std::back_inserter(out);
@@ -612,6 +613,17 @@ LocA, IDF1 and MOTA<sub>all</sub> (every box, no score threshold) follow TrackEv
         averaged.empty() ? "no class (none has ground truth)" : escape(fmt::format("{}", fmt::join(averaged, ", "))));
   }
   fmt::format_to(o, "<p class=\"note\">n/a: undefined for the data (no ground truth, or no true positive).</p>\n");
+  if (!viewer_pages.empty()) {
+    fmt::format_to(
+        o,
+        "<h2>Frames</h2>\n<p>Step through each sequence in bird's-eye view, with every false positive, "
+        "miss, ID switch and fragmentation the table counts marked on its frame:</p>\n<p class=\"viewers\">");
+    for (const std::string& p : viewer_pages) {
+      const std::string name = std::filesystem::path(p).stem().string();
+      fmt::format_to(o, "<a href=\"{}\">{}</a> ", escape(p), escape(name));
+    }
+    fmt::format_to(o, "</p>\n");
+  }
   for (const eval::ClassEvaluation& e : results) {
     fmt::format_to(o, "<h2>{}</h2>\n<table>\n{}", escape(e.kitti.cls.name), kTableHead);
     for (std::size_t k = 0; k < e.families.per_sequence.size() && k < e.kitti_per_sequence.size(); ++k) {

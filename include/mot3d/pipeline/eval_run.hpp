@@ -12,6 +12,7 @@
 
 #include "mot3d/eval/evaluation.hpp"
 #include "mot3d/eval/nuscenes_protocol.hpp"
+#include "mot3d/report/viewer.hpp"
 
 namespace mot3d {
 
@@ -56,6 +57,7 @@ struct EvalRun {
   double seconds = 0.0;  ///< reading and evaluating, wall time
   std::vector<eval::ClassEvaluation> kitti;
   std::vector<eval::NuscenesResult> nuscenes;
+  std::vector<report::SequenceView> views;  ///< with a report (kitti): each sequence's frames and located errors
 };
 
 /// Plans (see plan_evaluation), reads the folders (pipeline/evaluate_folders.hpp: io::ParseError for bad

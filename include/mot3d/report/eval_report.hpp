@@ -54,7 +54,8 @@ std::vector<std::filesystem::path> plot_curves(const std::vector<eval::ClassEval
 void html_report(const std::vector<eval::ClassEvaluation>& results,
                  const eval::EvalOptions& options,
                  const std::filesystem::path& dir,
-                 const std::string& title);
+                 const std::string& title,
+                 const std::vector<std::string>& viewer_pages = {});
 
 /// The nuScenes-style figures: a line per class (AMOTA, AMOTP in metres, and MOTA, MOTAR, MOTP, recall,
 /// IDS, FP, FN at the best-MOTA point).
