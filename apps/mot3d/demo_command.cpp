@@ -82,6 +82,7 @@ int run_demo(DemoArgs a) {
   eval.json = fs::path(a.out) / "eval.json";
   eval.curves = fs::path(a.out) / "curves.csv";
   eval.report = fs::path(a.out) / "report";
+  eval.detections = fs::path(a.out) / "detection";  // a layer of the report's frame viewer
   const EvalRun run = run_evaluation(eval);
   write_eval_outputs(eval, run);
   fmt::print(

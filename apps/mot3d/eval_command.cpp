@@ -16,7 +16,7 @@ struct EvalArgs {
   std::string mode = "3d";
   double threshold = 0.0;
   std::string compat, protocol = "kitti";
-  std::string json, curves, plots, ab3dmot_text, report;
+  std::string json, curves, plots, ab3dmot_text, report, detections;
   bool verbose = false, per_sequence = false, quiet = false;
   // The options whose presence matters (given at all, whatever the value).
   CLI::Option *mode_opt = nullptr, *threshold_opt = nullptr, *compat_opt = nullptr;
@@ -42,6 +42,7 @@ EvalRequest request_of(const EvalArgs& a) {
   r.curves = path_if(a.curves);
   r.plots = path_if(a.plots);
   r.report = path_if(a.report);
+  r.detections = path_if(a.detections);
   r.ab3dmot_report = path_if(a.ab3dmot_text);
   return r;
 }
@@ -102,7 +103,11 @@ Action add_eval_command(CLI::App& app) {
   cmd->add_option("--curves", a->curves, "Write each recall point's figures and the HOTA-alpha curves as CSV");
   cmd->add_option("--plots", a->plots, "Draw the recall and HOTA curves as PNG files into this folder");
   cmd->add_option("--ab3dmot-report", a->ab3dmot_text, "Write AB3DMOT's own printout layout to this file");
-  cmd->add_option("--report", a->report, "Write an HTML report (index.html and its PNG plots) into this folder");
+  cmd->add_option("--report", a->report,
+                  "Write an HTML report (index.html, its PNG plots, and a frame viewer a sequence) into this folder");
+  cmd->add_option("--detections", a->detections,
+                  "With --report: AB3DMOT detection files <seq>.txt, a layer of the frame viewer (not evaluated)")
+      ->check(CLI::ExistingDirectory);
   cmd->add_flag("--per-sequence", a->per_sequence, "Break every metric down per sequence, in the table and the JSON");
   cmd->add_option("--protocol", a->protocol,
                   "kitti (the paper's sAMOTA/AMOTA/AMOTP, HOTA, IDF1) or nuscenes (nuScenes-style AMOTA/AMOTP: "

@@ -64,6 +64,8 @@ EvalPlan plan_evaluation(const EvalRequest& r) {
     }
     return plan;
   }
+  if (r.detections && !r.report)
+    throw std::invalid_argument("--detections is a layer of the report's viewer: give --report too");
   plan.kitti.mode = parse_mode(r.mode.value_or("3d"));
   plan.kitti.threshold = r.threshold.value_or(eval::default_threshold(plan.kitti.mode));
   if (r.compat) {
@@ -96,6 +98,7 @@ EvalRun run_evaluation(const EvalRequest& request) {
     std::vector<eval::LocatedErrors> errors;
     for (const eval::EvalClass& c : run.plan.classes) errors.push_back(eval::locate_errors(seqs, c, run.plan.kitti));
     run.views = report::build_views(seqs, run.plan.classes, errors);
+    if (request.detections) report::add_detections(run.views, *request.detections, run.plan.classes);
   }
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return run;

@@ -580,7 +580,7 @@ void html_report(const std::vector<eval::ClassEvaluation>& results,
 <html lang="en"><head><meta charset="utf-8"><title>{0}</title>
 <style>
 body {{ font: 16px/1.55 system-ui, -apple-system, "Segoe UI", Roboto, "Helvetica Neue", Arial, sans-serif;
-  color: #1f2328; background: #fff; max-width: 68rem; margin: 0 auto; padding: 2.5rem 2rem 4rem; }}
+  color: #1f2328; background: #fff; max-width: 80rem; margin: 0 auto; padding: 2.5rem 2rem 4rem; }}
 p {{ max-width: 46rem; }}
 h1 {{ font-size: 1.75rem; line-height: 1.25; margin: 0 0 0.75rem; }}
 h2 {{ font-size: 1.3rem; margin: 2.2rem 0 0.6rem; padding-bottom: 0.25rem; border-bottom: 1px solid #d8dee4; }}

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "mot3d/io/atomic_file.hpp"
+#include "mot3d/io/detections.hpp"
+#include "mot3d/track/presets.hpp"
 #include "viewer_page.hpp"  // generated from viewer_page.html
 
 namespace mot3d::report {
@@ -98,19 +100,46 @@ std::vector<SequenceView> build_views(const std::vector<eval::EvalSequence>& seq
   return views;
 }
 
+void add_detections(std::vector<SequenceView>& views,
+                    const std::filesystem::path& dir,
+                    const std::vector<eval::EvalClass>& classes) {
+  for (SequenceView& v : views) {
+    v.has_detections = true;
+    const std::filesystem::path file = dir / (v.name + ".txt");
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec) || v.frames.empty()) continue;
+    const int first = v.frames.front().frame;
+    for (const io::FrameDetection& d : io::read_ab3dmot_detections(file.string(), kitti_dataset())) {
+      const ObjectClass* c = kitti_dataset().find(d.detection.class_id);
+      const int k = d.frame - first;
+      if (c == nullptr || k < 0 || k >= static_cast<int>(v.frames.size())) continue;
+      const std::string type = lower(c->name);
+      if (std::none_of(classes.begin(), classes.end(), [&](const eval::EvalClass& e) { return e.type == type; }))
+        continue;
+      const Box3D& b = d.detection.box;
+      v.frames[static_cast<std::size_t>(k)].detections.push_back({-1, b.x, b.z, b.l, b.w, b.yaw, std::string(c->name)});
+    }
+  }
+}
+
 std::string viewer_page(const SequenceView& view, const std::string& title, const std::string& index) {
   nlohmann::json frames = nlohmann::json::array();
   const auto row = [](const ViewerBox& b) { return nlohmann::json{b.id, b.x, b.z, b.l, b.w, b.yaw, b.cls}; };
   for (const ViewerFrame& f : view.frames) {
-    nlohmann::json t = nlohmann::json::array(), g = nlohmann::json::array(), e = nlohmann::json::array();
+    nlohmann::json t = nlohmann::json::array(), g = nlohmann::json::array(), e = nlohmann::json::array(),
+                   d = nlohmann::json::array();
     for (const ViewerBox& b : f.tracks) t.push_back(row(b));
     for (const ViewerBox& b : f.ground_truth) g.push_back(row(b));
+    for (const ViewerBox& b : f.detections) d.push_back(row(b));
     for (const ViewerError& x : f.errors) {
       e.push_back({static_cast<int>(x.kind), x.box.id, x.box.x, x.box.z, x.box.l, x.box.w, x.box.yaw});
     }
-    frames.push_back({{"f", f.frame}, {"t", std::move(t)}, {"g", std::move(g)}, {"e", std::move(e)}});
+    frames.push_back(
+        {{"f", f.frame}, {"t", std::move(t)}, {"g", std::move(g)}, {"d", std::move(d)}, {"e", std::move(e)}});
   }
-  std::string data = nlohmann::json{{"sequence", view.name}, {"frames", std::move(frames)}}.dump();
+  std::string data =
+      nlohmann::json{{"sequence", view.name}, {"has_detections", view.has_detections}, {"frames", std::move(frames)}}
+          .dump();
   replace_all(data, "</", "<\\/");  // nothing in the data can close its script element
   std::string page = detail::kViewerPage;
   replace_all(page, "@TITLE@", escape(title));

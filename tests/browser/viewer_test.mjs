@@ -71,6 +71,12 @@ try {
   await page.click("#layer-gt");
   check((await shown("gt")) === gt, "ticking it again shows it again");
 
+  const dets = await shown("detections");
+  check(dets > 0, `the detections layer shows the frame's detections (${dets})`);
+  await page.click("#layer-detections");
+  check((await shown("detections")) === 0 && (await shown("gt")) === gt, "unticking detections hides them alone");
+  await page.click("#layer-detections");
+
   // The timeline: a link to every frame with an error; following one shows that frame and its errors.
   const links = page.locator("#timeline a");
   const n = await links.count();

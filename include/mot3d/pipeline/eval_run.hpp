@@ -34,6 +34,8 @@ struct EvalRequest {
   bool per_sequence = false;          ///< kitti only
   // Outputs (written only when set). The nuScenes protocol writes json only and refuses the others.
   std::optional<std::filesystem::path> json, curves, plots, report, ab3dmot_report;
+  /// AB3DMOT detection files <seq>.txt: a layer of the report's frame viewer (needs report; not evaluated).
+  std::optional<std::filesystem::path> detections;
 };
 
 /// The checked settings of a request.

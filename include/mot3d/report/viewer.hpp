@@ -27,13 +27,14 @@ struct ViewerError {
 
 struct ViewerFrame {
   int frame = 0;
-  std::vector<ViewerBox> tracks, ground_truth;
+  std::vector<ViewerBox> tracks, ground_truth, detections;
   std::vector<ViewerError> errors;
 };
 
 /// One sequence's frames, every frame of its range (empty ones included).
 struct SequenceView {
   std::string name;
+  bool has_detections = false;  ///< the detections layer was given (see add_detections)
   std::vector<ViewerFrame> frames;
 };
 
@@ -42,6 +43,12 @@ struct SequenceView {
 [[nodiscard]] std::vector<SequenceView> build_views(const std::vector<eval::EvalSequence>& sequences,
                                                     const std::vector<eval::EvalClass>& classes,
                                                     const std::vector<eval::LocatedErrors>& errors);
+
+/// Adds each sequence's AB3DMOT detections of the classes (`dir/<seq>.txt`, a missing file is a sequence
+/// without detections) as the viewer's detections layer. io::ParseError for a bad file.
+void add_detections(std::vector<SequenceView>& views,
+                    const std::filesystem::path& dir,
+                    const std::vector<eval::EvalClass>& classes);
 
 /// The viewer page of one sequence (a whole HTML document). `title` heads it; `index` is the link back.
 [[nodiscard]] std::string viewer_page(const SequenceView& view, const std::string& title, const std::string& index);
