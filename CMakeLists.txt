@@ -31,6 +31,7 @@ find_package(nlohmann_json 3.9 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 
 # Warnings and sanitizers for everything this project builds (not for consumers).
 add_library(mot3d_warnings INTERFACE)
@@ -97,7 +98,7 @@ target_include_directories(mot3d PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mot3d PUBLIC Eigen3::Eigen PRIVATE fmt::fmt yaml-cpp Threads::Threads
-                      nlohmann_json::nlohmann_json PkgConfig::CAIRO $<BUILD_INTERFACE:mot3d_warnings>)
+                      nlohmann_json::nlohmann_json PkgConfig::CAIRO PkgConfig::PNG $<BUILD_INTERFACE:mot3d_warnings>)
 
 # ---- the CLI ----------------------------------------------------------------------------------------
 if(MOT3D_BUILD_APPS)

@@ -1,10 +1,13 @@
 #include "mot3d/render/canvas.hpp"
 
+#include <bit>
+#include <csetjmp>
 #include <stdexcept>
 #include <utility>
 
 #include <cairo.h>
 #include <fmt/format.h>
+#include <png.h>
 
 #include "mot3d/io/atomic_file.hpp"
 
@@ -81,16 +84,56 @@ void Canvas::paste(const Canvas& other, double x, double y, double scale) {
   cairo_restore(cr_);
 }
 
+namespace {
+
+void append_png_bytes(png_structp png, png_bytep data, png_size_t length) {
+  static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), length);
+}
+
+/// Encodes `height` rows of cairo RGB24 pixels (32 bits each, B G R x in memory on little-endian machines) as
+/// an 8-bit RGB PNG into `out`. Returns false when libpng fails (it reports through longjmp: nothing with a
+/// destructor may live in this function's frame between setjmp and the end).
+bool encode_rgb24(const unsigned char* pixels, int width, int height, int stride, std::string* out) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  if (png == nullptr) return false;
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_set_write_fn(png, out, append_png_bytes, nullptr);
+  // Speed over size: cairo's own writer used zlib's default level and every filter, 4 times slower; these
+  // pictures are mostly flat colour, which level 1 with the Sub filter still packs well.
+  png_set_compression_level(png, 1);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8, PNG_COLOR_TYPE_RGB,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
+  png_write_info(png, info);
+  if constexpr (std::endian::native == std::endian::little) {
+    png_set_bgr(png);                          // memory order B G R x ...
+    png_set_filler(png, 0, PNG_FILLER_AFTER);  // ... the x byte dropped
+  } else {
+    png_set_filler(png, 0, PNG_FILLER_BEFORE);  // x R G B
+  }
+  for (int y = 0; y < height; ++y) png_write_row(png, pixels + static_cast<std::ptrdiff_t>(y) * stride);
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+
+}  // namespace
+
 std::string Canvas::png() const {
   cairo_surface_flush(surface_);
   std::string out;
-  const auto sink = [](void* closure, const unsigned char* data, unsigned int length) {
-    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
-    return CAIRO_STATUS_SUCCESS;
-  };
-  const cairo_status_t status = cairo_surface_write_to_png_stream(surface_, sink, &out);
-  if (status != CAIRO_STATUS_SUCCESS) {
-    throw std::runtime_error(fmt::format("cannot encode a PNG: {}", cairo_status_to_string(status)));
+  out.reserve(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_) / 4);
+  const unsigned char* data = cairo_image_surface_get_data(surface_);
+  if (cairo_image_surface_get_format(surface_) != CAIRO_FORMAT_RGB24 &&
+      cairo_image_surface_get_format(surface_) != CAIRO_FORMAT_ARGB32) {
+    throw std::runtime_error("cannot encode a PNG: not an RGB picture");
+  }
+  if (!encode_rgb24(data, width_, height_, cairo_image_surface_get_stride(surface_), &out)) {
+    throw std::runtime_error("cannot encode a PNG (libpng failed)");
   }
   return out;
 }
