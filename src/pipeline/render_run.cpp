@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <set>
@@ -94,7 +95,21 @@ SequenceInput read_sequence(const RenderRequest& r,
   }
   s.last_seen = s.last;
   if (r.max_frames > 0) s.last = std::min(s.last, s.first + r.max_frames - 1);
-  if (r.images) s.image_dir = *r.images / name;
+  if (r.images && s.calib) {
+    s.image_dir = *r.images / name;
+    // Every image to be drawn on must at least be a PNG: found now, not after half the frames are written.
+    for (int frame = s.first; frame <= s.last; ++frame) {
+      const fs::path image = s.image_dir / fmt::format("{:06d}.png", frame);
+      std::error_code ec;
+      if (!fs::is_regular_file(image, ec)) continue;
+      std::ifstream in(image, std::ios::binary);
+      char head[8] = {};
+      in.read(head, sizeof head);
+      if (in.gcount() != 8 || std::string_view(head, 8) != std::string_view("\x89PNG\r\n\x1a\n", 8)) {
+        throw io::ParseError(image.string(), 0, 0, "not a PNG image (the camera images must be PNG files)");
+      }
+    }
+  }
   return s;
 }
 

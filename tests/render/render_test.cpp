@@ -190,7 +190,24 @@ TEST(Render, DrawsKittiTestSequence0003InBothViewsDeterministically) {
   for (const char* f : {"bev/000013.png", "camera/000012.png"}) {
     EXPECT_EQ(testing::read_text(dir / "a/0003" / f), testing::read_text(dir / "b/0003" / f)) << f;
   }
+  // A camera image that is not a PNG: named, and refused before anything is drawn.
+  const fs::path images = dir / "images";
+  fs::create_directories(images / "0003");
+  for (const auto& e : fs::directory_iterator(data / "kitti/image_02/testing/0003")) {
+    fs::copy_file(e.path(), images / "0003" / e.path().filename());
+  }
+  write_text(images / "0003/000017.png", "JFIF, not a PNG");
+  r.images = images;
+  r.out = dir / "d";
+  try {
+    (void)run_render(r);
+    ADD_FAILURE() << "a broken image was drawn on";
+  } catch (const io::ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("000017.png: not a PNG image"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "d"));
   // Images without the calib that places boxes in them: refused before anything is drawn.
+  r.images = data / "kitti/image_02/testing";
   r.calib.reset();
   r.out = dir / "c";
   EXPECT_THROW((void)run_render(r), std::invalid_argument);
