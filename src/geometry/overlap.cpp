@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 namespace mot3d {
 namespace {
@@ -73,12 +74,10 @@ bool may_overlap_bev(const Box3D& a, const Box3D& b) noexcept {
   return d2 <= r * r;
 }
 
-double intersection_area_bev(const Box3D& a, const Box3D& b) noexcept {
-  if (a.area_bev() <= 0.0 || b.area_bev() <= 0.0) return 0.0;
-  if (a.x == b.x && a.z == b.z && a.l == b.l && a.w == b.w && a.yaw == b.yaw) return a.area_bev();
-  if (!may_overlap_bev(a, b)) return 0.0;
-  const std::array<PointBev, 4> ca = corners_bev(a);
-  const std::array<PointBev, 4> cb = corners_bev(b);
+namespace {
+
+/// The clipping and the hull, from the corners (the box forms below compute them, the corner forms take them).
+double clipped_area(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept {
   Polygon p0;
   Polygon p1;
   std::copy(ca.begin(), ca.end(), p0.v.begin());
@@ -94,10 +93,30 @@ double intersection_area_bev(const Box3D& a, const Box3D& b) noexcept {
   return std::clamp(area, 0.0, std::min(a.area_bev(), b.area_bev()));
 }
 
-double hull_area_bev(const Box3D& a, const Box3D& b) noexcept {
+/// The early answers of intersection_area_bev, before any corner is needed; nullopt when it must clip.
+std::optional<double> intersection_shortcut(const Box3D& a, const Box3D& b) noexcept {
+  if (a.area_bev() <= 0.0 || b.area_bev() <= 0.0) return 0.0;
+  if (a.x == b.x && a.z == b.z && a.l == b.l && a.w == b.w && a.yaw == b.yaw) return a.area_bev();
+  if (!may_overlap_bev(a, b)) return 0.0;
+  return std::nullopt;
+}
+
+}  // namespace
+
+double intersection_area_bev(const Box3D& a, const Box3D& b) noexcept {
+  if (const std::optional<double> quick = intersection_shortcut(a, b)) return *quick;
+  return clipped_area(a, b, corners_bev(a), corners_bev(b));
+}
+
+double intersection_area_bev(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept {
+  if (const std::optional<double> quick = intersection_shortcut(a, b)) return *quick;
+  return clipped_area(a, b, ca, cb);
+}
+
+double hull_area_bev(const Box3D& a, const Box3D& b) noexcept { return hull_area_bev(corners_bev(a), corners_bev(b)); }
+
+double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept {
   std::array<PointBev, 8> pts;
-  const std::array<PointBev, 4> ca = corners_bev(a);
-  const std::array<PointBev, 4> cb = corners_bev(b);
   std::copy(ca.begin(), ca.end(), pts.begin());
   std::copy(cb.begin(), cb.end(), pts.begin() + 4);
   std::sort(pts.begin(), pts.end(),
@@ -126,33 +145,73 @@ double vertical_span(const Box3D& a, const Box3D& b) noexcept {
   return std::max(a.y_bottom(), b.y_bottom()) - std::min(a.y_top(), b.y_top());
 }
 
-double iou_bev(const Box3D& a, const Box3D& b) noexcept {
-  const double inter = intersection_area_bev(a, b);
+namespace {
+
+// The IoU family from an intersection and a hull taken as callables, so the box forms and the corner forms
+// are one formula each (the same operations in the same order: the same bits).
+template <typename Inter>
+double iou_bev_of(const Box3D& a, const Box3D& b, Inter inter_area) noexcept {
+  const double inter = inter_area();
   const double uni = a.area_bev() + b.area_bev() - inter;
   return uni > 0.0 ? std::clamp(inter / uni, 0.0, 1.0) : 0.0;
 }
 
-double iou_3d(const Box3D& a, const Box3D& b) noexcept {
+template <typename Inter>
+double iou_3d_of(const Box3D& a, const Box3D& b, Inter inter_area) noexcept {
   const double dy = vertical_overlap(a, b);
-  const double inter = dy > 0.0 ? intersection_area_bev(a, b) * dy : 0.0;
+  const double inter = dy > 0.0 ? inter_area() * dy : 0.0;
   const double uni = a.volume() + b.volume() - inter;
   return uni > 0.0 ? std::clamp(inter / uni, 0.0, 1.0) : 0.0;
 }
 
-double giou_bev(const Box3D& a, const Box3D& b) noexcept {
-  const double inter = intersection_area_bev(a, b);
+template <typename Inter, typename Hull>
+double giou_bev_of(const Box3D& a, const Box3D& b, Inter inter_area, Hull hull_area) noexcept {
+  const double inter = inter_area();
   const double uni = a.area_bev() + b.area_bev() - inter;
   const double iou = uni > 0.0 ? std::clamp(inter / uni, 0.0, 1.0) : 0.0;
-  const double hull = hull_not_below(hull_area_bev(a, b), uni);
+  const double hull = hull_not_below(hull_area(), uni);
   return hull > 0.0 ? iou - (hull - uni) / hull : iou;
 }
 
-double giou_3d(const Box3D& a, const Box3D& b) noexcept {
-  const double inter = intersection_area_bev(a, b) * vertical_overlap(a, b);
+template <typename Inter, typename Hull>
+double giou_3d_of(const Box3D& a, const Box3D& b, Inter inter_area, Hull hull_area) noexcept {
+  const double inter = inter_area() * vertical_overlap(a, b);
   const double uni = a.volume() + b.volume() - inter;
   const double iou = uni > 0.0 ? std::clamp(inter / uni, 0.0, 1.0) : 0.0;
-  const double hull = hull_not_below(hull_area_bev(a, b) * vertical_span(a, b), uni);
+  const double hull = hull_not_below(hull_area() * vertical_span(a, b), uni);
   return hull > 0.0 ? iou - (hull - uni) / hull : iou;
+}
+
+}  // namespace
+
+double iou_bev(const Box3D& a, const Box3D& b) noexcept {
+  return iou_bev_of(a, b, [&] { return intersection_area_bev(a, b); });
+}
+double iou_3d(const Box3D& a, const Box3D& b) noexcept {
+  return iou_3d_of(a, b, [&] { return intersection_area_bev(a, b); });
+}
+double giou_bev(const Box3D& a, const Box3D& b) noexcept {
+  return giou_bev_of(
+      a, b, [&] { return intersection_area_bev(a, b); }, [&] { return hull_area_bev(a, b); });
+}
+double giou_3d(const Box3D& a, const Box3D& b) noexcept {
+  return giou_3d_of(
+      a, b, [&] { return intersection_area_bev(a, b); }, [&] { return hull_area_bev(a, b); });
+}
+
+double iou_bev(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept {
+  return iou_bev_of(a, b, [&] { return intersection_area_bev(a, b, ca, cb); });
+}
+double iou_3d(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept {
+  return iou_3d_of(a, b, [&] { return intersection_area_bev(a, b, ca, cb); });
+}
+double giou_bev(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept {
+  return giou_bev_of(
+      a, b, [&] { return intersection_area_bev(a, b, ca, cb); }, [&] { return hull_area_bev(ca, cb); });
+}
+double giou_3d(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept {
+  return giou_3d_of(
+      a, b, [&] { return intersection_area_bev(a, b, ca, cb); }, [&] { return hull_area_bev(ca, cb); });
 }
 
 double centre_distance_3d(const Box3D& a, const Box3D& b) noexcept { return (a.centre() - b.centre()).norm(); }

@@ -160,6 +160,7 @@ class Core {
     }
     ++frame_count_;
     predict_all();
+    prepare_corners(dets);
     if (sparse_applies()) {
       match_sparse(dets);
     } else {
@@ -211,17 +212,32 @@ class Core {
     }
   }
 
-  double affinity(const Box3D& det, std::size_t t) const noexcept {
+  /// Each box's BEV corners, once a frame, for the overlap metrics (the pairs would each recompute them).
+  void prepare_corners(std::span<const Detection> dets) {
+    if (!uses_corners()) return;
+    det_corners_.resize(dets.size());
+    for (std::size_t d = 0; d < dets.size(); ++d) det_corners_[d] = corners_bev(dets[d].box);
+    trk_corners_.resize(tracks_.size());
+    for (std::size_t t = 0; t < tracks_.size(); ++t) trk_corners_[t] = corners_bev(tracks_[t].box);
+  }
+
+  [[nodiscard]] bool uses_corners() const noexcept {
+    return config_.metric == AffinityMetric::kIou3d || config_.metric == AffinityMetric::kGiou3d ||
+           config_.metric == AffinityMetric::kIouBev || config_.metric == AffinityMetric::kGiouBev;
+  }
+
+  /// The affinity of detection d (box `det`) and track t.
+  double affinity(std::size_t d, const Box3D& det, std::size_t t) const noexcept {
     const Box3D& trk = tracks_[t].box;
     switch (config_.metric) {
       case AffinityMetric::kIou3d:
-        return iou_3d(det, trk);
+        return iou_3d(det, trk, det_corners_[d], trk_corners_[t]);
       case AffinityMetric::kGiou3d:
-        return giou_3d(det, trk);
+        return giou_3d(det, trk, det_corners_[d], trk_corners_[t]);
       case AffinityMetric::kIouBev:
-        return iou_bev(det, trk);
+        return iou_bev(det, trk, det_corners_[d], trk_corners_[t]);
       case AffinityMetric::kGiouBev:
-        return giou_bev(det, trk);
+        return giou_bev(det, trk, det_corners_[d], trk_corners_[t]);
       case AffinityMetric::kDist3d:
         return -centre_distance_3d(det, trk);
       case AffinityMetric::kDistBev:
@@ -241,8 +257,8 @@ class Core {
 
   /// The entry (d, t) of the affinity matrix: IoU is exactly 0 for pairs whose footprints cannot touch,
   /// so the polygon work is skipped for them.
-  double matrix_entry(const Box3D& det, std::size_t t) const noexcept {
-    return (is_iou() && !may_overlap_bev(det, tracks_[t].box)) ? 0.0 : affinity(det, t);
+  double matrix_entry(std::size_t d, const Box3D& det, std::size_t t) const noexcept {
+    return (is_iou() && !may_overlap_bev(det, tracks_[t].box)) ? 0.0 : affinity(d, det, t);
   }
 
   void prepare_innovations() {
@@ -263,7 +279,7 @@ class Core {
     for (std::size_t d = 0; d < nd; ++d) {
       const Box3D& det = dets[d].box;
       double* row = affinity_.data() + d * nt;
-      for (std::size_t t = 0; t < nt; ++t) row[t] = matrix_entry(det, t);
+      for (std::size_t t = 0; t < nt; ++t) row[t] = matrix_entry(d, det, t);
     }
   }
 
@@ -403,7 +419,7 @@ class Core {
         const auto t = static_cast<std::size_t>(ti);
         const double dx = det.x - tx_[t], dz = det.z - tz_[t];
         if (!in_gate(det, t, dx * dx + dz * dz)) return;
-        const double a = matrix_entry(det, t);
+        const double a = matrix_entry(d, det, t);
         if (hungarian ? (!iou || a != 0.0) : a >= min_affinity) {
           cand_col_.push_back(ti);
           cand_val_.push_back(a);
@@ -499,7 +515,8 @@ class Core {
     }
 
     [[nodiscard]] double cost(int row, int col) const override {
-      return -core_.matrix_entry(dets_[static_cast<std::size_t>(row)].box, static_cast<std::size_t>(col));
+      const auto d = static_cast<std::size_t>(row);
+      return -core_.matrix_entry(d, dets_[d].box, static_cast<std::size_t>(col));
     }
 
     [[nodiscard]] double pair_bound(int row, int col) const override {
@@ -691,7 +708,7 @@ class Core {
             found = true;
           }
         }
-        if (!found && !is_iou()) a = matrix_entry(dets[d].box, static_cast<std::size_t>(t));
+        if (!found && !is_iou()) a = matrix_entry(d, dets[d].box, static_cast<std::size_t>(t));
         if (a < min_affinity) {
           det_to_trk_[d] = kRejected;
         } else {
@@ -748,9 +765,9 @@ class Core {
     const std::size_t fd = free_dets_.size(), ft = free_trks_.size();
     block_.resize(fd * ft);
     for (std::size_t i = 0; i < fd; ++i) {
-      const Box3D& det = dets[static_cast<std::size_t>(free_dets_[i])].box;
+      const auto d = static_cast<std::size_t>(free_dets_[i]);
       for (std::size_t j = 0; j < ft; ++j)
-        block_[i * ft + j] = matrix_entry(det, static_cast<std::size_t>(free_trks_[j]));
+        block_[i * ft + j] = matrix_entry(d, dets[d].box, static_cast<std::size_t>(free_trks_[j]));
     }
     block_pick_.resize(fd);
     greedy_assignment({block_.data(), static_cast<int>(fd), static_cast<int>(ft)}, /*maximize=*/true, block_pick_,
@@ -834,6 +851,7 @@ class Core {
   typename Filter::Transition transition_;  // model_'s F and Q, their structure found once
   typename Filter::Sensor sensor_;          // model_'s H and R
   GainMemo<Filter> gains_;
+  std::vector<BevCorners> det_corners_, trk_corners_;  // this frame's, for the overlap metrics
   std::int64_t next_id_;
   int frame_count_ = 0;
   std::vector<Track> tracks_;    // oldest first

@@ -1,6 +1,8 @@
 #include "mot3d/geometry/overlap.hpp"
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <random>
 
@@ -208,6 +210,27 @@ TEST(Overlap, FootprintPreTestIsTheCircumcircleTestExactly) {
     b.x = a.x + d * std::cos(angle);
     b.z = a.z + d * std::sin(angle);
     ASSERT_EQ(may_overlap_bev(a, b), circles_meet(a, b)) << "trial " << trial;
+  }
+}
+
+// The forms taking precomputed corners (the tracker's) return the box forms' values bit for bit: random
+// pairs near and far, identical, rotated copies and zero-sized boxes.
+TEST(OverlapProperties, CornerFormsEqualTheBoxFormsBitForBit) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> pos(-6, 6), size(0, 5), yaw(-4, 4), y(-1, 1);
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  for (int k = 0; k < 100000; ++k) {
+    Box3D a{pos(rng), y(rng), pos(rng), yaw(rng), size(rng), size(rng), size(rng)};
+    Box3D b = k % 7 == 0 ? a : Box3D{pos(rng), y(rng), pos(rng), yaw(rng), size(rng), size(rng), size(rng)};
+    if (k % 11 == 0) b.yaw = a.yaw + std::numbers::pi / 2;
+    if (k % 13 == 0) a.l = 0;
+    const BevCorners ca = corners_bev(a), cb = corners_bev(b);
+    ASSERT_EQ(bits(intersection_area_bev(a, b, ca, cb)), bits(intersection_area_bev(a, b))) << k;
+    ASSERT_EQ(bits(hull_area_bev(ca, cb)), bits(hull_area_bev(a, b))) << k;
+    ASSERT_EQ(bits(iou_bev(a, b, ca, cb)), bits(iou_bev(a, b))) << k;
+    ASSERT_EQ(bits(iou_3d(a, b, ca, cb)), bits(iou_3d(a, b))) << k;
+    ASSERT_EQ(bits(giou_bev(a, b, ca, cb)), bits(giou_bev(a, b))) << k;
+    ASSERT_EQ(bits(giou_3d(a, b, ca, cb)), bits(giou_3d(a, b))) << k;
   }
 }
 

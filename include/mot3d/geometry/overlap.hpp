@@ -5,6 +5,8 @@
 /// boxes (finite fields, non-negative sizes), including identical boxes, shared edges, containment and zero
 /// sizes, and never allocate.
 
+#include <array>
+
 #include "mot3d/geometry/box3d.hpp"
 
 namespace mot3d {
@@ -38,6 +40,21 @@ namespace mot3d {
 /// Generalised 3D IoU as AB3DMOT 2022 defines `giou_3d`: I_3d / U_3d - (C_3d - U_3d) / C_3d, with
 /// C_3d = hull_area_bev * vertical_span. In [-1, 1]; the penalty term is 0 when C_3d is 0.
 [[nodiscard]] double giou_3d(const Box3D& a, const Box3D& b) noexcept;
+
+/// A box's corners_bev(), computed once for the many pairs it takes part in.
+using BevCorners = std::array<PointBev, 4>;
+
+/// The same measures with each box's corners_bev() given (`ca` of `a`, `cb` of `b`): the very same values,
+/// without the trigonometry of the corners for every pair (a tracker computes them once a box a frame).
+[[nodiscard]] double intersection_area_bev(const Box3D& a,
+                                           const Box3D& b,
+                                           const BevCorners& ca,
+                                           const BevCorners& cb) noexcept;
+[[nodiscard]] double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept;
+[[nodiscard]] double iou_bev(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept;
+[[nodiscard]] double iou_3d(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept;
+[[nodiscard]] double giou_bev(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept;
+[[nodiscard]] double giou_3d(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept;
 
 /// Euclidean distance between the boxes' geometric centres (metres).
 [[nodiscard]] double centre_distance_3d(const Box3D& a, const Box3D& b) noexcept;
