@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include <cairo.h>
 #include <fmt/format.h>
@@ -115,7 +117,6 @@ void write_png(const Plot& plot, const std::filesystem::path& path) {
   cairo_rectangle(cr, kLeft, kTop, pw, ph);
   cairo_stroke(cr);
 
-  double legend_y = kTop + 18;
   for (std::size_t k = 0; k < plot.series.size(); ++k) {
     const Series& s = plot.series[k];
     const auto& c = kColours[k % kColours.size()];
@@ -164,13 +165,60 @@ void write_png(const Plot& plot, const std::filesystem::path& path) {
       cairo_move_to(cr, px(s.x[i]) - 18, py(*it) - 10);
       cairo_show_text(cr, label.c_str());
     }
-    if (plot.series.size() > 1 && !s.name.empty()) {
+  }
+  // The legend, in the corner of the plot area that covers the fewest data points (the points of every
+  // series and the midpoints of their lines), top left on a tie; on a light box so a line under it stays
+  // readable beside it.
+  std::vector<std::size_t> named;
+  double legend_w = 0.0;
+  for (std::size_t k = 0; k < plot.series.size(); ++k) {
+    if (plot.series.size() < 2 || plot.series[k].name.empty()) continue;
+    named.push_back(k);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, plot.series[k].name.c_str(), &e);
+    legend_w = std::max(legend_w, e.x_advance + 40.0);
+  }
+  if (!named.empty()) {
+    const double legend_h = 18.0 * static_cast<double>(named.size()) + 8.0;
+    const std::array<std::array<double, 2>, 4> corners = {{{kLeft + 6, kTop + 6},
+                                                           {kLeft + pw - 6 - legend_w, kTop + 6},
+                                                           {kLeft + pw - 6 - legend_w, kTop + ph - 6 - legend_h},
+                                                           {kLeft + 6, kTop + ph - 6 - legend_h}}};
+    std::size_t best = 0;
+    long best_count = std::numeric_limits<long>::max();
+    for (std::size_t c = 0; c < corners.size(); ++c) {
+      const double x0 = corners[c][0], y0 = corners[c][1];
+      long count = 0;
+      const auto inside = [&](double x, double y) {
+        return x >= x0 && x <= x0 + legend_w && y >= y0 && y <= y0 + legend_h;
+      };
+      for (const Series& s : plot.series) {
+        for (std::size_t i = 0; i < s.x.size(); ++i) {
+          if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+          count += inside(px(s.x[i]), py(s.y[i]));
+          if (i + 1 < s.x.size() && std::isfinite(s.x[i + 1]) && std::isfinite(s.y[i + 1])) {
+            count += inside(0.5 * (px(s.x[i]) + px(s.x[i + 1])), 0.5 * (py(s.y[i]) + py(s.y[i + 1])));
+          }
+        }
+      }
+      if (count < best_count) {
+        best_count = count;
+        best = c;
+      }
+    }
+    const double x0 = corners[best][0], y0 = corners[best][1];
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+    cairo_rectangle(cr, x0, y0, legend_w, legend_h);
+    cairo_fill(cr);
+    double legend_y = y0 + 18;
+    for (const std::size_t k : named) {
+      const auto& c = kColours[k % kColours.size()];
       cairo_set_source_rgb(cr, c[0], c[1], c[2]);
-      cairo_rectangle(cr, kLeft + 12, legend_y - 9, 14, 10);
+      cairo_rectangle(cr, x0 + 6, legend_y - 9, 14, 10);
       cairo_fill(cr);
       cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-      cairo_move_to(cr, kLeft + 32, legend_y);
-      cairo_show_text(cr, s.name.c_str());
+      cairo_move_to(cr, x0 + 26, legend_y);
+      cairo_show_text(cr, plot.series[k].name.c_str());
       legend_y += 18;
     }
   }
