@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "../eval/lower.hpp"
 #include "mot3d/io/detections.hpp"
 #include "mot3d/io/kitti_calib.hpp"
 #include "mot3d/io/kitti_tracking.hpp"
@@ -27,11 +28,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string lower(std::string_view s) {
-  std::string o(s);
-  for (char& c : o) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
-  return o;
-}
+using eval::detail::lower;
 
 /// One sequence's inputs, read and checked before any drawing.
 struct SequenceInput {

@@ -350,7 +350,8 @@ void draw_camera(Canvas& image, const Eigen::Matrix<double, 3, 4>& P, const Fram
       const unsigned c = colour_of(t.id);
       set_colour(cr, c);
       cairo_set_line_width(cr, 2.0);
-      if (stroke_box(t.box) == 0) continue;
+      const int n = stroke_box(t.box);  // `seg` keeps these edges for the label below
+      if (n == 0) continue;
       cairo_stroke(cr);
       // The front face crossed (corners 0, 1, 5, 4 lie at +l/2): which way the box faces.
       const std::array<Eigen::Vector3d, 8> k = corners_3d(t.box);
@@ -367,7 +368,6 @@ void draw_camera(Canvas& image, const Eigen::Matrix<double, 3, 4>& P, const Fram
       cairo_stroke(cr);
       // The label above the box's highest seen point.
       double top = h, left = w;
-      const int n = project_box(t.box, P, w, h, seg);
       for (int i = 0; i < n; ++i) {
         for (const Eigen::Vector2d& p : {seg[static_cast<std::size_t>(i)].a, seg[static_cast<std::size_t>(i)].b}) {
           if (p.y() < top) top = p.y(), left = p.x();

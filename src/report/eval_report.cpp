@@ -9,6 +9,7 @@
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
+#include "html.hpp"
 #include "mot3d/eval/hota.hpp"
 #include "mot3d/io/atomic_file.hpp"
 #include "plot.hpp"
@@ -523,28 +524,7 @@ std::vector<std::filesystem::path> plot_curves(const std::vector<eval::ClassEval
 
 namespace {
 
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
+using detail::escape;
 
 std::string html_pct(double v) { return std::isfinite(v) ? fmt::format("{:.2f}", pct(v)) : "n/a"; }
 

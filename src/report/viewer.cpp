@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "../eval/lower.hpp"
+#include "html.hpp"
 #include "mot3d/io/atomic_file.hpp"
 #include "mot3d/io/detections.hpp"
 #include "mot3d/track/presets.hpp"
@@ -15,38 +17,11 @@
 namespace mot3d::report {
 namespace {
 
-std::string lower(std::string_view s) {
-  std::string o(s);
-  for (char& c : o) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
-  return o;
-}
+using detail::escape;
+using eval::detail::lower;
 
 ViewerBox box_of(const io::KittiObject& o) {
   return {o.track_id, o.box.x, o.box.z, o.box.l, o.box.w, o.box.yaw, o.type};
-}
-
-/// HTML-escaped text (for the title and the link).
-std::string escape(std::string_view s) {
-  std::string o;
-  for (const char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
 }
 
 void replace_all(std::string& s, std::string_view what, std::string_view with) {
