@@ -73,8 +73,11 @@ int run_render_command(const RenderArgs& a) {
       fmt::print("  errors     FP {}, FN {}, IDS {}, FRAG {} marked\n", s.errors_drawn[0], s.errors_drawn[1],
                  s.errors_drawn[2], s.errors_drawn[3]);
       for (const auto& [cls, m] : s.evaluated) {
-        fmt::print("             {}: the evaluation counts FP {}, FN {}, IDS {}, FRAG {} at score threshold {:.4f}\n",
-                   cls, m.FP, m.FN, m.IDS, m.FRAG, m.threshold);
+        // No finite threshold: the class's pass keeps every track (no ground truth, or no track at all).
+        const std::string at = std::isfinite(m.threshold) ? fmt::format("at score threshold {:.4f}", m.threshold)
+                                                          : std::string("keeping every track");
+        fmt::print("             {}: the evaluation counts FP {}, FN {}, IDS {}, FRAG {} {}\n", cls, m.FP, m.FN, m.IDS,
+                   m.FRAG, at);
       }
     }
     if (s.videos > 0) fmt::print("  videos     {} (OUT/<seq>/bev.mp4)\n", s.videos);
