@@ -58,6 +58,7 @@ void GatedAssignmentSolver::solve_wide() {
   shortest_.assign(nc, kInf);
   path_.assign(nc, -1);
   explicit_.assign(nc, 0);
+  lazy_.assign(nc, 0);
   removed_.assign(nc, 0);
   active_slot_.assign(nc, -1);
   stamp_.assign(nc, 0);
@@ -136,8 +137,14 @@ double GatedAssignmentSolver::far_bound(int i, int j) const {
 }
 
 void GatedAssignmentSolver::relax(int i, double min_val, int j) {
-  // Off the entries: the bound first, the cost only when it could shorten the path.
-  if (!(min_val + far_bound(i, j) - u_[i] - v_[j] < shortest_[j])) return;
+  // Off the entries: the bound first, the cost only when it could shorten the path. A column whose length
+  // is not yet needed only keeps its lower bound.
+  const double bound = min_val + far_bound(i, j) - u_[i] - v_[j];
+  if (lazy_[j]) {
+    shortest_[j] = std::min(shortest_[j], bound);
+    return;
+  }
+  if (!(bound < shortest_[j])) return;
   const double r = min_val + far_cost(i, j) - u_[i] - v_[j];
   if (r < shortest_[j]) {
     shortest_[j] = r;
@@ -145,14 +152,35 @@ void GatedAssignmentSolver::relax(int i, double min_val, int j) {
   }
 }
 
-void GatedAssignmentSolver::materialize(int j) {
+void GatedAssignmentSolver::materialize(int j, bool lazy) {
   explicit_[j] = 1;
   shortest_[j] = kInf;
   path_[j] = -1;
   touched_.push_back(j);
   active_slot_[j] = static_cast<int>(active_.size());
   active_.push_back(j);
+  lazy_[j] = lazy ? 1 : 0;
   for (const Visit& visit : visits_) relax(visit.row, visit.min_val, j);
+}
+
+void GatedAssignmentSolver::resolve(int j) {
+  // The relaxations over the visited rows in their order, as an eager column had them.
+  lazy_[j] = 0;
+  shortest_[j] = kInf;
+  path_[j] = -1;
+  for (const Visit& visit : visits_) relax(visit.row, visit.min_val, j);
+}
+
+double GatedAssignmentSolver::resolve_below(double lowest, std::size_t from) {
+  // A lazy column's bound above `lowest` shows it longer than the pick; one at or below it is resolved,
+  // which can only lower `lowest` (so one pass settles every column).
+  for (std::size_t a = from; a < active_.size(); ++a) {
+    const int j = active_[a];
+    if (!lazy_[j] || shortest_[j] > lowest) continue;
+    resolve(j);
+    lowest = std::min(lowest, shortest_[j]);
+  }
+  return lowest;
 }
 
 double GatedAssignmentSolver::lower_length(const Visit& visit) const noexcept {
@@ -199,7 +227,7 @@ bool GatedAssignmentSolver::expand(Visit& visit, double lowest, bool all) {
         continue;
       }
     }
-    materialize(j);
+    materialize(j, /*lazy=*/true);
   }
   const double old_bound = visit.bound, old_radius = visit.radius;
   visit.radius = radius;
@@ -224,7 +252,11 @@ void GatedAssignmentSolver::dijkstra(int cur_row) {
     for (int k = wide_.begin[i]; k < wide_.begin[i + 1]; ++k) {
       const int j = wide_.col[k];
       if (removed_[j]) continue;
-      if (!explicit_[j]) materialize(j);  // over the rows before this one
+      if (!explicit_[j]) {
+        materialize(j, /*lazy=*/false);  // over the rows before this one
+      } else if (lazy_[j]) {
+        resolve(j);
+      }
       stamp_[j] = step_;
       const double r = min_val + wide_.cost[k] - u_[i] - v_[j];
       if (r < shortest_[j]) {
@@ -238,7 +270,10 @@ void GatedAssignmentSolver::dijkstra(int cur_row) {
     }
     visits_.push_back({i, min_val, -1.0, far_->off_entry_bound(), false});
     double lowest = kInf;
-    for (const int j : active_) lowest = std::min(lowest, shortest_[j]);
+    for (const int j : active_) {
+      if (!lazy_[j]) lowest = std::min(lowest, shortest_[j]);
+    }
+    lowest = resolve_below(lowest, 0);
     // Bring in every column that a visited row's bound cannot show to be longer than `lowest`. Each round
     // grows a search or tightens a bound; a FarCosts whose bounds contradict its costs could stall that,
     // which ends in an error rather than a hang.
@@ -260,7 +295,10 @@ void GatedAssignmentSolver::dijkstra(int cur_row) {
       const std::size_t before = active_.size();
       // A row searched out to the end that made no progress (rounding at the bound) takes in everything.
       if (!expand(*weakest, lowest, /*all=*/false)) expand(*weakest, lowest, /*all=*/true);
-      for (std::size_t a = before; a < active_.size(); ++a) lowest = std::min(lowest, shortest_[active_[a]]);
+      for (std::size_t a = before; a < active_.size(); ++a) {
+        if (!lazy_[active_[a]]) lowest = std::min(lowest, shortest_[active_[a]]);
+      }
+      lowest = resolve_below(lowest, before);
     }
     if (lowest == kInf) throw std::logic_error("gated assignment: no augmenting path");
     // The dense scan's pick: least length; among equals the last free column in scan order, else the first.
@@ -288,6 +326,7 @@ void GatedAssignmentSolver::dijkstra(int cur_row) {
   detail::augment(sink, cur_row, path_, row4col_, col4row_);
   for (const int c : touched_) {
     explicit_[c] = 0;
+    lazy_[c] = 0;
     removed_[c] = 0;
     shortest_[c] = kInf;
   }

@@ -137,6 +137,13 @@ double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept {
   return std::max(0.0, signed_area(hull.data(), n));
 }
 
+BevRect bev_rect(const Box3D& box) noexcept {
+  // The half axes exactly as corners_bev() computes them.
+  const double c = std::cos(box.yaw);
+  const double s = std::sin(box.yaw);
+  return {box.centre_bev(), {0.5 * box.l * c, -0.5 * box.l * s}, {0.5 * box.w * s, 0.5 * box.w * c}, box.area_bev()};
+}
+
 double vertical_overlap(const Box3D& a, const Box3D& b) noexcept {
   return std::max(0.0, std::min(a.y_bottom(), b.y_bottom()) - std::max(a.y_top(), b.y_top()));
 }

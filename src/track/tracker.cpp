@@ -334,6 +334,8 @@ class Core {
     cand_val_.clear();
     if (nd == 0 || nt == 0) return;
     prepare_innovations();
+    if (config_.metric == AffinityMetric::kGiou3d || config_.metric == AffinityMetric::kGiouBev)
+      prepare_box_terms(dets);
     tx_.resize(nt);
     tz_.resize(nt);
     double r_max = 0.0, v_max = 0.0, a_max = 0.0, a_min = std::numeric_limits<double>::infinity(),
@@ -385,7 +387,7 @@ class Core {
       return std::numeric_limits<double>::infinity();
     };
     // Exact gate of a pair at BEV centre distance^2 dist2: false only when it cannot reach the threshold.
-    auto in_gate = [&](const Box3D& det, std::size_t t, double dist2) {
+    auto in_gate = [&](std::size_t d, const Box3D& det, std::size_t t, double dist2) {
       const Box3D& trk = tracks_[t].box;
       double reach = 0.0;
       switch (config_.metric) {
@@ -394,6 +396,10 @@ class Core {
           return may_overlap_bev(det, trk);
         case AffinityMetric::kGiou3d:
         case AffinityMetric::kGiouBev:
+          // Greedy: out only when the pair's cost floor shows GIoU below the threshold. Hungarian keeps
+          // the pairs within reach of the threshold by distance: with them its searches start from costs
+          // close by rather than from none.
+          if (!hungarian) return !(giou_pair_floor(d, t) > -tau);
           reach = std::max(circumradius(det) + reach_[t],
                            giou_reach(giou_terms(det, trk, config_.metric == AffinityMetric::kGiouBev), tau));
           break;
@@ -418,7 +424,7 @@ class Core {
       grid_.for_each_near(det.x, det.z, query_radius(det), [&](int ti) {
         const auto t = static_cast<std::size_t>(ti);
         const double dx = det.x - tx_[t], dz = det.z - tz_[t];
-        if (!in_gate(det, t, dx * dx + dz * dz)) return;
+        if (!in_gate(d, det, t, dx * dx + dz * dz)) return;
         const double a = matrix_entry(d, det, t);
         if (hungarian ? (!iou || a != 0.0) : a >= min_affinity) {
           cand_col_.push_back(ti);
@@ -465,8 +471,38 @@ class Core {
   /// A lower bound on the cost -GIoU of disjoint boxes with centres d apart: 1 - U / C, and at least 0
   /// (GIoU <= IoU = 0), less a slack for rounding.
   static double giou_cost_floor(const GiouTerms& g, double d) noexcept {
-    const double f = 1.0 - g.u / (0.5 * (d * g.s + g.a) * g.h);
+    return giou_cost_floor_of_hull(g.u, 0.5 * (d * g.s + g.a), g.h);
+  }
+
+  /// The same from a lower bound `hull` on the BEV hull's area; `hull` loses a relative 1e-12 first.
+  static double giou_cost_floor_of_hull(double u, double hull, double h) noexcept {
+    const double f = 1.0 - u / (hull * (1.0 - 1e-12) * h);
     return (f > 0.0 ? f : 0.0) - 1e-9;
+  }
+
+  /// A lower bound on the cost -GIoU of detection d and track t, from their terms and corners (no tighter
+  /// than -1 for footprints that may overlap): the weaker of the chord bound of GiouTerms and
+  /// disjoint_hull_area_floor, which is exact for equal boxes side by side.
+  double giou_pair_floor(std::size_t d, std::size_t t) const noexcept {
+    const BoxTerms& a = far_terms_[0][d];
+    const BoxTerms& b = far_terms_[1][t];
+    const double dx = a.x - b.x, dz = a.z - b.z;
+    const double d2 = dx * dx + dz * dz;
+    const double r = a.radius + b.radius;
+    if (d2 <= r * r) return -1.0 - 1e-9;  // the footprints may overlap
+    const bool bev = config_.metric == AffinityMetric::kGiouBev;
+    const double chord = 0.5 * (std::sqrt(d2) * (a.short_side + b.short_side) + (a.area + b.area));
+    const double hull = std::max(chord, disjoint_hull_area_floor(a.rect, b.rect));
+    return giou_cost_floor_of_hull(bev ? a.area + b.area : a.volume + b.volume, hull,
+                                   bev ? 1.0 : std::max(a.bottom, b.bottom) - std::min(a.top, b.top));
+  }
+
+  /// Fills far_terms_ for the frame's detections and tracks.
+  void prepare_box_terms(std::span<const Detection> dets) {
+    far_terms_[0].resize(dets.size());
+    for (std::size_t i = 0; i < dets.size(); ++i) far_terms_[0][i] = BoxTerms::of(dets[i].box);
+    far_terms_[1].resize(tracks_.size());
+    for (std::size_t i = 0; i < tracks_.size(); ++i) far_terms_[1][i] = BoxTerms::of(tracks_[i].box);
   }
 
   /// The largest standard deviation of the x-z block of track t's innovation covariance (slightly
@@ -483,9 +519,11 @@ class Core {
   /// What the GIoU bound of a pair needs of each box, computed once a frame.
   struct BoxTerms {
     double x = 0.0, z = 0.0, radius = 0.0, area = 0.0, volume = 0.0, short_side = 0.0, top = 0.0, bottom = 0.0;
+    BevRect rect;
 
     static BoxTerms of(const Box3D& b) noexcept {
-      return {b.x, b.z, circumradius(b), b.l * b.w, b.l * b.w * b.h, std::min(b.l, b.w), b.y_top(), b.y_bottom()};
+      return {b.x,       b.z,          circumradius(b), b.l * b.w, b.l * b.w * b.h, std::min(b.l, b.w),
+              b.y_top(), b.y_bottom(), bev_rect(b)};
     }
   };
 
@@ -506,12 +544,6 @@ class Core {
       if (core.config_.metric == AffinityMetric::kMahalanobis) {
         for (const double s : core.sigma_) stats_[1].sigma_max = std::max(stats_[1].sigma_max, s);
       }
-      if (is_giou()) {
-        core.far_terms_[0].resize(dets.size());
-        for (std::size_t i = 0; i < dets.size(); ++i) core.far_terms_[0][i] = BoxTerms::of(dets[i].box);
-        core.far_terms_[1].resize(tracks.size());
-        for (std::size_t i = 0; i < tracks.size(); ++i) core.far_terms_[1][i] = BoxTerms::of(tracks[i].box);
-      }
     }
 
     [[nodiscard]] double cost(int row, int col) const override {
@@ -520,19 +552,7 @@ class Core {
     }
 
     [[nodiscard]] double pair_bound(int row, int col) const override {
-      if (is_giou()) {
-        const BoxTerms& a = core_.far_terms_[0][static_cast<std::size_t>(row)];
-        const BoxTerms& b = core_.far_terms_[1][static_cast<std::size_t>(col)];
-        const double dx = a.x - b.x, dz = a.z - b.z;
-        const double d2 = dx * dx + dz * dz;
-        const double r = a.radius + b.radius;
-        if (d2 <= r * r) return -1.0 - kSlack;  // the footprints may overlap
-        const double d = std::sqrt(d2);
-        const bool bev = core_.config_.metric == AffinityMetric::kGiouBev;
-        const GiouTerms g{bev ? a.area + b.area : a.volume + b.volume, a.short_side + b.short_side, a.area + b.area,
-                          bev ? 1.0 : std::max(a.bottom, b.bottom) - std::min(a.top, b.top)};
-        return giou_cost_floor(g, d);
-      }
+      if (is_giou()) return core_.giou_pair_floor(static_cast<std::size_t>(row), static_cast<std::size_t>(col));
       const Box3D& a = dets_[static_cast<std::size_t>(row)].box;
       const Box3D& b = core_.tracks_[static_cast<std::size_t>(col)].box;
       const double dx = a.x - b.x, dz = a.z - b.z;

@@ -235,3 +235,62 @@ TEST(OverlapProperties, CornerFormsEqualTheBoxFormsBitForBit) {
 }
 
 }  // namespace mot3d
+
+namespace mot3d {
+namespace {
+
+// disjoint_hull_area_floor, by hand: two 4 x 2 boxes (area 8) 10 apart along their length have the hull
+// (10 + 4) x 2 = 28; 5 apart across it, 4 x (5 + 2) = 28. The bound is exact for both (the chord bound
+// the tracker had, D (s_a + s_b) / 2 + (A_a + A_b) / 2, is 28 and 18).
+TEST(DisjointHullFloor, IsExactForEqualBoxesSideBySide) {
+  const Box3D a = car(0, 0, 0);
+  EXPECT_NEAR(hull_area_bev(a, car(10, 0, 0)), 28.0, 1e-12);
+  EXPECT_NEAR(disjoint_hull_area_floor(bev_rect(a), bev_rect(car(10, 0, 0))), 28.0, 1e-12);
+  EXPECT_NEAR(hull_area_bev(a, car(0, 5, 0)), 28.0, 1e-12);
+  EXPECT_NEAR(disjoint_hull_area_floor(bev_rect(a), bev_rect(car(0, 5, 0))), 28.0, 1e-12);
+  // Turned by 90 degrees (and any multiple of it), the same footprints.
+  EXPECT_NEAR(disjoint_hull_area_floor(bev_rect(car(0, 0, kPi / 2)), bev_rect(car(0, 10, -kPi / 2))), 28.0, 1e-12);
+}
+
+// A 10 x 0.2 needle along x at the origin and a unit square at (6, 0.3): across the joining line
+// n = (-0.3, 6) the needle's diagonal runs from (5, -0.1) to (-5, 0.1), and the square's corners extreme
+// along n, (5.5, -0.2) and (6.5, 0.8), lie on both sides of it. So only the quadrilateral counts:
+// Q = |(5, 0).n| + |(0, 0.1).n| + |(0.5, 0).n| + |(0, 0.5).n| = 1.5 + 0.6 + 0.15 + 3 = 5.25, which beats
+// A_a + A_b = 3. (The halves are left out because the proof needs them apart from Q, not because they
+// would overshoot here.)
+TEST(DisjointHullFloor, OnlyTheQuadrilateralWhenADiagonalSplitsTheOtherBox) {
+  const Box3D needle{0, 0, 0, 0, 10, 0.2, 1}, square{6, 0, 0.3, 0, 1, 1, 1};
+  const double floor = disjoint_hull_area_floor(bev_rect(needle), bev_rect(square));
+  EXPECT_NEAR(floor, 5.25, 1e-12);
+  EXPECT_LE(floor, hull_area_bev(needle, square));  // 7.3
+}
+
+// Random pairs whose circumscribed circles are apart (from just apart to far), any sizes and headings,
+// far from the origin: the bound never exceeds the hull computed from the corners beyond rounding, and it
+// is within a few per cent of it on most pairs.
+TEST(DisjointHullFloor, NeverExceedsTheHull) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1), size(0, 6), yaw(-4, 4);
+  int tight = 0;
+  constexpr int kTrials = 200000;
+  for (int k = 0; k < kTrials; ++k) {
+    const double ox = 2000 * (u(rng) - 0.5), oz = 2000 * (u(rng) - 0.5);
+    Box3D a{ox, 0, oz, yaw(rng), size(rng), size(rng), 1};
+    Box3D b{0, 0, 0, yaw(rng), size(rng), size(rng), 1};
+    if (k % 5 == 0) b = Box3D{0, 0, 0, a.yaw + (k % 10 == 0 ? 0.0 : kPi / 2), a.l, a.w, 1};  // equal boxes
+    if (k % 17 == 0) a.w = 0;
+    const double r = 0.5 * std::hypot(a.l, a.w) + 0.5 * std::hypot(b.l, b.w);
+    const double d = r * (1.0 + 1e-9 + (k % 3 == 0 ? 0.0 : 4.0 * u(rng)));
+    const double angle = 6.283185307179586 * u(rng);
+    b.x = a.x + d * std::cos(angle);
+    b.z = a.z + d * std::sin(angle);
+    const double hull = hull_area_bev(a, b);
+    const double floor = disjoint_hull_area_floor(bev_rect(a), bev_rect(b));
+    ASSERT_LE(floor, hull * (1.0 + 1e-12) + 1e-9) << "trial " << k;
+    if (floor >= 0.95 * hull) ++tight;
+  }
+  EXPECT_GT(tight, kTrials / 2);
+}
+
+}  // namespace
+}  // namespace mot3d

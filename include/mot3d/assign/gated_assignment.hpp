@@ -87,7 +87,13 @@ class GatedAssignmentSolver {
   [[nodiscard]] double far_cost(int i, int j);
   [[nodiscard]] double far_bound(int i, int j) const;
   void relax(int i, double min_val, int j);
-  void materialize(int j);
+  /// Brings column j into the search; a lazy column keeps only a lower bound on its length until
+  /// resolve() computes it (when the bound reaches the least length).
+  void materialize(int j, bool lazy);
+  void resolve(int j);
+  /// Resolves the lazy columns from active_[from] on whose bound is not above `lowest`; returns the
+  /// least length with them.
+  [[nodiscard]] double resolve_below(double lowest, std::size_t from);
   /// Searches the visit's neighbourhood further out and brings in the columns found that its bound cannot
   /// rule out (with `all`, every column found). False when that changed nothing.
   bool expand(Visit& visit, double lowest, bool all);
@@ -107,6 +113,7 @@ class GatedAssignmentSolver {
   std::vector<double> shortest_;
   std::vector<int> path_;
   std::vector<char> explicit_, removed_;
+  std::vector<char> lazy_;  // in the search, with a lower bound in shortest_ rather than its length
   std::vector<int> active_, active_slot_, touched_;
   std::vector<int> scanned_cols_;
   std::vector<int> near_;

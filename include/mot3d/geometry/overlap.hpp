@@ -5,7 +5,9 @@
 /// boxes (finite fields, non-negative sizes), including identical boxes, shared edges, containment and zero
 /// sizes, and never allocate.
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "mot3d/geometry/box3d.hpp"
 
@@ -55,6 +57,45 @@ using BevCorners = std::array<PointBev, 4>;
 [[nodiscard]] double iou_3d(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept;
 [[nodiscard]] double giou_bev(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept;
 [[nodiscard]] double giou_3d(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept;
+
+/// A box's BEV rectangle as its centre and half axes (the vectors corners_bev() adds to the centre), for
+/// disjoint_hull_area_floor.
+struct BevRect {
+  PointBev centre;
+  PointBev half_length;
+  PointBev half_width;
+  double area = 0.0;
+};
+
+[[nodiscard]] BevRect bev_rect(const Box3D& box) noexcept;
+
+/// A lower bound on the area of the convex hull of two rectangles that do not overlap, a few
+/// multiplications where the hull takes a sort, and exact for equal boxes side by side. With n across the
+/// line joining the centres and p+, p- each rectangle's corners extreme along n and -n (opposite corners),
+/// the hull holds the quadrilateral (a-, b-, b+, a+), whose area is half the cross product of its
+/// diagonals: sum over both rectangles of |half_length . n| + |half_width . n| with |n| the centres'
+/// distance. When each rectangle's diagonal p- p+ leaves the other's p+ and p- on one side, the hull also
+/// holds the half of each rectangle beyond that diagonal, apart from the quadrilateral and from each other:
+/// then hull >= Q + (A_a + A_b) / 2, else hull >= max(Q, A_a + A_b). Exact arithmetic; the computed hull of
+/// the computed corners differs by rounding, for which the caller leaves room.
+[[nodiscard]] inline double disjoint_hull_area_floor(const BevRect& a, const BevRect& b) noexcept {
+  const PointBev delta = b.centre - a.centre;
+  const PointBev n{-delta.y(), delta.x()};
+  const double la = a.half_length.dot(n), wa = a.half_width.dot(n);
+  const double lb = b.half_length.dot(n), wb = b.half_width.dot(n);
+  const double quad = std::abs(la) + std::abs(wa) + std::abs(lb) + std::abs(wb);
+  // p+ - centre of each rectangle: the half axes turned towards n.
+  const PointBev ha = std::copysign(1.0, la) * a.half_length + std::copysign(1.0, wa) * a.half_width;
+  const PointBev hb = std::copysign(1.0, lb) * b.half_length + std::copysign(1.0, wb) * b.half_width;
+  auto cross = [](const PointBev& p, const PointBev& q) { return p.x() * q.y() - p.y() * q.x(); };
+  // b's p+ and p- are delta +- hb from a's centre: on one side of a's diagonal (through the centre along
+  // ha) when |ha x delta| >= |ha x hb|, and a's likewise for b's diagonal.
+  const double straddle = std::abs(cross(ha, hb));
+  if (std::abs(cross(ha, delta)) >= straddle && std::abs(cross(hb, delta)) >= straddle) {
+    return quad + 0.5 * (a.area + b.area);
+  }
+  return std::max(quad, a.area + b.area);
+}
 
 /// Euclidean distance between the boxes' geometric centres (metres).
 [[nodiscard]] double centre_distance_3d(const Box3D& a, const Box3D& b) noexcept;
