@@ -189,10 +189,11 @@ double GatedAssignmentSolver::lower_length(const Visit& visit) const noexcept {
 
 bool GatedAssignmentSolver::expand(Visit& visit, double lowest, bool all) {
   const int side = transposed_ ? 1 : 0;
-  double radius = 0.0;
   // The cost every column left out must exceed for the row's bound to clear `lowest`, with room for
-  // rounding; with no column in the search yet, every column found joins and the search doubles.
-  double need = -kInf;
+  // rounding. With no column in the search yet every column found joins, out to the reach of the
+  // entries' bound at first and twice as far each time nothing is found.
+  double need = kInf;
+  double radius = kInf;
   if (std::isfinite(lowest)) {
     const double u = u_[visit.row];
     const double slack = 1e-9 * (1.0 + std::abs(lowest) + std::abs(visit.min_val) + std::abs(u) + std::abs(v_max_));
@@ -220,7 +221,7 @@ bool GatedAssignmentSolver::expand(Visit& visit, double lowest, bool all) {
   double left_out = kInf;
   for (const int j : near_) {
     if (removed_[j] || explicit_[j]) continue;
-    if (!all) {
+    if (!all && need < kInf) {
       const double b = far_bound(visit.row, j);
       if (b > need) {
         left_out = std::min(left_out, b);
