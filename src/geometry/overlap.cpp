@@ -116,11 +116,27 @@ double intersection_area_bev(const Box3D& a, const Box3D& b, const BevCorners& c
 double hull_area_bev(const Box3D& a, const Box3D& b) noexcept { return hull_area_bev(corners_bev(a), corners_bev(b)); }
 
 double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept {
+  // Each rectangle's corners sorted by (x, y) with a 5-comparator network, then merged: fewer comparisons
+  // and moves than sorting all 8. Points that compare equal are equal (up to the sign of a zero), so every
+  // sorting order gives the same hull and the same area bits.
+  const auto less = [](const PointBev& p, const PointBev& q) {
+    return p.x() < q.x() || (p.x() == q.x() && p.y() < q.y());
+  };
+  const auto sort4 = [&](const BevCorners& c) {
+    BevCorners s = c;
+    const auto cmp_swap = [&](int i, int j) {
+      if (less(s[j], s[i])) std::swap(s[i], s[j]);
+    };
+    cmp_swap(0, 1);
+    cmp_swap(2, 3);
+    cmp_swap(0, 2);
+    cmp_swap(1, 3);
+    cmp_swap(1, 2);
+    return s;
+  };
+  const BevCorners sa = sort4(ca), sb = sort4(cb);
   std::array<PointBev, 8> pts;
-  std::copy(ca.begin(), ca.end(), pts.begin());
-  std::copy(cb.begin(), cb.end(), pts.begin() + 4);
-  std::sort(pts.begin(), pts.end(),
-            [](const PointBev& p, const PointBev& q) { return p.x() < q.x() || (p.x() == q.x() && p.y() < q.y()); });
+  for (int i = 0, j = 0, k = 0; k < 8; ++k) pts[k] = (j == 4 || (i < 4 && !less(sb[j], sa[i]))) ? sa[i++] : sb[j++];
   // Andrew's monotone chain; the hull has at most 8 vertices (+1 for the closing duplicate).
   std::array<PointBev, 17> hull;
   int k = 0;
@@ -141,7 +157,11 @@ BevRect bev_rect(const Box3D& box) noexcept {
   // The half axes exactly as corners_bev() computes them.
   const double c = std::cos(box.yaw);
   const double s = std::sin(box.yaw);
-  return {box.centre_bev(), {0.5 * box.l * c, -0.5 * box.l * s}, {0.5 * box.w * s, 0.5 * box.w * c}, box.area_bev()};
+  return {box.centre_bev(),
+          {0.5 * box.l * c, -0.5 * box.l * s},
+          {0.5 * box.w * s, 0.5 * box.w * c},
+          box.area_bev(),
+          std::min(box.l, box.w)};
 }
 
 double vertical_overlap(const Box3D& a, const Box3D& b) noexcept {

@@ -396,13 +396,8 @@ class Core {
           return may_overlap_bev(det, trk);
         case AffinityMetric::kGiou3d:
         case AffinityMetric::kGiouBev:
-          // Greedy: out only when the pair's cost floor shows GIoU below the threshold. Hungarian keeps
-          // the pairs within reach of the threshold by distance: with them its searches start from costs
-          // close by rather than from none.
-          if (!hungarian) return !(giou_pair_floor(d, t) > -tau);
-          reach = std::max(circumradius(det) + reach_[t],
-                           giou_reach(giou_terms(det, trk, config_.metric == AffinityMetric::kGiouBev), tau));
-          break;
+          // Out only when the pair's cost floor shows GIoU below the threshold.
+          return !(giou_pair_floor(d, t) > -tau);
         case AffinityMetric::kDist3d:
         case AffinityMetric::kDistBev:
           reach = tau;
@@ -452,12 +447,6 @@ class Core {
     double h;  ///< vertical span (1 in BEV)
   };
 
-  static GiouTerms giou_terms(const Box3D& a, const Box3D& b, bool bev) noexcept {
-    const double areas = a.l * a.w + b.l * b.w;
-    return {bev ? areas : a.l * a.w * a.h + b.l * b.w * b.h, std::min(a.l, a.w) + std::min(b.l, b.w), areas,
-            bev ? 1.0 : vertical_span(a, b)};
-  }
-
   /// The largest centre distance at which two disjoint boxes can still have GIoU >= tau: C <= U / (1 + tau)
   /// needs D <= (2 U / ((1 + tau) h) - A_a - A_b) / (s_a + s_b). (Overlapping boxes are within the sum of
   /// their circumradii, which callers add.)
@@ -480,9 +469,8 @@ class Core {
     return (f > 0.0 ? f : 0.0) - 1e-9;
   }
 
-  /// A lower bound on the cost -GIoU of detection d and track t, from their terms and corners (no tighter
-  /// than -1 for footprints that may overlap): the weaker of the chord bound of GiouTerms and
-  /// disjoint_hull_area_floor, which is exact for equal boxes side by side.
+  /// A lower bound on the cost -GIoU of detection d and track t (no tighter than -1 for footprints that may
+  /// overlap), from disjoint_hull_area_floor, which is exact for equal boxes side by side.
   double giou_pair_floor(std::size_t d, std::size_t t) const noexcept {
     const BoxTerms& a = far_terms_[0][d];
     const BoxTerms& b = far_terms_[1][t];
@@ -491,9 +479,8 @@ class Core {
     const double r = a.radius + b.radius;
     if (d2 <= r * r) return -1.0 - 1e-9;  // the footprints may overlap
     const bool bev = config_.metric == AffinityMetric::kGiouBev;
-    const double chord = 0.5 * (std::sqrt(d2) * (a.short_side + b.short_side) + (a.area + b.area));
-    const double hull = std::max(chord, disjoint_hull_area_floor(a.rect, b.rect));
-    return giou_cost_floor_of_hull(bev ? a.area + b.area : a.volume + b.volume, hull,
+    return giou_cost_floor_of_hull(bev ? a.area + b.area : a.volume + b.volume,
+                                   disjoint_hull_area_floor(a.rect, b.rect),
                                    bev ? 1.0 : std::max(a.bottom, b.bottom) - std::min(a.top, b.top));
   }
 

@@ -1,5 +1,7 @@
 #include "mot3d/geometry/overlap.hpp"
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -290,6 +292,60 @@ TEST(DisjointHullFloor, NeverExceedsTheHull) {
     if (floor >= 0.95 * hull) ++tight;
   }
   EXPECT_GT(tight, kTrials / 2);
+}
+
+}  // namespace
+}  // namespace mot3d
+
+namespace mot3d {
+namespace {
+
+/// The textbook hull area: all 8 corners through std::sort, Andrew's monotone chain, the shoelace.
+double reference_hull_area(const BevCorners& ca, const BevCorners& cb) {
+  std::array<PointBev, 8> pts;
+  std::copy(ca.begin(), ca.end(), pts.begin());
+  std::copy(cb.begin(), cb.end(), pts.begin() + 4);
+  std::sort(pts.begin(), pts.end(),
+            [](const PointBev& p, const PointBev& q) { return p.x() < q.x() || (p.x() == q.x() && p.y() < q.y()); });
+  const auto cross = [](const PointBev& o, const PointBev& a, const PointBev& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::array<PointBev, 17> hull;
+  int k = 0;
+  for (int i = 0; i < 8; ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0) --k;
+    hull[k++] = pts[i];
+  }
+  for (int i = 6, lower = k + 1; i >= 0; --i) {
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0) --k;
+    hull[k++] = pts[i];
+  }
+  const int n = k - 1;
+  if (n < 3) return 0.0;
+  double twice = 0.0;
+  for (int i = 0, j = n - 1; i < n; j = i++) twice += hull[j].x() * hull[i].y() - hull[i].x() * hull[j].y();
+  return std::max(0.0, 0.5 * twice);
+}
+
+// hull_area_bev sorts each rectangle's corners and merges them rather than sorting all eight: the same
+// bits as the textbook order on random pairs, axis-aligned ones (equal coordinates), identical and
+// touching boxes, zero sizes and corners at -0.0.
+TEST(OverlapProperties, HullAreaEqualsTheTextbookMonotoneChainBitForBit) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> pos(-6, 6), size(0, 5), yaw(-4, 4);
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  for (int k = 0; k < 200000; ++k) {
+    Box3D a{pos(rng), 0, pos(rng), yaw(rng), size(rng), size(rng), 1};
+    Box3D b{pos(rng), 0, pos(rng), yaw(rng), size(rng), size(rng), 1};
+    if (k % 3 == 0) a.yaw = b.yaw = (k % 4) * kPi / 2;  // axis-aligned: ties in x and in y
+    if (k % 5 == 0) b = a;
+    if (k % 7 == 0) a.l = 0;
+    if (k % 9 == 0) b.x = a.x + 0.5 * (a.l + b.l);    // touching
+    if (k % 11 == 0) a = Box3D{0, 0, 0, 0, 2, 2, 1};  // corners at +-1 and, below, at -0.0
+    BevCorners ca = corners_bev(a), cb = corners_bev(b);
+    if (k % 13 == 0) ca[0].x() = -0.0, cb[1].x() = 0.0, cb[2].y() = -0.0;
+    ASSERT_EQ(bits(hull_area_bev(ca, cb)), bits(reference_hull_area(ca, cb))) << k;
+  }
 }
 
 }  // namespace

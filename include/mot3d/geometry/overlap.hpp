@@ -65,6 +65,7 @@ struct BevRect {
   PointBev half_length;
   PointBev half_width;
   double area = 0.0;
+  double short_side = 0.0;  ///< min(l, w)
 };
 
 [[nodiscard]] BevRect bev_rect(const Box3D& box) noexcept;
@@ -76,8 +77,11 @@ struct BevRect {
 /// diagonals: sum over both rectangles of |half_length . n| + |half_width . n| with |n| the centres'
 /// distance. When each rectangle's diagonal p- p+ leaves the other's p+ and p- on one side, the hull also
 /// holds the half of each rectangle beyond that diagonal, apart from the quadrilateral and from each other:
-/// then hull >= Q + (A_a + A_b) / 2, else hull >= max(Q, A_a + A_b). Exact arithmetic; the computed hull of
-/// the computed corners differs by rounding, for which the caller leaves room.
+/// then hull >= Q + (A_a + A_b) / 2. Else the hull holds the trapezoid between the chords through the
+/// centres across the joining line (each at least the shorter side s) and the half of each rectangle
+/// beyond its chord, so hull >= max(Q, A_a + A_b, D (s_a + s_b) / 2 + (A_a + A_b) / 2) (the first bound is
+/// never below this one: a rectangle's width across a line is at least its chord). Exact arithmetic; the
+/// computed hull of the computed corners differs by rounding, for which the caller leaves room.
 [[nodiscard]] inline double disjoint_hull_area_floor(const BevRect& a, const BevRect& b) noexcept {
   const PointBev delta = b.centre - a.centre;
   const PointBev n{-delta.y(), delta.x()};
@@ -94,7 +98,8 @@ struct BevRect {
   if (std::abs(cross(ha, delta)) >= straddle && std::abs(cross(hb, delta)) >= straddle) {
     return quad + 0.5 * (a.area + b.area);
   }
-  return std::max(quad, a.area + b.area);
+  const double chord = 0.5 * (std::sqrt(delta.squaredNorm()) * (a.short_side + b.short_side) + (a.area + b.area));
+  return std::max({quad, a.area + b.area, chord});
 }
 
 /// Euclidean distance between the boxes' geometric centres (metres).
