@@ -28,6 +28,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.9 REQUIRED)
+find_package(simdjson 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
@@ -63,6 +64,9 @@ add_library(mot3d
   src/io/atomic_file.cpp
   src/io/config_yaml.cpp
   src/io/kitti_calib.cpp
+  src/io/json_input.cpp
+  src/io/nuscenes.cpp
+  src/io/nuscenes_splits.cpp
   src/pipeline/track_sequences.cpp
   src/pipeline/track_run.cpp
   src/sim/scenario.cpp
@@ -98,7 +102,7 @@ target_include_directories(mot3d PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mot3d PUBLIC Eigen3::Eigen PRIVATE fmt::fmt yaml-cpp Threads::Threads
-                      nlohmann_json::nlohmann_json PkgConfig::CAIRO PkgConfig::PNG $<BUILD_INTERFACE:mot3d_warnings>)
+                      nlohmann_json::nlohmann_json simdjson::simdjson PkgConfig::CAIRO PkgConfig::PNG $<BUILD_INTERFACE:mot3d_warnings>)
 
 # ---- the CLI ----------------------------------------------------------------------------------------
 if(MOT3D_BUILD_APPS)

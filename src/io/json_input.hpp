@@ -1,0 +1,68 @@
+#pragma once
+/// \file
+/// Reading large JSON files with simdjson's on-demand parser (no DOM: memory is the file plus simdjson's
+/// padding and index), with errors as ParseError at the line and column where the parser stood.
+
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <simdjson.h>
+
+#include "mot3d/io/parse_error.hpp"
+
+namespace mot3d::io::detail {
+
+/// A JSON file loaded for on-demand parsing. What the parser hands out (strings, numbers) is valid while
+/// the JsonFile lives.
+class JsonFile {
+ public:
+  /// Loads `path`; ParseError naming the file when it cannot be read. `display` names it in messages
+  /// (e.g. "v1.0-trainval/sample.json"); empty: the path.
+  explicit JsonFile(const std::filesystem::path& path, std::string display = {});
+  /// Parses `text` (copied) named `name` in messages.
+  JsonFile(std::string_view text, std::string name);
+
+  JsonFile(const JsonFile&) = delete;
+  JsonFile& operator=(const JsonFile&) = delete;
+
+  simdjson::ondemand::document& document() noexcept { return doc_; }
+  [[nodiscard]] const std::string& name() const noexcept { return name_; }
+
+  /// Throws ParseError at the parser's current position (or at `at`, a pointer into the file's text).
+  [[noreturn]] void fail(const std::string& message, const char* at = nullptr);
+
+  /// The 1-based line and column of a byte offset.
+  [[nodiscard]] std::array<int, 2> line_column(std::size_t offset) const noexcept;
+
+ private:
+  void start();
+
+  std::string name_;
+  simdjson::padded_string text_;
+  simdjson::ondemand::parser parser_;
+  simdjson::ondemand::document doc_;
+};
+
+/// A finite number (integers too); ParseError naming `what` otherwise.
+double finite_number(JsonFile& file, simdjson::ondemand::value value, std::string_view what);
+
+/// Exactly N finite numbers.
+template <std::size_t N>
+std::array<double, N> number_array(JsonFile& file, simdjson::ondemand::value value, std::string_view what) {
+  std::array<double, N> out{};
+  std::size_t n = 0;
+  for (simdjson::ondemand::value item : value.get_array()) {
+    if (n == N) file.fail(std::string(what) + ": expected " + std::to_string(N) + " numbers, got more");
+    out[n++] = finite_number(file, item, what);
+  }
+  if (n != N) file.fail(std::string(what) + ": expected " + std::to_string(N) + " numbers, got " + std::to_string(n));
+  return out;
+}
+
+/// A copy of a string field.
+std::string string_of(simdjson::ondemand::value value);
+
+}  // namespace mot3d::io::detail
