@@ -69,6 +69,7 @@ add_library(mot3d
   src/io/nuscenes_splits.cpp
   src/pipeline/track_sequences.cpp
   src/pipeline/track_run.cpp
+  src/pipeline/nuscenes_track.cpp
   src/sim/scenario.cpp
   src/eval/eval_class.cpp
   src/eval/kitti_eval.cpp

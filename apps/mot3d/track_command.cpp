@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "mot3d/io/atomic_file.hpp"
+#include "mot3d/pipeline/nuscenes_track.hpp"
 #include "mot3d/pipeline/track_run.hpp"
 
 namespace mot3d::cli {
@@ -22,9 +23,52 @@ struct TrackArgs {
   std::string json;
   bool quiet = false;
   std::string association;
+  std::string format = "kitti";
+  std::string dataroot;
+  std::string version = "v1.0-trainval";
+  std::string split = "val";
+  bool preset_given = false;
 };
 
+void print_summary(const TrackSummary& s, const std::string& results) {
+  fmt::print("mot3d track: preset {}, classes {}, {} thread{}\n", s.preset, s.class_list(), s.threads,
+             s.threads == 1 ? "" : "s");
+  fmt::print("  sequences  {}\n  frames     {}\n  tracks     {}\n", s.result.sequences.size(), s.result.frames,
+             s.result.tracks);
+  fmt::print("  tracking   {:.4f} s, {:.0f} frames/s (tracking alone, no file I/O)\n", s.result.tracking_seconds,
+             s.fps());
+  fmt::print("  total      {:.4f} s (read, track, write)\n", s.total_seconds);
+  fmt::print("  results    {}\n", results);
+}
+
+int run_nuscenes_track(const TrackArgs& a) {
+  if (a.dataroot.empty()) throw std::invalid_argument("--format nuscenes needs --dataroot");
+  if (a.detections.size() != 1) {
+    throw std::invalid_argument("--format nuscenes takes one detection submission (results_nusc.json)");
+  }
+  NuscenesTrackRequest r;
+  r.dataroot = a.dataroot;
+  r.version = a.version;
+  r.split = a.split;
+  r.detections = a.detections.front();
+  r.out = a.out;
+  if (!a.config.empty()) {
+    r.config = a.config;
+  } else if (a.preset_given) {
+    r.preset = a.preset;
+  }
+  r.classes = a.classes;
+  r.threads = a.threads;
+  if (!a.association.empty()) r.association = parse_association(a.association);
+  const TrackSummary s = run_nuscenes_tracking(r);
+  if (!a.quiet) print_summary(s, a.out);
+  if (!a.json.empty()) io::write_file_atomic(a.json, s.to_json());
+  return 0;
+}
+
 int run_track(const TrackArgs& a) {
+  if (a.format == "nuscenes") return run_nuscenes_track(a);
+  if (!a.dataroot.empty()) throw std::invalid_argument("--dataroot is for --format nuscenes");
   TrackRequest r;
   r.detections.assign(a.detections.begin(), a.detections.end());
   r.out = a.out;
@@ -38,16 +82,7 @@ int run_track(const TrackArgs& a) {
   r.threads = a.threads;
   if (!a.association.empty()) r.association = parse_association(a.association);
   const TrackSummary s = run_tracking(r);
-  if (!a.quiet) {
-    fmt::print("mot3d track: preset {}, classes {}, {} thread{}\n", s.preset, s.class_list(), s.threads,
-               s.threads == 1 ? "" : "s");
-    fmt::print("  sequences  {}\n  frames     {}\n  tracks     {}\n", s.result.sequences.size(), s.result.frames,
-               s.result.tracks);
-    fmt::print("  tracking   {:.4f} s, {:.0f} frames/s (tracking alone, no file I/O)\n", s.result.tracking_seconds,
-               s.fps());
-    fmt::print("  total      {:.4f} s (read, track, write)\n", s.total_seconds);
-    fmt::print("  results    {}\n", (std::filesystem::path(a.out) / "data").string());
-  }
+  if (!a.quiet) print_summary(s, (std::filesystem::path(a.out) / "data").string());
   if (!a.json.empty()) io::write_file_atomic(a.json, s.to_json());
   return 0;
 }
@@ -58,13 +93,25 @@ Action add_track_command(CLI::App& app) {
   auto args = std::make_shared<TrackArgs>();
   CLI::App* cmd = app.add_subcommand("track", "Track folders of AB3DMOT detection files; write KITTI tracking results");
   cmd->add_option("detections", args->detections,
-                  "Folder(s) of per-sequence detection files <seq>.txt (AB3DMOT format: frame,type,x1,y1,x2,y2,"
-                  "score,h,w,l,x,y,z,rot_y,alpha); files of one sequence in several folders are merged")
-      ->required()
-      ->check(CLI::ExistingDirectory);
-  cmd->add_option("--out,-o", args->out, "Output folder: results go to OUT/data/<seq>.txt")->required();
-  auto* preset =
-      cmd->add_option("--preset", args->preset, "Tracker preset (see `mot3d presets`)")->capture_default_str();
+                  "kitti: folder(s) of per-sequence detection files <seq>.txt (AB3DMOT format: frame,type,x1,y1,"
+                  "x2,y2,score,h,w,l,x,y,z,rot_y,alpha); files of one sequence in several folders are merged. "
+                  "nuscenes: the detection submission (results_nusc.json)")
+      ->required();
+  cmd->add_option("--out,-o", args->out,
+                  "kitti: output folder, results go to OUT/data/<seq>.txt; nuscenes: the tracking submission (JSON)")
+      ->required();
+  cmd->add_option("--format", args->format,
+                  "kitti (AB3DMOT detection files in, KITTI results out) or nuscenes (a dataset root and a "
+                  "detection submission in, a tracking submission out)")
+      ->check(CLI::IsMember({"kitti", "nuscenes"}))
+      ->capture_default_str();
+  cmd->add_option("--dataroot", args->dataroot, "nuscenes: the dataset root (holding VERSION/*.json)");
+  cmd->add_option("--version", args->version, "nuscenes: the dataset version")->capture_default_str();
+  cmd->add_option("--split", args->split, "nuscenes: the split to track (train, val, test, mini_train, mini_val)")
+      ->capture_default_str();
+  auto* preset = cmd->add_option("--preset", args->preset,
+                                 "Tracker preset (see `mot3d presets`; default kitti-2020, nuscenes-2022 for nuscenes)")
+                     ->capture_default_str();
   cmd->add_option("--config", args->config, "YAML tracker config (every field, per class)")
       ->check(CLI::ExistingFile)
       ->excludes(preset);
@@ -81,7 +128,10 @@ Action add_track_command(CLI::App& app) {
       ->check(CLI::IsMember({"sparse", "dense"}));
   cmd->add_option("--json", args->json, "Write the run summary as JSON to this file");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing on success");
-  return [args] { return run_track(*args); };
+  return [args, preset] {
+    args->preset_given = preset->count() > 0;
+    return run_track(*args);
+  };
 }
 
 }  // namespace mot3d::cli

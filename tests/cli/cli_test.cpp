@@ -296,3 +296,37 @@ TEST(CliRender, DrawsKittiValInBothViewsAndRefusesImagesWithoutCalib) {
 
 }  // namespace
 }  // namespace mot3d
+
+namespace mot3d {
+namespace {
+
+// `mot3d track --format nuscenes` on the synthetic dataset root: a tracking submission; bad input (a split
+// of another version, a submission that does not cover the split, a missing --dataroot) exits 2 and
+// writes nothing.
+TEST(Cli, TracksANuscenesSplitAndRefusesWhatDoesNotFit) {
+  MOT3D_REQUIRE_DATA(data);
+  const fs::path root = data / "reference/nuscenes_devkit_synth";
+  TempDir dir;
+  const std::string base = kCli + " track --format nuscenes " + (root / "results_det.json").string();
+  const auto ok = run_command(base + " --dataroot " + root.string() + " --out " + (dir / "trk.json").string());
+  ASSERT_EQ(ok.status, 0) << ok.out;
+  EXPECT_NE(ok.out.find("preset nuscenes-2022"), std::string::npos) << ok.out;
+  const auto j = nlohmann::json::parse(read_text(dir / "trk.json"));
+  EXPECT_EQ(j["results"].size(), 312u);
+  EXPECT_TRUE(j["meta"]["use_lidar"].get<bool>());
+  const auto mini =
+      run_command(base + " --dataroot " + root.string() + " --split mini_val --out " + (dir / "bad.json").string());
+  EXPECT_EQ(mini.status, 2);
+  EXPECT_NE(mini.out.find("not a split of v1.0-trainval"), std::string::npos) << mini.out;
+  const auto train =
+      run_command(base + " --dataroot " + root.string() + " --split train --out " + (dir / "bad.json").string());
+  EXPECT_EQ(train.status, 2);
+  EXPECT_NE(train.out.find("is not in the split being evaluated"), std::string::npos) << train.out;
+  const auto no_root = run_command(base + " --out " + (dir / "bad.json").string());
+  EXPECT_EQ(no_root.status, 2);
+  EXPECT_NE(no_root.out.find("needs --dataroot"), std::string::npos) << no_root.out;
+  EXPECT_FALSE(fs::exists(dir / "bad.json"));
+}
+
+}  // namespace
+}  // namespace mot3d
