@@ -80,6 +80,7 @@ add_library(mot3d
   src/eval/metric_families.cpp
   src/eval/evaluation.cpp
   src/eval/nuscenes_protocol.cpp
+  src/eval/nuscenes_devkit.cpp
   src/pipeline/evaluate_folders.cpp
   src/pipeline/eval_run.cpp
   src/report/eval_report.cpp

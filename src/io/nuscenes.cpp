@@ -477,6 +477,14 @@ NuscenesBox read_box(JsonFile& file, object& r, std::size_t k, NuscenesSubmissio
   }
   b.score = detail::finite_number(file, field(file, r, k, detection ? "detection_score" : "tracking_score"),
                                   fmt::format("box {}: score", k));
+  value pts;
+  if (r.find_field_unordered("num_pts").get(pts) == simdjson::SUCCESS) {
+    std::int64_t n = 0;
+    if (pts.get_int64().get(n) != simdjson::SUCCESS || n < -1 || n > INT32_MAX) {
+      file.fail(fmt::format("box {}: 'num_pts' must be an integer >= -1", k));
+    }
+    b.num_pts = static_cast<int>(n);
+  }
   if (detection) {
     value a;
     if (r.find_field_unordered("attribute_name").get(a) == simdjson::SUCCESS) b.attribute = detail::string_of(a);

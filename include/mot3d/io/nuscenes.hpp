@@ -128,6 +128,7 @@ struct NuscenesBox {
   double score = 0.0;                                  ///< detection_score or tracking_score
   std::string attribute;                               ///< attribute_name (detection format; may be empty)
   std::string tracking_id;                             ///< tracking format only
+  int num_pts = -1;  ///< optional "num_pts" (the devkit drops boxes with 0); -1 when absent
 };
 
 enum class NuscenesSubmissionKind { kDetection, kTracking };

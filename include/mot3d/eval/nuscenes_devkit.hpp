@@ -1,0 +1,93 @@
+#pragma once
+/// \file
+/// The nuScenes tracking evaluation as the official devkit computes it (nuscenes-devkit's
+/// eval/tracking, config tracking_nips_2019, with py-motmetrics 1.4.0 and scipy's assignment):
+///  - GT from the dataset: the tracking classes of the categories, instance tokens as IDs, and every box
+///    the devkit drops: beyond the class range from the ego pose of the sample's key-frame LIDAR_TOP
+///    (car, truck, bus, trailer 50 m; pedestrian, motorcycle, bicycle 40 m), with no lidar and no radar
+///    point, and bicycles and motorcycles whose centre lies in a bicycle rack. Predictions pass the same
+///    range and rack filters (and the point filter when they carry num_pts);
+///  - each predicted track's score replaced by its mean (numpy's pairwise sum), then gaps in GT and
+///    predicted tracks filled by linear interpolation, boxes filtered out mid-track included;
+///  - per class, score thresholds at 40 recalls from 0.1 to 1 (np.interp over the TPs' scores), and at
+///    each threshold py-motmetrics' accumulator over every scene: last frame's pairs kept while within
+///    2 m, the rest by scipy's assignment on centre distances as sklearn computes them, MATCH / SWITCH /
+///    MISS / FP events; MOTAR, MOTA, MOTP, recall, FAF, MT, ML, FP, FN, IDS, FRAG, TID, LGD from them;
+///  - AMOTA / AMOTP as the means over the 40 points (unreached ones at their worst value), the other
+///    figures at the point of best MOTA, classes averaged (NaN classes dropped; counts summed).
+///
+/// The devkit's interpolation swaps its weights (nuscenes-devkit issue #1141): a box filled into a gap
+/// of two or more key frames lands mirrored about the gap's middle. `compat_interpolation` keeps that;
+/// by default the weights are the right way round.
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "mot3d/io/nuscenes.hpp"
+
+namespace mot3d::eval {
+
+struct NuscenesDevkitOptions {
+  bool compat_interpolation = false;  ///< the devkit's swapped interpolation weights (issue #1141)
+  double distance_threshold_m = 2.0;  ///< dist_th_tp
+  double min_recall = 0.1;
+  int num_thresholds = 40;
+};
+
+/// The figures the devkit keeps per recall point (metrics_details.json), in its order of keys.
+inline constexpr std::array<const char*, 17> kNuscenesDetailMetrics{
+    "confidence", "recall_hypo", "faf",   "fn",  "fp",     "tp", "tid",  "gt", "mota",
+    "ml",         "frag",        "motar", "ids", "recall", "mt", "motp", "lgd"};
+
+/// The figures of metrics_summary.json, in the devkit's order (TRACKING_METRICS).
+inline constexpr std::array<const char*, 17> kNuscenesSummaryMetrics{"amota", "amotp", "recall", "motar", "gt", "mota",
+                                                                     "motp",  "mt",    "ml",     "faf",   "tp", "fp",
+                                                                     "fn",    "ids",   "frag",   "tid",   "lgd"};
+
+/// One class: every detail metric at the 40 points (index k: the k-th entry of the devkit's lists, from
+/// recall 1 down to 0.1; NaN where the devkit writes NaN) and the label metrics of the summary.
+struct NuscenesClassResult {
+  std::string name;
+  std::array<std::vector<double>, kNuscenesDetailMetrics.size()> details;  ///< by kNuscenesDetailMetrics
+  std::array<double, kNuscenesSummaryMetrics.size()> label{};              ///< by kNuscenesSummaryMetrics
+
+  [[nodiscard]] const std::vector<double>& detail(std::string_view metric) const;
+  [[nodiscard]] double label_metric(std::string_view metric) const;
+};
+
+struct NuscenesTrackingResult {
+  std::vector<NuscenesClassResult> classes;  ///< the seven tracking classes, in the devkit's order
+  std::string meta_json;                     ///< the submission's meta block
+
+  /// The summary figure over classes as the devkit computes it: summed for mt, ml, tp, fp, fn, ids and
+  /// frag, else the mean of the classes that are not NaN (NaN when none is).
+  [[nodiscard]] double mean(std::string_view metric) const;
+  /// metrics_summary.json and metrics_details.json in the devkit's schema (NaN written as NaN, as
+  /// Python's json module does). `eval_time` is the summary's eval_time.
+  [[nodiscard]] std::string summary_json(double eval_time) const;
+  [[nodiscard]] std::string details_json() const;
+};
+
+/// Evaluates a tracking submission over the scenes of a split (the submission checked to cover them).
+[[nodiscard]] NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dataset,
+                                                                std::span<const io::NuscenesScene* const> scenes,
+                                                                const io::NuscenesSubmission& tracks,
+                                                                const NuscenesDevkitOptions& options = {});
+
+namespace nuscenes_detail {
+/// numpy's float64 sum of a 1-D array (np.add.reduce's pairwise summation: 8 running sums in blocks of
+/// up to 128, halves beyond).
+[[nodiscard]] double numpy_sum(std::span<const double> values) noexcept;
+/// np.interp(x, xp, fp, right=right) for increasing xp, numpy's arithmetic.
+[[nodiscard]] double numpy_interp(double x,
+                                  std::span<const double> xp,
+                                  std::span<const double> fp,
+                                  double right) noexcept;
+/// np.linspace(start, stop, n).round(12)
+[[nodiscard]] std::vector<double> recall_grid(double start, double stop, int n);
+}  // namespace nuscenes_detail
+
+}  // namespace mot3d::eval

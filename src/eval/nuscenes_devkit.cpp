@@ -1,0 +1,699 @@
+#include "mot3d/eval/nuscenes_devkit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <fmt/format.h>
+
+#include "mot3d/assign/linear_assignment.hpp"
+
+namespace mot3d::eval {
+
+namespace nuscenes_detail {
+
+namespace {
+
+double pairwise_sum(const double* a, std::size_t n) noexcept {
+  if (n < 8) {
+    double res = 0.0;
+    for (std::size_t i = 0; i < n; ++i) res += a[i];
+    return res;
+  }
+  if (n <= 128) {
+    std::array<double, 8> r{};
+    for (std::size_t j = 0; j < 8; ++j) r[j] = a[j];
+    std::size_t i = 8;
+    for (; i < n - (n % 8); i += 8) {
+      for (std::size_t j = 0; j < 8; ++j) r[j] += a[i + j];
+    }
+    double res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+    for (; i < n; ++i) res += a[i];
+    return res;
+  }
+  std::size_t n2 = n / 2;
+  n2 -= n2 % 8;
+  return pairwise_sum(a, n2) + pairwise_sum(a + n2, n - n2);
+}
+
+}  // namespace
+
+double numpy_sum(std::span<const double> v) noexcept { return pairwise_sum(v.data(), v.size()); }
+
+double numpy_interp(double x, std::span<const double> xp, std::span<const double> fp, double right) noexcept {
+  const std::size_t n = xp.size();
+  if (n == 0) return std::numeric_limits<double>::quiet_NaN();
+  if (n == 1) return x < xp[0] ? fp[0] : (x > xp[0] ? right : fp[0]);
+  if (x > xp[n - 1]) return right;
+  if (x < xp[0]) return fp[0];
+  if (x == xp[n - 1]) return fp[n - 1];
+  // The j with xp[j] <= x < xp[j + 1].
+  const std::size_t j = static_cast<std::size_t>(std::upper_bound(xp.begin(), xp.end(), x) - xp.begin()) - 1;
+  if (xp[j] == x) return fp[j];
+  const double slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]);
+  double r = slope * (x - xp[j]) + fp[j];
+  if (std::isnan(r)) {
+    r = slope * (x - xp[j + 1]) + fp[j + 1];
+    if (std::isnan(r) && fp[j] == fp[j + 1]) r = fp[j];
+  }
+  return r;
+}
+
+std::vector<double> recall_grid(double start, double stop, int n) {
+  std::vector<double> out(static_cast<std::size_t>(std::max(n, 0)));
+  if (n == 1) {
+    out[0] = start;
+  } else if (n > 1) {
+    const double step = (stop - start) / static_cast<double>(n - 1);
+    for (int k = 0; k < n; ++k) out[static_cast<std::size_t>(k)] = static_cast<double>(k) * step + start;
+    out.back() = stop;
+  }
+  for (double& r : out) r = std::nearbyint(r * 1e12) / 1e12;
+  return out;
+}
+
+}  // namespace nuscenes_detail
+
+namespace {
+
+using nuscenes_detail::numpy_interp;
+using nuscenes_detail::numpy_sum;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr std::array<std::string_view, 7> kClasses{"bicycle",    "bus",     "car",  "motorcycle",
+                                                   "pedestrian", "trailer", "truck"};
+
+double class_range(std::string_view name) {
+  return (name == "car" || name == "truck" || name == "bus" || name == "trailer") ? 50.0 : 40.0;
+}
+
+int class_index(std::string_view name) {
+  for (std::size_t i = 0; i < kClasses.size(); ++i) {
+    if (kClasses[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+/// A box as the evaluation sees it.
+struct EvalBox {
+  Eigen::Vector3d translation;
+  std::string id;
+  int cls = 0;
+  double score = -1.0;
+};
+
+using Frame = std::vector<EvalBox>;
+
+struct SceneFrames {
+  std::vector<std::int64_t> timestamps;
+  std::vector<Frame> frames;
+};
+
+/// pyquaternion's rotation of a unit (normalised) quaternion.
+Eigen::Matrix3d rotation_of(const Eigen::Quaterniond& q) { return q.normalized().toRotationMatrix(); }
+
+/// nuScenes' points_in_box for one point: inside or on the faces of the box (centre, w l h, rotation).
+bool point_in_box(const Eigen::Vector3d& p, const io::NuscenesAnnotation& box) {
+  const Eigen::Matrix3d r = rotation_of(box.rotation);
+  const double w = box.size.x(), l = box.size.y(), h = box.size.z();
+  const auto corner = [&](double sx, double sy, double sz) {
+    return Eigen::Vector3d(r * Eigen::Vector3d(l / 2 * sx, w / 2 * sy, h / 2 * sz) + box.translation);
+  };
+  const Eigen::Vector3d p1 = corner(1, 1, 1), px = corner(-1, 1, 1), py = corner(1, -1, 1), pz = corner(1, 1, -1);
+  const Eigen::Vector3d i = px - p1, j = py - p1, k = pz - p1, v = p - p1;
+  const double iv = i.dot(v), jv = j.dot(v), kv = k.dot(v);
+  return 0 <= iv && iv <= i.dot(i) && 0 <= jv && jv <= j.dot(j) && 0 <= kv && kv <= k.dot(k);
+}
+
+/// filter_eval_boxes' rules for one box of a sample.
+bool kept(const Eigen::Vector3d& translation,
+          std::string_view name,
+          int num_pts,
+          const io::NuscenesSample& sample,
+          std::span<const io::NuscenesAnnotation> annotations) {
+  const double ex = translation.x() - sample.ego.translation.x();
+  const double ey = translation.y() - sample.ego.translation.y();
+  if (!(std::sqrt(ex * ex + ey * ey) < class_range(name))) return false;
+  if (num_pts == 0) return false;
+  if (name == "bicycle" || name == "motorcycle") {
+    for (const io::NuscenesAnnotation& a : annotations) {
+      if (a.category == "static_object.bicycle_rack" && point_in_box(translation, a)) return false;
+    }
+  }
+  return true;
+}
+
+/// interpolate_tracks: gaps in each track filled linearly, boxes appended to the frames in the devkit's
+/// order (frames in time order, tracks in order of first appearance).
+void interpolate(SceneFrames& scene, bool compat) {
+  struct Track {
+    std::vector<std::size_t> frames;
+    std::vector<EvalBox> boxes;
+  };
+  std::vector<Track> tracks;
+  std::unordered_map<std::string, std::size_t> slot;
+  for (std::size_t k = 0; k < scene.frames.size(); ++k) {
+    for (const EvalBox& b : scene.frames[k]) {
+      const auto [it, added] = slot.emplace(b.id, tracks.size());
+      if (added) tracks.emplace_back();
+      tracks[it->second].frames.push_back(k);
+      tracks[it->second].boxes.push_back(b);
+    }
+  }
+  for (std::size_t k = 0; k < scene.frames.size(); ++k) {
+    for (const Track& t : tracks) {
+      if (!(t.frames.front() <= k && k <= t.frames.back())) continue;
+      if (std::find(t.frames.begin(), t.frames.end(), k) != t.frames.end()) continue;
+      const std::size_t right =
+          static_cast<std::size_t>(std::upper_bound(t.frames.begin(), t.frames.end(), k) - t.frames.begin());
+      const std::size_t left = right - 1;
+      const std::int64_t tr = scene.timestamps[t.frames[right]], tl = scene.timestamps[t.frames[left]];
+      const std::int64_t ts = scene.timestamps[k];
+      // The devkit gives the right box the weight of the left one (issue #1141).
+      const double ratio = compat ? static_cast<double>(tr - ts) / static_cast<double>(tr - tl)
+                                  : static_cast<double>(ts - tl) / static_cast<double>(tr - tl);
+      const EvalBox& a = t.boxes[left];
+      const EvalBox& b = t.boxes[right];
+      EvalBox box;
+      for (int d = 0; d < 3; ++d) box.translation[d] = (1.0 - ratio) * a.translation[d] + ratio * b.translation[d];
+      box.score = (1.0 - ratio) * a.score + ratio * b.score;
+      box.id = b.id;
+      box.cls = b.cls;
+      scene.frames[k].push_back(std::move(box));
+    }
+  }
+}
+
+/// One GT object's events, frame by frame.
+struct ObjectEvents {
+  std::vector<std::int64_t> frames;
+  std::vector<char> matched;  ///< MATCH or SWITCH (else MISS)
+};
+
+/// The figures of one threshold.
+struct Counts {
+  std::int64_t frames = 0, matches = 0, switches = 0, fp = 0, misses = 0;
+  double distance_sum = 0.0;
+  std::vector<ObjectEvents> objects;
+};
+
+/// py-motmetrics' MOTAccumulator over one scene (update() frame after frame).
+class Accumulator {
+ public:
+  explicit Accumulator(Counts& counts) : counts_(counts) {}
+
+  /// `d` is gt x pred, NaN for no pair. Returns the predictions' ids matched (MATCH events).
+  void update(const std::vector<std::string>& oids,
+              const std::vector<std::string>& hids,
+              std::vector<double> d,
+              std::int64_t frame,
+              std::vector<std::string>* match_hids) {
+    const std::size_t no = oids.size(), nh = hids.size();
+    std::vector<char> om(no, 0), hm(nh, 0);
+    const auto event = [&](std::size_t i, bool match, double dist) {
+      ObjectEvents& e = object(oids[i]);
+      e.frames.push_back(frame);
+      e.matched.push_back(1);
+      if (match) {
+        ++counts_.matches;
+      } else {
+        ++counts_.switches;
+      }
+      counts_.distance_sum += dist;
+    };
+    if (no * nh > 0) {
+      // 1. Last pairs that are still valid.
+      for (std::size_t i = 0; i < no; ++i) {
+        const auto it = m_.find(oids[i]);
+        if (it == m_.end()) continue;
+        std::size_t j = 0;
+        while (j < nh && (hm[j] || hids[j] != it->second)) ++j;
+        if (j == nh) continue;
+        if (std::isfinite(d[i * nh + j])) {
+          om[i] = hm[j] = 1;
+          it->second = hids[j];
+          event(i, true, d[i * nh + j]);
+          if (match_hids != nullptr) match_hids->push_back(hids[j]);
+          last_match_.insert(oids[i]);
+          hyp_history_.insert(hids[j]);
+        }
+      }
+      // 2. The rest by scipy's assignment, unassignable pairs as motmetrics' expensive edges.
+      for (std::size_t i = 0; i < no; ++i) {
+        for (std::size_t j = 0; j < nh; ++j) {
+          if (om[i] || hm[j]) d[i * nh + j] = kNaN;
+        }
+      }
+      double c = 0.0;
+      bool any = false, all = true;
+      for (const double v : d) {
+        if (std::isfinite(v)) {
+          any = true;
+          c = std::max(c, std::abs(v));
+        } else {
+          all = false;
+        }
+      }
+      if (any) {
+        std::vector<double> costs(d);
+        if (!all) {
+          const double large = 2.0 * static_cast<double>(std::min(no, nh)) * (c + 1.0) + 1.0;
+          for (double& v : costs) {
+            if (!std::isfinite(v)) v = large;
+          }
+        }
+        std::vector<int> row_to_col(no, -1);
+        solver_.solve({costs.data(), static_cast<int>(no), static_cast<int>(nh)}, false, row_to_col);
+        for (std::size_t i = 0; i < no; ++i) {
+          if (row_to_col[i] < 0) continue;
+          const auto j = static_cast<std::size_t>(row_to_col[i]);
+          const double dist = d[i * nh + j];
+          if (!std::isfinite(dist)) continue;
+          const std::string& o = oids[i];
+          const std::string& h = hids[j];
+          const auto prev = m_.find(o);
+          const bool is_switch = prev != m_.end() && prev->second != h;
+          hyp_history_.insert(h);
+          last_match_.insert(o);
+          event(i, !is_switch, dist);
+          if (!is_switch && match_hids != nullptr) match_hids->push_back(h);
+          om[i] = hm[j] = 1;
+          m_[o] = h;
+        }
+      }
+    }
+    // 3. Misses, 4. false positives.
+    for (std::size_t i = 0; i < no; ++i) {
+      if (om[i]) continue;
+      ObjectEvents& e = object(oids[i]);
+      e.frames.push_back(frame);
+      e.matched.push_back(0);
+      ++counts_.misses;
+    }
+    for (std::size_t j = 0; j < nh; ++j) {
+      if (!hm[j]) ++counts_.fp;
+    }
+  }
+
+ private:
+  ObjectEvents& object(const std::string& oid) {
+    const auto [it, added] = objects_.emplace(oid, counts_.objects.size());
+    if (added) counts_.objects.emplace_back();
+    return counts_.objects[it->second];
+  }
+
+  Counts& counts_;
+  std::unordered_map<std::string, std::string> m_;
+  std::unordered_set<std::string> last_match_, hyp_history_;
+  std::unordered_map<std::string, std::size_t> objects_;
+  LinearAssignmentSolver solver_;
+};
+
+/// sklearn's euclidean_distances between the boxes' x-y centres: sqrt(max(0, -2 x.y + |x|^2 + |y|^2)).
+double sklearn_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) noexcept {
+  const double xx = a.x() * a.x() + a.y() * a.y();
+  const double yy = b.x() * b.x() + b.y() * b.y();
+  double d = -2.0 * (a.x() * b.x() + a.y() * b.y());
+  d += xx;
+  d += yy;
+  return std::sqrt(std::max(d, 0.0));
+}
+
+struct ClassData {
+  std::vector<SceneFrames> const* gt = nullptr;
+  std::vector<SceneFrames> const* pred = nullptr;
+  int cls = 0;
+};
+
+/// accumulate_threshold: every scene; with `scores`, the scores of the predictions matched (threshold none).
+Counts accumulate(
+    const ClassData& c, double threshold, bool all, const NuscenesDevkitOptions& o, std::vector<double>* scores) {
+  Counts counts;
+  for (std::size_t s = 0; s < c.gt->size(); ++s) {
+    Accumulator acc(counts);
+    const SceneFrames& g = (*c.gt)[s];
+    const SceneFrames& p = (*c.pred)[s];
+    std::int64_t frame = 0;
+    std::vector<const EvalBox*> gt, pred;
+    std::vector<std::string> oids, hids, matched;
+    for (std::size_t k = 0; k < g.frames.size(); ++k) {
+      gt.clear();
+      pred.clear();
+      for (const EvalBox& b : g.frames[k]) {
+        if (b.cls == c.cls) gt.push_back(&b);
+      }
+      for (const EvalBox& b : p.frames[k]) {
+        if (b.cls == c.cls && (all || b.score >= threshold)) pred.push_back(&b);
+      }
+      if (gt.empty() && pred.empty()) continue;
+      oids.clear();
+      hids.clear();
+      for (const EvalBox* b : gt) oids.push_back(b->id);
+      for (const EvalBox* b : pred) hids.push_back(b->id);
+      std::vector<double> d(gt.size() * pred.size());
+      for (std::size_t i = 0; i < gt.size(); ++i) {
+        for (std::size_t j = 0; j < pred.size(); ++j) {
+          const double v = sklearn_distance(gt[i]->translation, pred[j]->translation);
+          d[i * pred.size() + j] = v >= o.distance_threshold_m ? kNaN : v;
+        }
+      }
+      matched.clear();
+      acc.update(oids, hids, std::move(d), counts.frames + frame, scores != nullptr ? &matched : nullptr);
+      if (scores != nullptr) {
+        for (const EvalBox* b : pred) {
+          if (std::find(matched.begin(), matched.end(), b->id) != matched.end()) scores->push_back(b->score);
+        }
+      }
+      ++frame;
+    }
+    counts.frames += frame;
+  }
+  return counts;
+}
+
+enum Metric : std::size_t {
+  kConfidence,
+  kRecallHypo,
+  kFaf,
+  kFn,
+  kFp,
+  kTp,
+  kTid,
+  kGt,
+  kMota,
+  kMl,
+  kFrag,
+  kMotar,
+  kIds,
+  kRecall,
+  kMt,
+  kMotp,
+  kLgd
+};
+
+/// The MOT metrics of one threshold, by the indices of kNuscenesDetailMetrics (confidence and recall_hypo
+/// left NaN).
+std::array<double, kNuscenesDetailMetrics.size()> metrics_of(const Counts& c) {
+  std::array<double, kNuscenesDetailMetrics.size()> m;
+  m.fill(kNaN);
+  std::int64_t objects = 0;
+  double mt = 0, ml = 0, frag = 0, tid = 0, lgd = 0;
+  std::int64_t tid_matched = 0;
+  for (const ObjectEvents& e : c.objects) {
+    const auto n = static_cast<std::int64_t>(e.frames.size());
+    objects += n;
+    std::int64_t tracked = 0;
+    for (const char x : e.matched) tracked += x;
+    const double ratio = static_cast<double>(tracked) / static_cast<double>(n);
+    if (ratio >= 0.8) ++mt;
+    if (ratio < 0.2) ++ml;
+    if (tracked == 0) continue;
+    ++tid_matched;
+    std::size_t first = 0, last = e.matched.size() - 1;
+    while (!e.matched[first]) ++first;
+    while (!e.matched[last]) --last;
+    for (std::size_t i = first + 1; i <= last; ++i) {
+      if (!e.matched[i] && e.matched[i - 1]) ++frag;
+    }
+    tid += static_cast<double>(e.frames[first] - e.frames.front()) * 0.5;
+    // Longest run of frames (present or not) without a match between the object's first and last event.
+    std::int64_t gap = 0, cur = 0;
+    std::size_t q = 0;
+    for (std::int64_t f = e.frames.front(); f <= e.frames.back(); ++f) {
+      while (q < e.frames.size() && e.frames[q] < f) ++q;
+      const bool hit = q < e.frames.size() && e.frames[q] == f && e.matched[q];
+      if (hit) {
+        gap = std::max(gap, cur);
+        cur = 0;
+      } else {
+        ++cur;
+      }
+    }
+    gap = std::max(gap, cur);
+    lgd += static_cast<double>(gap) * 0.5;
+  }
+  const auto P = static_cast<double>(objects);
+  const auto tp = static_cast<double>(c.matches);
+  const double detections = tp + static_cast<double>(c.switches);
+  m[kGt] = P;
+  m[kTp] = tp;
+  m[kFp] = static_cast<double>(c.fp);
+  m[kFn] = static_cast<double>(c.misses);
+  m[kIds] = static_cast<double>(c.switches);
+  m[kFrag] = frag;
+  m[kMt] = mt;
+  m[kMl] = ml;
+  m[kFaf] = static_cast<double>(c.fp) / static_cast<double>(c.frames) * 100;
+  m[kRecall] = objects > 0 ? detections / P : kNaN;
+  const double recall = tp / P;
+  const double nominator = static_cast<double>(c.misses + c.switches + c.fp) - (1 - recall) * P;
+  const double denominator = recall * P;
+  m[kMotar] = denominator == 0 ? kNaN : std::max(0.0, 1 - nominator / denominator);
+  m[kMota] = std::max(0.0, 1. - static_cast<double>(c.misses + c.switches + c.fp) / P);
+  m[kMotp] = detections == 0 ? kNaN : c.distance_sum / detections;
+  m[kTid] = tid_matched == 0 ? kNaN : tid / static_cast<double>(tid_matched);
+  m[kLgd] = c.objects.empty() ? kNaN : (tid_matched == 0 ? kNaN : lgd / static_cast<double>(tid_matched));
+  return m;
+}
+
+NuscenesClassResult evaluate_class(const ClassData& c, const NuscenesDevkitOptions& o) {
+  NuscenesClassResult r;
+  r.name = std::string(kClasses[static_cast<std::size_t>(c.cls)]);
+  const auto n = static_cast<std::size_t>(o.num_thresholds);
+  for (auto& v : r.details) v.assign(n, kNaN);
+  r.label.fill(kNaN);
+  std::int64_t gt_boxes = 0;
+  std::unordered_set<std::string> gt_ids;
+  for (const SceneFrames& s : *c.gt) {
+    for (const Frame& f : s.frames) {
+      for (const EvalBox& b : f) {
+        if (b.cls != c.cls) continue;
+        ++gt_boxes;
+        gt_ids.insert(b.id);
+      }
+    }
+  }
+  if (gt_boxes == 0) return r;  // every figure NaN
+  // compute_thresholds
+  std::vector<double> scores;
+  (void)accumulate(c, 0.0, true, o, &scores);
+  std::vector<double> thresholds(n, kNaN), recalls(n, kNaN);
+  if (!scores.empty()) {
+    std::sort(scores.begin(), scores.end(), std::greater<>());
+    std::vector<double> rec(scores.size());
+    for (std::size_t i = 0; i < scores.size(); ++i) rec[i] = static_cast<double>(i + 1) / static_cast<double>(gt_boxes);
+    const double max_recall = rec.back();
+    const std::vector<double> grid = nuscenes_detail::recall_grid(o.min_recall, 1.0, o.num_thresholds);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double t = grid[k] > max_recall ? kNaN : numpy_interp(grid[k], rec, scores, 0.0);
+      thresholds[n - 1 - k] = t;  // reversed: from recall 1 down
+      recalls[n - 1 - k] = grid[k];
+    }
+  }
+  r.details[kConfidence] = thresholds;
+  r.details[kRecallHypo] = recalls;
+  // accumulate: each distinct threshold once.
+  bool any = false;
+  for (std::size_t t = 0; t < n; ++t) {
+    if (std::isnan(thresholds[t])) continue;
+    std::size_t same = t;
+    for (std::size_t u = 0; u < t; ++u) {
+      if (thresholds[u] == thresholds[t]) {
+        same = u;
+        break;
+      }
+    }
+    if (same != t) {
+      for (std::size_t m = 0; m < r.details.size(); ++m) {
+        if (m != kConfidence && m != kRecallHypo) r.details[m][t] = r.details[m][same];
+      }
+      continue;
+    }
+    const auto figures = metrics_of(accumulate(c, thresholds[t], false, o, nullptr));
+    for (std::size_t m = 0; m < r.details.size(); ++m) {
+      if (m != kConfidence && m != kRecallHypo) r.details[m][t] = figures[m];
+    }
+    any = true;
+  }
+  if (!any) {
+    // No threshold reached: the worst values.
+    const auto set = [&](Metric m, double v) { r.details[m].assign(n, v); };
+    set(kMotar, 0.0);
+    set(kMota, 0.0);
+    set(kMotp, 2.0);
+    set(kRecall, 0.0);
+    set(kMt, 0.0);
+    set(kMl, static_cast<double>(gt_ids.size()));
+    set(kFaf, 500);
+    set(kGt, static_cast<double>(gt_boxes));
+    set(kTp, 0.0);
+    set(kFp, kNaN);
+    set(kFn, static_cast<double>(gt_boxes));
+    set(kIds, kNaN);
+    set(kFrag, kNaN);
+    set(kTid, 20);
+    set(kLgd, 20);
+  }
+  // Label metrics: the point of best MOTA (np.nanargmax: the first), AMOTA / AMOTP over every point.
+  const std::vector<double>& mota = r.details[kMota];
+  std::size_t best = n;
+  for (std::size_t t = 0; t < n; ++t) {
+    if (std::isnan(mota[t])) continue;
+    if (best == n || mota[t] > mota[best]) best = t;
+  }
+  const auto summary_index = [](std::string_view name) {
+    for (std::size_t i = 0; i < kNuscenesSummaryMetrics.size(); ++i) {
+      if (kNuscenesSummaryMetrics[i] == name) return i;
+    }
+    throw std::logic_error("unknown metric");
+  };
+  if (best != n) {
+    for (std::size_t m = 0; m < kNuscenesDetailMetrics.size(); ++m) {
+      if (m == kConfidence || m == kRecallHypo) continue;
+      r.label[summary_index(kNuscenesDetailMetrics[m])] = r.details[m][best];
+    }
+  }
+  const auto average = [&](Metric m, double worst) {
+    std::vector<double> v = r.details[m];
+    if (std::all_of(v.begin(), v.end(), [](double x) { return std::isnan(x); })) return kNaN;
+    for (double& x : v) {
+      if (std::isnan(x)) x = worst;
+    }
+    return numpy_sum(v) / static_cast<double>(v.size());
+  };
+  r.label[summary_index("amota")] = average(kMotar, 0.0);
+  r.label[summary_index("amotp")] = average(kMotp, 2.0);
+  return r;
+}
+
+}  // namespace
+
+const std::vector<double>& NuscenesClassResult::detail(std::string_view metric) const {
+  for (std::size_t i = 0; i < kNuscenesDetailMetrics.size(); ++i) {
+    if (kNuscenesDetailMetrics[i] == metric) return details[i];
+  }
+  throw std::invalid_argument(fmt::format("no detail metric '{}'", metric));
+}
+
+double NuscenesClassResult::label_metric(std::string_view metric) const {
+  for (std::size_t i = 0; i < kNuscenesSummaryMetrics.size(); ++i) {
+    if (kNuscenesSummaryMetrics[i] == metric) return label[i];
+  }
+  throw std::invalid_argument(fmt::format("no summary metric '{}'", metric));
+}
+
+double NuscenesTrackingResult::mean(std::string_view metric) const {
+  const bool summed = metric == "mt" || metric == "ml" || metric == "tp" || metric == "fp" || metric == "fn" ||
+                      metric == "ids" || metric == "frag";
+  std::vector<double> values;
+  for (const NuscenesClassResult& c : classes) {
+    const double v = c.label_metric(metric);
+    if (!std::isnan(v)) values.push_back(v);
+  }
+  if (summed) return numpy_sum(values);  // np.nansum: NaN as 0
+  if (values.empty()) return kNaN;
+  return numpy_sum(values) / static_cast<double>(values.size());
+}
+
+namespace {
+
+/// A float as Python's json module writes it: repr, NaN as NaN.
+std::string py_float(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "Infinity" : "-Infinity";
+  std::string s = fmt::format("{}", v);
+  if (s.find_first_of(".en") == std::string::npos) s += ".0";
+  return s;
+}
+
+}  // namespace
+
+std::string NuscenesTrackingResult::summary_json(double eval_time) const {
+  std::string out = "{\n  \"label_metrics\": {";
+  for (std::size_t m = 0; m < kNuscenesSummaryMetrics.size(); ++m) {
+    out += fmt::format("{}\n    \"{}\": {{", m ? "," : "", kNuscenesSummaryMetrics[m]);
+    for (std::size_t c = 0; c < classes.size(); ++c) {
+      out += fmt::format("{}\n      \"{}\": {}", c ? "," : "", classes[c].name, py_float(classes[c].label[m]));
+    }
+    out += "\n    }";
+  }
+  out += fmt::format("\n  }},\n  \"eval_time\": {},\n", py_float(eval_time));
+  out +=
+      "  \"cfg\": {\n    \"tracking_names\": [\"bicycle\", \"bus\", \"car\", \"motorcycle\", \"pedestrian\", "
+      "\"trailer\", \"truck\"],\n    \"class_range\": {\"car\": 50, \"truck\": 50, \"bus\": 50, \"trailer\": 50, "
+      "\"pedestrian\": 40, \"motorcycle\": 40, \"bicycle\": 40},\n    \"dist_fcn\": \"center_distance\",\n    "
+      "\"dist_th_tp\": 2.0,\n    \"min_recall\": 0.1,\n    \"max_boxes_per_sample\": 500,\n    \"num_thresholds\": "
+      "40\n  },\n";
+  for (const char* m : kNuscenesSummaryMetrics) out += fmt::format("  \"{}\": {},\n", m, py_float(mean(m)));
+  out += fmt::format("  \"meta\": {}\n}}\n", meta_json.empty() ? "{}" : meta_json);
+  return out;
+}
+
+std::string NuscenesTrackingResult::details_json() const {
+  std::string out = "{";
+  for (std::size_t c = 0; c < classes.size(); ++c) {
+    out += fmt::format("{}\n  \"{}\": {{", c ? "," : "", classes[c].name);
+    for (std::size_t m = 0; m < kNuscenesDetailMetrics.size(); ++m) {
+      out += fmt::format("{}\n    \"{}\": [", m ? "," : "", kNuscenesDetailMetrics[m]);
+      const std::vector<double>& v = classes[c].details[m];
+      for (std::size_t k = 0; k < v.size(); ++k) out += fmt::format("{}{}", k ? ", " : "", py_float(v[k]));
+      out += "]";
+    }
+    out += "\n  }";
+  }
+  out += "\n}\n";
+  return out;
+}
+
+NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dataset,
+                                                  std::span<const io::NuscenesScene* const> scenes,
+                                                  const io::NuscenesSubmission& tracks,
+                                                  const NuscenesDevkitOptions& o) {
+  std::vector<SceneFrames> gt(scenes.size()), pred(scenes.size());
+  for (std::size_t s = 0; s < scenes.size(); ++s) {
+    const io::NuscenesScene& scene = *scenes[s];
+    SceneFrames& g = gt[s];
+    SceneFrames& p = pred[s];
+    for (const io::NuscenesSample& sample : scene.samples) {
+      g.timestamps.push_back(sample.timestamp_us);
+      p.timestamps.push_back(sample.timestamp_us);
+      const auto annotations = dataset.annotations_of(sample);
+      Frame gf, pf;
+      for (const io::NuscenesAnnotation& a : annotations) {
+        const std::string_view name = io::nuscenes_tracking_class(a.category);
+        if (name.empty()) continue;
+        if (!kept(a.translation, name, a.num_lidar_pts + a.num_radar_pts, sample, annotations)) continue;
+        gf.push_back({a.translation, a.instance_token, class_index(name), -1.0});
+      }
+      for (const io::NuscenesBox& b : tracks.boxes_of(sample.token)) {
+        if (!kept(b.translation, b.name, b.num_pts, sample, annotations)) continue;
+        pf.push_back({b.translation, b.tracking_id, class_index(b.name), b.score});
+      }
+      g.frames.push_back(std::move(gf));
+      p.frames.push_back(std::move(pf));
+    }
+    // Each predicted track's score: the mean of its boxes' (before interpolation).
+    std::unordered_map<std::string, std::vector<double>> by_id;
+    for (const Frame& f : p.frames) {
+      for (const EvalBox& b : f) by_id[b.id].push_back(b.score);
+    }
+    std::unordered_map<std::string, double> mean;
+    for (const auto& [id, v] : by_id) mean[id] = numpy_sum(v) / static_cast<double>(v.size());
+    for (Frame& f : p.frames) {
+      for (EvalBox& b : f) b.score = mean.at(b.id);
+    }
+    interpolate(g, o.compat_interpolation);
+    interpolate(p, o.compat_interpolation);
+  }
+  NuscenesTrackingResult result;
+  result.meta_json = tracks.meta_json;
+  for (std::size_t c = 0; c < kClasses.size(); ++c) {
+    result.classes.push_back(evaluate_class({&gt, &pred, static_cast<int>(c)}, o));
+  }
+  return result;
+}
+
+}  // namespace mot3d::eval
