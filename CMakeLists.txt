@@ -70,6 +70,7 @@ add_library(mot3d
   src/pipeline/track_sequences.cpp
   src/pipeline/track_run.cpp
   src/pipeline/nuscenes_track.cpp
+  src/pipeline/nuscenes_eval.cpp
   src/sim/scenario.cpp
   src/eval/eval_class.cpp
   src/eval/kitti_eval.cpp

@@ -3,8 +3,11 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include "commands.hpp"
+
 #include "mot3d/pipeline/eval_run.hpp"
+#include "mot3d/pipeline/nuscenes_eval.hpp"
 #include "mot3d/report/eval_report.hpp"
 
 namespace mot3d::cli {
@@ -18,8 +21,10 @@ struct EvalArgs {
   std::string compat, protocol = "kitti";
   std::string json, curves, plots, ab3dmot_text, report, detections;
   bool verbose = false, per_sequence = false, quiet = false;
+  std::string format = "kitti", dataroot, version = "v1.0-trainval", split = "val", out;
   // The options whose presence matters (given at all, whatever the value).
   CLI::Option *mode_opt = nullptr, *threshold_opt = nullptr, *compat_opt = nullptr;
+  CLI::App* command = nullptr;
 };
 
 std::optional<std::filesystem::path> path_if(const std::string& s) {
@@ -47,7 +52,50 @@ EvalRequest request_of(const EvalArgs& a) {
   return r;
 }
 
+std::string figure(double v, int decimals) {
+  return std::isnan(v) ? std::string("n/a") : fmt::format("{:.{}f}", v, decimals);
+}
+
+int run_nuscenes_eval(const EvalArgs& a) {
+  if (a.dataroot.empty()) throw std::invalid_argument("--format nuscenes needs --dataroot");
+  if (!a.gt.empty()) throw std::invalid_argument("--format nuscenes reads the ground truth from --dataroot, not --gt");
+  if (a.compat_opt->count() > 0 && a.compat != "nuscenes-devkit") {
+    throw std::invalid_argument("--format nuscenes takes --compat nuscenes-devkit only");
+  }
+  for (const char* unused : {"--seqmap", "--mode", "--threshold", "--json", "--curves", "--plots", "--ab3dmot-report",
+                             "--report", "--detections", "--per-sequence", "--protocol", "--verbose"}) {
+    if (a.command->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is for --format kitti", unused));
+  }
+  NuscenesEvalRequest r;
+  r.dataroot = a.dataroot;
+  r.version = a.version;
+  r.split = a.split;
+  r.results = a.results;
+  r.compat_devkit = a.compat == "nuscenes-devkit";
+  if (!a.out.empty()) r.out = a.out;
+  const NuscenesEvalRun run = run_nuscenes_evaluation(r);
+  if (a.quiet) return 0;
+  fmt::print("mot3d eval: nuScenes {} {}, {} scenes, {} samples, {} interpolation, {:.3f} s\n", r.version, r.split,
+             run.scenes, run.samples, r.compat_devkit ? "the devkit's (compat)" : "correct", run.seconds);
+  fmt::print("{:<11} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5} {:>5} {:>6} {:>6}\n", "class", "AMOTA",
+             "AMOTP", "RECALL", "MOTAR", "MOTA", "MOTP", "GT", "FP", "IDS", "FRAG", "TID", "LGD");
+  const auto row = [&](const std::string& name, const auto& get) {
+    fmt::print("{:<11} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5} {:>5} {:>6} {:>6}\n", name,
+               figure(get("amota"), 3), figure(get("amotp"), 3), figure(get("recall"), 3), figure(get("motar"), 3),
+               figure(get("mota"), 3), figure(get("motp"), 3), figure(get("gt"), 0), figure(get("fp"), 0),
+               figure(get("ids"), 0), figure(get("frag"), 0), figure(get("tid"), 2), figure(get("lgd"), 2));
+  };
+  for (const auto& c : run.result.classes) row(c.name, [&](const char* m) { return c.label_metric(m); });
+  row("mean", [&](const char* m) { return run.result.mean(m); });
+  if (r.out) fmt::print("  written    {}/metrics_summary.json, metrics_details.json\n", r.out->string());
+  return 0;
+}
+
 int run_eval(const EvalArgs& a) {
+  if (a.format == "nuscenes") return run_nuscenes_eval(a);
+  if (a.gt.empty()) throw std::invalid_argument("--gt is required (KITTI tracking labels)");
+  if (!a.dataroot.empty() || !a.out.empty())
+    throw std::invalid_argument("--dataroot and --out are for --format nuscenes");
   const EvalRequest request = request_of(a);
   if (a.verbose && request.protocol == EvalProtocol::kNuscenes) {
     throw std::invalid_argument("the nuscenes protocol does not support --verbose (AB3DMOT's printout)");
@@ -81,9 +129,21 @@ Action add_eval_command(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   CLI::App* cmd =
       app.add_subcommand("eval", "Evaluate tracking results in 3D (CLEAR MOT, sAMOTA, AMOTA, AMOTP, HOTA, IDF1)");
-  cmd->add_option("--gt", a->gt, "Folder of KITTI tracking labels <seq>.txt (label_02)")->required();
-  cmd->add_option("--results", a->results, "Folder of results <seq>.txt, or what `mot3d track --out` wrote")
+  a->command = cmd;
+  cmd->add_option("--gt", a->gt, "Folder of KITTI tracking labels <seq>.txt (label_02); required for --format kitti");
+  cmd->add_option("--results", a->results,
+                  "kitti: folder of results <seq>.txt, or what `mot3d track --out` wrote; nuscenes: the tracking "
+                  "submission (JSON)")
       ->required();
+  cmd->add_option("--format", a->format,
+                  "kitti (KITTI labels and results) or nuscenes (a dataset root and a tracking submission, evaluated "
+                  "as the nuScenes devkit does)")
+      ->check(CLI::IsMember({"kitti", "nuscenes"}))
+      ->capture_default_str();
+  cmd->add_option("--dataroot", a->dataroot, "nuscenes: the dataset root (holding VERSION/*.json)");
+  cmd->add_option("--version", a->version, "nuscenes: the dataset version")->capture_default_str();
+  cmd->add_option("--split", a->split, "nuscenes: the split to evaluate")->capture_default_str();
+  cmd->add_option("--out", a->out, "nuscenes: write OUT/metrics_summary.json and OUT/metrics_details.json");
   cmd->add_option("--seqmap", a->seqmap, "KITTI seqmap of the sequences and frames to evaluate")
       ->check(CLI::ExistingFile);
   std::string classes_help = "Classes to evaluate, comma separated (";
@@ -97,8 +157,11 @@ Action add_eval_command(CLI::App& app) {
   a->threshold_opt = cmd->add_option("--threshold", a->threshold,
                                      "Match threshold: IoU in (0, 1] (default 0.25 in 3d, 0.5 in 2d) or metres (dist "
                                      "and --protocol nuscenes, default 2)");
-  a->compat_opt = cmd->add_option("--compat", a->compat, "Reproduce a reference's arithmetic exactly: ab3dmot-2020")
-                      ->check(CLI::IsMember({"ab3dmot-2020"}));
+  a->compat_opt =
+      cmd->add_option("--compat", a->compat,
+                      "Reproduce a reference exactly: ab3dmot-2020 (kitti), nuscenes-devkit (nuscenes: keep "
+                      "the devkit's gap interpolation defect, issue #1141)")
+          ->check(CLI::IsMember({"ab3dmot-2020", "nuscenes-devkit"}));
   cmd->add_option("--json", a->json, "Write every figure per class as JSON");
   cmd->add_option("--curves", a->curves, "Write each recall point's figures and the HOTA-alpha curves as CSV");
   cmd->add_option("--plots", a->plots, "Draw the recall and HOTA curves as PNG files into this folder");

@@ -621,12 +621,17 @@ std::string NuscenesTrackingResult::summary_json(double eval_time) const {
     out += "\n    }";
   }
   out += fmt::format("\n  }},\n  \"eval_time\": {},\n", py_float(eval_time));
-  out +=
-      "  \"cfg\": {\n    \"tracking_names\": [\"bicycle\", \"bus\", \"car\", \"motorcycle\", \"pedestrian\", "
-      "\"trailer\", \"truck\"],\n    \"class_range\": {\"car\": 50, \"truck\": 50, \"bus\": 50, \"trailer\": 50, "
-      "\"pedestrian\": 40, \"motorcycle\": 40, \"bicycle\": 40},\n    \"dist_fcn\": \"center_distance\",\n    "
-      "\"dist_th_tp\": 2.0,\n    \"min_recall\": 0.1,\n    \"max_boxes_per_sample\": 500,\n    \"num_thresholds\": "
-      "40\n  },\n";
+  // The devkit's config tracking_nips_2019, as it writes it.
+  out += R"(  "cfg": {"tracking_names": ["bicycle", "bus", "car", "motorcycle", "pedestrian", "trailer", "truck"], )"
+         R"("pretty_tracking_names": {"bicycle": "Bicycle", "bus": "Bus", "car": "Car", "motorcycle": "Motorcycle", )"
+         R"("pedestrian": "Pedestrian", "trailer": "Trailer", "truck": "Truck"}, "tracking_colors": {"bicycle": "C9", )"
+         R"("bus": "C2", "car": "C0", "motorcycle": "C6", "pedestrian": "C5", "trailer": "C3", "truck": "C1"}, )"
+         R"("class_range": {"car": 50, "truck": 50, "bus": 50, "trailer": 50, "pedestrian": 40, "motorcycle": 40, )"
+         R"("bicycle": 40}, "dist_fcn": "center_distance", "dist_th_tp": 2.0, "min_recall": 0.1, )"
+         R"("max_boxes_per_sample": 500, "metric_worst": {"amota": 0.0, "amotp": 2.0, "recall": 0.0, "motar": 0.0, )"
+         R"("mota": 0.0, "motp": 2.0, "mt": 0.0, "ml": -1.0, "faf": 500, "gt": -1, "tp": 0.0, "fp": -1.0, "fn": -1.0, )"
+         R"("ids": -1.0, "frag": -1.0, "tid": 20, "lgd": 20}, "num_thresholds": 40},)"
+         "\n";
   for (const char* m : kNuscenesSummaryMetrics) out += fmt::format("  \"{}\": {},\n", m, py_float(mean(m)));
   out += fmt::format("  \"meta\": {}\n}}\n", meta_json.empty() ? "{}" : meta_json);
   return out;

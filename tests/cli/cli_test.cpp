@@ -330,3 +330,47 @@ TEST(Cli, TracksANuscenesSplitAndRefusesWhatDoesNotFit) {
 
 }  // namespace
 }  // namespace mot3d
+
+namespace mot3d {
+namespace {
+
+// `mot3d track --format nuscenes` then `mot3d eval --format nuscenes` on the synthetic dataset root, end
+// to end; and the reference submission in compat mode writes the devkit's two files with its figures.
+TEST(Cli, EvaluatesANuscenesSubmissionAsTheDevkitDoes) {
+  MOT3D_REQUIRE_DATA(data);
+  const fs::path root = data / "reference/nuscenes_devkit_synth";
+  TempDir dir;
+  const auto track =
+      run_command(kCli + " track --format nuscenes --dataroot " + root.string() + " " +
+                  (root / "results_det.json").string() + " --out " + (dir / "trk.json").string() + " -q");
+  ASSERT_EQ(track.status, 0) << track.out;
+  const auto ours = run_command(kCli + " eval --format nuscenes --dataroot " + root.string() + " --results " +
+                                (dir / "trk.json").string() + " --out " + (dir / "ours").string());
+  ASSERT_EQ(ours.status, 0) << ours.out;
+  EXPECT_NE(ours.out.find("mean "), std::string::npos) << ours.out;
+  EXPECT_TRUE(fs::exists(dir / "ours/metrics_details.json"));
+  const auto ref = run_command(kCli + " eval --format nuscenes --dataroot " + root.string() + " --results " +
+                               (root / "results_trk.json").string() + " --compat nuscenes-devkit --out " +
+                               (dir / "ref").string() + " -q");
+  ASSERT_EQ(ref.status, 0) << ref.out;
+  std::string text = read_text(dir / "ref/metrics_summary.json");
+  for (std::size_t at = text.find("NaN"); at != std::string::npos; at = text.find("NaN", at))
+    text.replace(at, 3, "null");
+  const auto j = nlohmann::json::parse(text);
+  EXPECT_NEAR(j["amota"].get<double>(), 0.6450494656948382, 1e-9);
+  EXPECT_EQ(j["ids"].get<double>(), 18);
+  EXPECT_EQ(j["frag"].get<double>(), 162);
+  // Bad input exits 2 and writes nothing: a tracking file that misses the split, --gt with nuscenes.
+  write_text(dir / "partial.json", R"({"meta": {}, "results": {"208aec0101dc144881ecf50ac878ebdf": []}})");
+  const auto partial = run_command(kCli + " eval --format nuscenes --dataroot " + root.string() + " --results " +
+                                   (dir / "partial.json").string() + " --out " + (dir / "bad").string());
+  EXPECT_EQ(partial.status, 2);
+  EXPECT_NE(partial.out.find("misses 311 of the split's 312 samples"), std::string::npos) << partial.out;
+  const auto gt = run_command(kCli + " eval --format nuscenes --dataroot " + root.string() + " --gt x --results " +
+                              (dir / "trk.json").string());
+  EXPECT_EQ(gt.status, 2);
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+}
+
+}  // namespace
+}  // namespace mot3d

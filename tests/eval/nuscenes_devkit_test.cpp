@@ -1,8 +1,10 @@
 #include "mot3d/eval/nuscenes_devkit.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -102,6 +104,114 @@ TEST(NuscenesDevkit, TheDefaultModeInterpolatesGapsCorrectly) {
   const auto root = data / "reference/nuscenes_devkit_synth";
   const DevkitRun run = evaluate(root, "results_trk.json", /*compat=*/false);
   expect_summary(run.result, read_devkit_json(root / "metrics_summary_interp_corrected.json"));
+}
+
+}  // namespace
+}  // namespace mot3d::eval
+
+namespace mot3d::eval {
+namespace {
+
+// A hand-made gap: one car driving along x at 8 m/s, annotated at 0, 4, 8 and 12 m in four samples half a
+// second apart, its two middle boxes with no lidar or radar point (so the devkit drops them and fills the
+// gap back in), and a tracker that follows it exactly. The correct linear fill puts the car at 4 and 8 m;
+// the devkit's swapped weights (issue #1141) give the left box the weight (t_right - t) / (t_right - t_left):
+// 2/3 of the way at 0.5 s (8 m) and 1/3 at 1.0 s (4 m), mirrored. Then each middle frame's GT is 4 m
+// from the track, beyond the 2 m threshold: a miss and a false positive each.
+io::NuscenesDataset gap_dataset() {
+  std::unordered_map<std::string, std::string> t;
+  t["category"] = R"([{"token": "c1", "name": "vehicle.car"}])";
+  t["attribute"] = "[]";
+  t["sensor"] = R"([{"token": "s1", "channel": "LIDAR_TOP"}])";
+  t["calibrated_sensor"] = R"([{"token": "k1", "sensor_token": "s1"}])";
+  t["instance"] = R"([{"token": "car", "category_token": "c1"}])";
+  std::string poses = "[", data = "[", samples = "[", anns = "[";
+  for (int k = 0; k < 4; ++k) {
+    const char* sep = k == 0 ? "" : ", ";
+    poses += fmt::format(R"({}{{"token": "e{}", "translation": [0, 0, 0], "rotation": [1, 0, 0, 0]}})", sep, k);
+    data += fmt::format(
+        R"({}{{"token": "d{}", "sample_token": "p{}", "ego_pose_token": "e{}", "calibrated_sensor_token": "k1", "is_key_frame": true}})",
+        sep, k, k, k);
+    samples += fmt::format(R"({}{{"token": "p{}", "timestamp": {}, "scene_token": "n1", "next": "{}"}})", sep, k,
+                           1000000 + 500000 * k, k < 3 ? fmt::format("p{}", k + 1) : "");
+    const int points = (k == 1 || k == 2) ? 0 : 50;
+    anns += fmt::format(
+        R"({}{{"token": "a{}", "sample_token": "p{}", "instance_token": "car", "attribute_tokens": [],
+            "translation": [{}, 10, 0.8], "size": [1.8, 4.4, 1.5], "rotation": [1, 0, 0, 0], "num_lidar_pts": {}, "num_radar_pts": 0}})",
+        sep, k, k, 4 * k, points);
+  }
+  t["ego_pose"] = poses + "]";
+  t["sample_data"] = data + "]";
+  t["sample"] = samples + "]";
+  t["sample_annotation"] = anns + "]";
+  t["scene"] = R"([{"token": "n1", "name": "scene-0103", "nbr_samples": 4, "first_sample_token": "p0"}])";
+  return io::parse_nuscenes_dataset(t, "v1.0-mini");
+}
+
+io::NuscenesSubmission gap_tracks() {
+  std::string results;
+  for (int k = 0; k < 4; ++k) {
+    results += fmt::format(
+        R"({}"p{}": [{{"sample_token": "p{}", "translation": [{}, 10, 0.8], "size": [1.8, 4.4, 1.5], "rotation": [1, 0, 0, 0],
+            "velocity": [8, 0], "tracking_id": "t1", "tracking_name": "car", "tracking_score": 0.9}}])",
+        k ? ", " : "", k, k, 4 * k);
+  }
+  return io::parse_nuscenes_submission(fmt::format(R"({{"meta": {{}}, "results": {{{}}}}})", results), "gap.json",
+                                       io::NuscenesSubmissionKind::kTracking);
+}
+
+TEST(NuscenesDevkit, AGapOfTwoKeyFramesIsFilledCorrectlyByDefaultAndMirroredInCompat) {
+  const io::NuscenesDataset d = gap_dataset();
+  const auto scenes = io::scenes_in_split(d, "mini_val");
+  const io::NuscenesSubmission tracks = gap_tracks();
+  const NuscenesClassResult right = evaluate_nuscenes_tracking(d, scenes, tracks).classes[2];
+  ASSERT_EQ(right.name, "car");
+  EXPECT_EQ(right.label_metric("gt"), 4);
+  EXPECT_EQ(right.label_metric("tp"), 4);
+  EXPECT_EQ(right.label_metric("fp"), 0);
+  EXPECT_EQ(right.label_metric("fn"), 0);
+  EXPECT_EQ(right.label_metric("frag"), 0);
+  EXPECT_EQ(right.label_metric("mota"), 1.0);
+  EXPECT_EQ(right.label_metric("motp"), 0.0);
+  EXPECT_EQ(right.label_metric("lgd"), 0.0);
+  EXPECT_DOUBLE_EQ(right.label_metric("amota"), 1.0);  // every threshold 0.9, MOTAR 1
+  NuscenesDevkitOptions compat;
+  compat.compat_interpolation = true;
+  const NuscenesClassResult devkit = evaluate_nuscenes_tracking(d, scenes, tracks, compat).classes[2];
+  EXPECT_EQ(devkit.label_metric("tp"), 2);
+  EXPECT_EQ(devkit.label_metric("fp"), 2);
+  EXPECT_EQ(devkit.label_metric("fn"), 2);
+  EXPECT_EQ(devkit.label_metric("ids"), 0);
+  EXPECT_EQ(devkit.label_metric("frag"), 1);
+  EXPECT_EQ(devkit.label_metric("mota"), 0.0);   // 1 - (2 + 0 + 2) / 4
+  EXPECT_EQ(devkit.label_metric("lgd"), 1.0);    // two frames unmatched, half a second each
+  EXPECT_EQ(devkit.label_metric("motar"), 0.0);  // 1 - ((2 + 2) - 0.5 * 4) / (0.5 * 4)
+  EXPECT_DOUBLE_EQ(devkit.label_metric("amota"), 0.0);
+  // Recall 0.5 at most: the 22 grid points above it are unreached (NaN), the 18 from 0.1 to 0.5 at 0.9.
+  const auto& confidence = devkit.detail("confidence");
+  EXPECT_EQ(std::count_if(confidence.begin(), confidence.end(), [](double c) { return std::isnan(c); }), 22);
+  EXPECT_DOUBLE_EQ(confidence.back(), 0.9);
+}
+
+TEST(NuscenesDevkit, NumpysArithmeticIsReproduced) {
+  using namespace nuscenes_detail;
+  // np.linspace(0.1, 1, 40).round(12)[:3] and its last; np.interp at and between points and to the right.
+  const std::vector<double> grid = recall_grid(0.1, 1.0, 40);
+  EXPECT_EQ(grid.size(), 40u);
+  EXPECT_EQ(grid[1], 0.123076923077);
+  EXPECT_EQ(grid[39], 1.0);
+  const std::vector<double> xp{0.25, 0.5, 0.75}, fp{0.9, 0.6, 0.3};
+  EXPECT_EQ(numpy_interp(0.5, xp, fp, 0.0), 0.6);
+  EXPECT_EQ(numpy_interp(0.1, xp, fp, 0.0), 0.9);
+  EXPECT_EQ(numpy_interp(0.8, xp, fp, 0.0), 0.0);
+  EXPECT_EQ(numpy_interp(0.625, xp, fp, 0.0), 0.44999999999999996);  // numpy's arithmetic
+  // np.add.reduce of 1 / (i + 3) for i in 0..8 (numpy 1.24: 1.5198773448773446; one by one: ...448).
+  std::vector<double> v;
+  for (int i = 0; i < 9; ++i) v.push_back(1.0 / (i + 3));
+  double sequential = 0.0;
+  for (const double x : v) sequential += x;
+  EXPECT_EQ(numpy_sum(v), 1.5198773448773446);
+  EXPECT_EQ(sequential, 1.5198773448773448);
 }
 
 }  // namespace

@@ -1,0 +1,34 @@
+#pragma once
+/// \file
+/// One nuScenes tracking evaluation as `mot3d eval --format nuscenes` and the Python module run it: read
+/// the dataset root and the tracking submission, check the submission covers the split as the devkit
+/// does, evaluate with the devkit's rules, write its two JSON files.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "mot3d/eval/nuscenes_devkit.hpp"
+
+namespace mot3d {
+
+struct NuscenesEvalRequest {
+  std::filesystem::path dataroot;
+  std::string version = "v1.0-trainval";
+  std::string split = "val";
+  std::filesystem::path results;             ///< a tracking submission
+  bool compat_devkit = false;                ///< --compat nuscenes-devkit: keep the devkit's interpolation defect
+  std::optional<std::filesystem::path> out;  ///< writes out/metrics_summary.json and out/metrics_details.json
+};
+
+struct NuscenesEvalRun {
+  eval::NuscenesTrackingResult result;
+  std::size_t scenes = 0;
+  std::size_t samples = 0;
+  double seconds = 0.0;  ///< reading, checking and evaluating, wall time (the summary's eval_time)
+};
+
+/// Reads, checks (every input before anything is written), evaluates and writes.
+[[nodiscard]] NuscenesEvalRun run_nuscenes_evaluation(const NuscenesEvalRequest& request);
+
+}  // namespace mot3d
