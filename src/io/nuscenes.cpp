@@ -26,12 +26,21 @@ using detail::JsonFile;
 using simdjson::ondemand::object;
 using simdjson::ondemand::value;
 
+/// The value of `key` in a record when it has one. A lookup that fails otherwise than by the field's
+/// absence leaves simdjson's iterator unusable, so it ends the read.
+bool optional_field(JsonFile& file, object& record, std::size_t k, std::string_view key, value& out) {
+  const auto error = record.find_field_unordered(key).get(out);
+  if (error == simdjson::SUCCESS) return true;
+  if (error != simdjson::NO_SUCH_FIELD) {
+    file.fail(fmt::format("record {}: reading '{}': {}", k, key, simdjson::error_message(error)));
+  }
+  return false;
+}
+
 /// The value of `key` in a record; ParseError naming the record and the field when it is missing.
 value field(JsonFile& file, object& record, std::size_t k, std::string_view key) {
   value v;
-  if (record.find_field_unordered(key).get(v) != simdjson::SUCCESS) {
-    file.fail(fmt::format("record {}: missing field '{}'", k, key));
-  }
+  if (!optional_field(file, record, k, key, v)) file.fail(fmt::format("record {}: missing field '{}'", k, key));
   return v;
 }
 
@@ -478,7 +487,7 @@ NuscenesBox read_box(JsonFile& file, object& r, std::size_t k, NuscenesSubmissio
   b.score = detail::finite_number(file, field(file, r, k, detection ? "detection_score" : "tracking_score"),
                                   fmt::format("box {}: score", k));
   value pts;
-  if (r.find_field_unordered("num_pts").get(pts) == simdjson::SUCCESS) {
+  if (optional_field(file, r, k, "num_pts", pts)) {
     std::int64_t n = 0;
     if (pts.get_int64().get(n) != simdjson::SUCCESS || n < -1 || n > INT32_MAX) {
       file.fail(fmt::format("box {}: 'num_pts' must be an integer >= -1", k));
@@ -487,14 +496,20 @@ NuscenesBox read_box(JsonFile& file, object& r, std::size_t k, NuscenesSubmissio
   }
   if (detection) {
     value a;
-    if (r.find_field_unordered("attribute_name").get(a) == simdjson::SUCCESS) b.attribute = detail::string_of(a);
+    if (optional_field(file, r, k, "attribute_name", a)) {
+      std::string_view name;
+      if (a.get_string().get(name) != simdjson::SUCCESS)
+        file.fail(fmt::format("box {}: 'attribute_name' must be a string", k));
+      b.attribute = std::string(name);
+    }
   } else {
     value id = field(file, r, k, "tracking_id");
     std::string_view s;
     std::int64_t n = 0;
-    if (id.get_string().get(s) == simdjson::SUCCESS) {
+    const auto as_string = id.get_string().get(s);
+    if (as_string == simdjson::SUCCESS) {
       b.tracking_id = std::string(s);
-    } else if (id.get_int64().get(n) == simdjson::SUCCESS) {
+    } else if (as_string == simdjson::INCORRECT_TYPE && id.get_int64().get(n) == simdjson::SUCCESS) {
       b.tracking_id = std::to_string(n);
     } else {
       file.fail(fmt::format("box {}: 'tracking_id' must be a string or an integer", k));
