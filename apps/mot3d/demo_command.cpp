@@ -1,5 +1,6 @@
 // mot3d demo: generates a small synthetic scenario, tracks it and prints a summary.
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -9,8 +10,11 @@
 #include "commands.hpp"
 #include "mot3d/eval/eval_class.hpp"
 #include "mot3d/pipeline/eval_run.hpp"
+#include "mot3d/pipeline/nuscenes_eval.hpp"
+#include "mot3d/pipeline/nuscenes_track.hpp"
 #include "mot3d/pipeline/render_run.hpp"
 #include "mot3d/pipeline/track_run.hpp"
+#include "mot3d/sim/nuscenes_scenario.hpp"
 #include "mot3d/sim/scenario.hpp"
 
 namespace mot3d::cli {
@@ -23,6 +27,8 @@ struct DemoArgs {
   std::string out = "mot3d-demo";
   std::string preset = "kitti-2022";
   int threads = 1;
+  std::string format = "kitti";
+  bool preset_given = false, frames_given = false;
   sim::ScenarioOptions scenario;
 };
 
@@ -37,8 +43,45 @@ std::vector<std::string> demo_eval_classes(const Preset& preset) {
   return out;
 }
 
+/// The nuScenes loop: a dataset root, its detections tracked into a submission, evaluated as the devkit does.
+int run_nuscenes_demo(DemoArgs a) {
+  namespace fs = std::filesystem;
+  if (!a.frames_given) a.scenario.frames = 40;
+  const std::vector<sim::SimulatedSequence> seqs = sim::simulate(a.scenario);
+  sim::write_nuscenes_scenario(seqs, a.out);
+  NuscenesTrackRequest t;
+  t.dataroot = a.out;
+  t.detections = fs::path(a.out) / "results_det.json";
+  t.out = fs::path(a.out) / "tracks.json";
+  if (a.preset_given) t.preset = a.preset;
+  t.threads = a.threads;
+  const TrackSummary tracked = run_nuscenes_tracking(t);
+  NuscenesEvalRequest e;
+  e.dataroot = a.out;
+  e.results = t.out;
+  e.out = fs::path(a.out) / "metrics";
+  const NuscenesEvalRun run = run_nuscenes_evaluation(e);
+  fmt::print("mot3d demo (seed {}): a nuScenes dataset root of {} scenes in {} (v1.0-trainval/, results_det.json)\n",
+             a.scenario.seed, seqs.size(), a.out);
+  fmt::print("  tracking      preset {}: {} samples in {:.4f} s, {} tracks ({}/tracks.json)\n", tracked.preset,
+             tracked.result.frames, tracked.result.tracking_seconds, tracked.result.tracks, a.out);
+  fmt::print("  evaluation    as the nuScenes devkit does, gaps interpolated correctly, {:.3f} s ({}/metrics/):\n",
+             run.seconds, a.out);
+  for (const auto& c : run.result.classes) {
+    if (std::isnan(c.label_metric("amota"))) continue;
+    fmt::print("    {:<11} AMOTA {:.3f}  AMOTP {:.3f} m  MOTA {:.3f}  IDS {:.0f}\n", c.name, c.label_metric("amota"),
+               c.label_metric("amotp"), c.label_metric("mota"), c.label_metric("ids"));
+  }
+  fmt::print("    {:<11} AMOTA {:.3f}  AMOTP {:.3f} m\n", "mean", run.result.mean("amota"), run.result.mean("amotp"));
+  fmt::print(
+      "Track a submission with: mot3d track --format nuscenes --dataroot D results_nusc.json --out tracks.json\n");
+  fmt::print("Evaluate it with:        mot3d eval --format nuscenes --dataroot D --results tracks.json --out DIR\n");
+  return 0;
+}
+
 int run_demo(DemoArgs a) {
   namespace fs = std::filesystem;
+  if (a.format == "nuscenes") return run_nuscenes_demo(a);
   const Preset preset = resolve_preset(a.preset, std::nullopt);
   a.scenario.dataset = preset.dataset;
   const std::vector<sim::SimulatedSequence> seqs = sim::simulate(a.scenario);
@@ -116,10 +159,20 @@ Action add_demo_command(CLI::App& app) {
   args->scenario.frames = 120;
   CLI::App* cmd = app.add_subcommand("demo", "Generate a synthetic scenario, track it and summarise (no data needed)");
   cmd->add_option("--out,-o", args->out, "Folder for the generated data and the tracks")->capture_default_str();
-  cmd->add_option("--preset", args->preset, "Tracker preset")->capture_default_str();
+  auto* preset = cmd->add_option("--preset", args->preset, "Tracker preset (nuscenes: default nuscenes-2022)")
+                     ->capture_default_str();
+  cmd->add_option("--format", args->format,
+                  "kitti, or nuscenes: a synthetic nuScenes dataset root tracked into a submission and evaluated as "
+                  "the devkit does")
+      ->check(CLI::IsMember({"kitti", "nuscenes"}))
+      ->capture_default_str();
   cmd->add_option("--threads,-j", args->threads, "Worker threads")->check(CLI::Range(1, 256))->capture_default_str();
   add_scenario_options(*cmd, args->scenario);
-  return [args] { return run_demo(*args); };
+  return [args, preset, cmd] {
+    args->preset_given = preset->count() > 0;
+    args->frames_given = cmd->count("--frames") > 0;
+    return run_demo(*args);
+  };
 }
 
 }  // namespace mot3d::cli

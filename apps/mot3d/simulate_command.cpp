@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "mot3d/sim/nuscenes_scenario.hpp"
 #include "mot3d/sim/scenario.hpp"
 
 namespace mot3d::cli {
@@ -37,20 +38,42 @@ void add_scenario_options(CLI::App& cmd, sim::ScenarioOptions& o) {
 
 Action add_simulate_command(CLI::App& app) {
   auto opts = std::make_shared<sim::ScenarioOptions>();
+  auto nusc = std::make_shared<sim::NuscenesScenarioOptions>();
   auto out = std::make_shared<std::string>();
-  CLI::App* cmd =
-      app.add_subcommand("simulate", "Generate a seeded synthetic scenario: KITTI labels and AB3DMOT detections");
-  cmd->add_option("--out,-o", *out, "Output folder (label_02/, detection/, seqmap.txt)")->required();
+  auto format = std::make_shared<std::string>("kitti");
+  CLI::App* cmd = app.add_subcommand(
+      "simulate",
+      "Generate a seeded synthetic scenario: KITTI labels and AB3DMOT detections, or a nuScenes dataset root");
+  cmd->add_option("--out,-o", *out,
+                  "Output folder (kitti: label_02/, detection/, seqmap.txt; nuscenes: v1.0-trainval/, maps/, "
+                  "results_det.json)")
+      ->required();
+  cmd->add_option("--format", *format,
+                  "kitti, or nuscenes: a dataset root in the official layout (the val split's scene names, at most "
+                  "150 sequences, 40 key frames each unless --frames says) with its detections as a submission")
+      ->check(CLI::IsMember({"kitti", "nuscenes"}))
+      ->capture_default_str();
+  cmd->add_option("--ego-speed", nusc->ego_speed_mps, "nuscenes: the ego's speed along the road, m/s")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
   add_scenario_options(*cmd, *opts);
-  return [opts, out] {
+  return [opts, nusc, out, format, cmd] {
+    const bool nuscenes = *format == "nuscenes";
+    if (nuscenes && cmd->count("--frames") == 0) opts->frames = 40;
+    if (!nuscenes && cmd->count("--ego-speed") > 0) throw std::invalid_argument("--ego-speed is for --format nuscenes");
     const std::vector<sim::SimulatedSequence> seqs = sim::simulate(*opts);
-    sim::write_scenario(seqs, *out);
+    if (nuscenes) {
+      sim::write_nuscenes_scenario(seqs, *out, *nusc);
+    } else {
+      sim::write_scenario(seqs, *out);
+    }
     std::size_t gt = 0, dets = 0;
     for (const auto& s : seqs) {
       gt += s.ground_truth.size();
       dets += s.detections.size();
     }
-    fmt::print("mot3d simulate: {} sequences, {} labelled objects, {} detections -> {}\n", seqs.size(), gt, dets, *out);
+    fmt::print("mot3d simulate: {} {}, {} labelled objects, {} detections -> {}\n", seqs.size(),
+               nuscenes ? "scenes" : "sequences", gt, dets, *out);
     return 0;
   };
 }

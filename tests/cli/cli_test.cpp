@@ -374,3 +374,24 @@ TEST(Cli, EvaluatesANuscenesSubmissionAsTheDevkitDoes) {
 
 }  // namespace
 }  // namespace mot3d
+
+namespace mot3d {
+namespace {
+
+// `mot3d demo --format nuscenes`: a synthetic dataset root, tracked into a submission, evaluated.
+TEST(Cli, TheNuscenesDemoRunsTheWholeLoop) {
+  TempDir dir;
+  const auto r = run_command(kCli + " demo --format nuscenes --sequences 2 --out " + (dir / "demo").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("mean        AMOTA"), std::string::npos) << r.out;
+  for (const char* f : {"v1.0-trainval/sample_annotation.json", "results_det.json", "tracks.json",
+                        "metrics/metrics_summary.json", "metrics/metrics_details.json"}) {
+    EXPECT_TRUE(fs::exists(dir / "demo" / f)) << f;
+  }
+  const auto big = run_command(kCli + " simulate --format nuscenes --sequences 151 --out " + (dir / "big").string());
+  EXPECT_EQ(big.status, 2);
+  EXPECT_NE(big.out.find("at most 150 scenes"), std::string::npos) << big.out;
+}
+
+}  // namespace
+}  // namespace mot3d
