@@ -52,10 +52,14 @@ void JsonFile::fail(const std::string& message, const char* at) {
   throw ParseError(name_, 0, 0, message);
 }
 
-double finite_number(JsonFile& file, simdjson::ondemand::value value, std::string_view what) {
+std::string Where::str() const {
+  return key.empty() ? fmt::format("{} {}", kind, index) : fmt::format("{} {}: '{}'", kind, index, key);
+}
+
+double finite_number(JsonFile& file, simdjson::ondemand::value value, const Where& where) {
   double x = 0.0;
-  if (value.get_double().get(x) != simdjson::SUCCESS) file.fail(fmt::format("{}: expected a number", what));
-  if (!std::isfinite(x)) file.fail(fmt::format("{}: expected a finite number", what));
+  if (value.get_double().get(x) != simdjson::SUCCESS) file.fail(fmt::format("{}: expected a number", where.str()));
+  if (!std::isfinite(x)) file.fail(fmt::format("{}: expected a finite number", where.str()));
   return x;
 }
 

@@ -46,19 +46,32 @@ class JsonFile {
   simdjson::ondemand::document doc_;
 };
 
-/// A finite number (integers too); ParseError naming `what` otherwise.
-double finite_number(JsonFile& file, simdjson::ondemand::value value, std::string_view what);
+/// Names a value in messages ("record 17: 'size'"), formatted only when a message needs it: readers of
+/// large files name every value they read.
+struct Where {
+  const char* kind;  ///< "record", "box"
+  std::size_t index;
+  std::string_view key;
+  [[nodiscard]] std::string str() const;
+};
+
+/// A finite number (integers too); ParseError naming `where` otherwise.
+double finite_number(JsonFile& file, simdjson::ondemand::value value, const Where& where);
 
 /// Exactly N finite numbers.
 template <std::size_t N>
-std::array<double, N> number_array(JsonFile& file, simdjson::ondemand::value value, std::string_view what) {
+std::array<double, N> number_array(JsonFile& file, simdjson::ondemand::value value, const Where& where) {
   std::array<double, N> out{};
   std::size_t n = 0;
-  for (simdjson::ondemand::value item : value.get_array()) {
-    if (n == N) file.fail(std::string(what) + ": expected " + std::to_string(N) + " numbers, got more");
-    out[n++] = finite_number(file, item, what);
+  simdjson::ondemand::array items;
+  if (value.get_array().get(items) != simdjson::SUCCESS) file.fail(where.str() + ": expected an array of numbers");
+  for (auto item : items) {
+    simdjson::ondemand::value v;
+    if (item.get(v) != simdjson::SUCCESS) file.fail(where.str() + ": expected an array of numbers");
+    if (n == N) file.fail(where.str() + ": expected " + std::to_string(N) + " numbers, got more");
+    out[n++] = finite_number(file, v, where);
   }
-  if (n != N) file.fail(std::string(what) + ": expected " + std::to_string(N) + " numbers, got " + std::to_string(n));
+  if (n != N) file.fail(where.str() + ": expected " + std::to_string(N) + " numbers, got " + std::to_string(n));
   return out;
 }
 

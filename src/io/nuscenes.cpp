@@ -68,7 +68,7 @@ bool bool_field(JsonFile& file, object& record, std::size_t k, std::string_view 
 /// A quaternion (w, x, y, z) within `tolerance` of unit length, normalised.
 Eigen::Quaterniond quaternion_field(
     JsonFile& file, object& record, std::size_t k, std::string_view key, double tolerance) {
-  const auto q = detail::number_array<4>(file, field(file, record, k, key), fmt::format("record {}: '{}'", k, key));
+  const auto q = detail::number_array<4>(file, field(file, record, k, key), {"record", k, key});
   const Eigen::Quaterniond out(q[0], q[1], q[2], q[3]);
   const double norm = out.norm();
   if (!(std::abs(norm - 1.0) <= tolerance)) {
@@ -78,7 +78,7 @@ Eigen::Quaterniond quaternion_field(
 }
 
 Eigen::Vector3d vector3_field(JsonFile& file, object& record, std::size_t k, std::string_view key) {
-  const auto v = detail::number_array<3>(file, field(file, record, k, key), fmt::format("record {}: '{}'", k, key));
+  const auto v = detail::number_array<3>(file, field(file, record, k, key), {"record", k, key});
   return {v[0], v[1], v[2]};
 }
 
@@ -477,15 +477,15 @@ NuscenesBox read_box(JsonFile& file, object& r, std::size_t k, NuscenesSubmissio
   b.translation = vector3_field(file, r, k, "translation");
   b.size = size_field(file, r, k, "size");
   b.rotation = quaternion_field(file, r, k, "rotation", 1e-3);
-  const auto v = detail::number_array<2>(file, field(file, r, k, "velocity"), fmt::format("box {}: 'velocity'", k));
+  const auto v = detail::number_array<2>(file, field(file, r, k, "velocity"), {"box", k, "velocity"});
   b.velocity = {v[0], v[1]};
   const bool detection = kind == NuscenesSubmissionKind::kDetection;
   b.name = string_field(file, r, k, detection ? "detection_name" : "tracking_name");
   if (!is_one_of(detection ? nuscenes_detection_classes() : nuscenes_tracking_classes(), b.name)) {
     file.fail(fmt::format("box {}: unknown {} '{}'", k, detection ? "detection_name" : "tracking_name", b.name));
   }
-  b.score = detail::finite_number(file, field(file, r, k, detection ? "detection_score" : "tracking_score"),
-                                  fmt::format("box {}: score", k));
+  const char* score_key = detection ? "detection_score" : "tracking_score";
+  b.score = detail::finite_number(file, field(file, r, k, score_key), {"box", k, score_key});
   value pts;
   if (optional_field(file, r, k, "num_pts", pts)) {
     std::int64_t n = 0;
