@@ -37,6 +37,7 @@ __all__ = [
     "Tracker",
     "TrackResult",
     "evaluate",
+    "evaluate_nuscenes",
     "giou3d",
     "giou3d_matrix",
     "giou_bev_matrix",
@@ -45,6 +46,7 @@ __all__ = [
     "iou_bev_matrix",
     "linear_assignment",
     "presets",
+    "track_nuscenes",
     "track_sequences",
 ]
 
@@ -133,5 +135,60 @@ def evaluate(
         compat,
         bool(per_sequence),
         protocol,
+    )
+    return _json.loads(text)
+
+
+def track_nuscenes(
+    dataroot: PathLike,
+    detections: PathLike,
+    out: PathLike,
+    version: str = "v1.0-trainval",
+    split: str = "val",
+    preset: Optional[str] = None,
+    classes: Optional[Union[str, Iterable[str]]] = None,
+    threads: int = 1,
+    config: Optional[PathLike] = None,
+) -> dict:
+    """Tracks a nuScenes detection submission over a split, as ``mot3d track --format nuscenes`` does.
+
+    dataroot holds ``version/*.json``; detections is a submission (``results_nusc.json``) covering the split
+    exactly. Writes the tracking submission to ``out`` and returns the run's summary (the fields of
+    ``mot3d track --json``). preset defaults to "nuscenes-2022". Raises ParseError for bad input.
+    """
+    return _mot3d._track_nuscenes(
+        _os.fspath(dataroot),
+        _os.fspath(detections),
+        _os.fspath(out),
+        str(version),
+        str(split),
+        preset,
+        None if config is None else _os.fspath(config),
+        [] if classes is None else _names(classes, "classes"),
+        int(threads),
+    )
+
+
+def evaluate_nuscenes(
+    dataroot: PathLike,
+    results: PathLike,
+    version: str = "v1.0-trainval",
+    split: str = "val",
+    compat: Optional[str] = None,
+    out: Optional[PathLike] = None,
+) -> dict:
+    """Evaluates a nuScenes tracking submission as the official devkit does, as
+    ``mot3d eval --format nuscenes`` does, and returns its ``metrics_summary.json`` as a dict
+    (``amota``, ``amotp``, ..., ``label_metrics`` per class; undefined figures are NaN, as the devkit
+    writes them). compat="nuscenes-devkit" keeps the devkit's gap interpolation defect (issue #1141).
+    With out, writes ``out/metrics_summary.json`` and ``out/metrics_details.json``.
+    """
+    text = _mot3d._evaluate_nuscenes(
+        _os.fspath(dataroot),
+        _os.fspath(results),
+        str(version),
+        str(split),
+        compat,
+        None if out is None else _os.fspath(out),
     )
     return _json.loads(text)

@@ -97,3 +97,23 @@ def evaluate(
     per_sequence: bool = False,
     protocol: str = "kitti",
 ) -> Dict[str, Any]: ...
+
+def track_nuscenes(
+    dataroot: PathLike,
+    detections: PathLike,
+    out: PathLike,
+    version: str = ...,
+    split: str = ...,
+    preset: Optional[str] = ...,
+    classes: Optional[Union[str, Iterable[str]]] = ...,
+    threads: int = ...,
+    config: Optional[PathLike] = ...,
+) -> dict: ...
+def evaluate_nuscenes(
+    dataroot: PathLike,
+    results: PathLike,
+    version: str = ...,
+    split: str = ...,
+    compat: Optional[str] = ...,
+    out: Optional[PathLike] = ...,
+) -> dict: ...

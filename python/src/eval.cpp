@@ -9,6 +9,7 @@
 
 #include "bindings.hpp"
 #include "mot3d/pipeline/eval_run.hpp"
+#include "mot3d/pipeline/nuscenes_eval.hpp"
 
 namespace mot3d::python {
 
@@ -38,6 +39,27 @@ void bind_eval(py::module_& m) {
       },
       py::arg("gt"), py::arg("results"), py::arg("seqmap"), py::arg("classes"), py::arg("mode"), py::arg("threshold"),
       py::arg("compat"), py::arg("per_sequence"), py::arg("protocol"));
+  m.def(
+      "_evaluate_nuscenes",
+      [](const std::filesystem::path& dataroot, const std::filesystem::path& results, const std::string& version,
+         const std::string& split, const std::optional<std::string>& compat,
+         const std::optional<std::filesystem::path>& out) {
+        NuscenesEvalRequest r;
+        r.dataroot = dataroot;
+        r.results = results;
+        r.version = version;
+        r.split = split;
+        if (compat && *compat != "nuscenes-devkit") {
+          throw py::value_error("compat must be \"nuscenes-devkit\" or None, got \"" + *compat + "\"");
+        }
+        r.compat_devkit = compat.has_value();
+        r.out = out;
+        py::gil_scoped_release release;
+        const NuscenesEvalRun run = run_nuscenes_evaluation(r);
+        return run.result.summary_json(run.seconds);
+      },
+      py::arg("dataroot"), py::arg("results"), py::arg("version"), py::arg("split"), py::arg("compat"),
+      py::arg("out"));
 }
 
 }  // namespace mot3d::python

@@ -14,6 +14,7 @@
 #include <pybind11/stl/filesystem.h>
 
 #include "bindings.hpp"
+#include "mot3d/pipeline/nuscenes_track.hpp"
 #include "mot3d/pipeline/track_run.hpp"
 #include "mot3d/track/presets.hpp"
 #include "mot3d/track/tracker.hpp"
@@ -574,6 +575,31 @@ first_id. Boxes are in the KITTI camera frame (x right, y down, z forward; (x, y
       },
       py::arg("dets"), py::arg("out"), py::arg("preset"), py::arg("config"), py::arg("classes"), py::arg("threads"),
       py::arg("seqmap"));
+  m.def(
+      "_track_nuscenes",
+      [](const std::filesystem::path& dataroot, const std::filesystem::path& detections,
+         const std::filesystem::path& out, const std::string& version, const std::string& split,
+         const std::optional<std::string>& preset, const std::optional<std::filesystem::path>& config,
+         const std::vector<std::string>& classes, int threads) {
+        NuscenesTrackRequest r;
+        r.dataroot = dataroot;
+        r.detections = detections;
+        r.out = out;
+        r.version = version;
+        r.split = split;
+        r.preset = preset;
+        r.config = config;
+        r.classes = classes;
+        r.threads = threads;
+        std::string summary;
+        {
+          py::gil_scoped_release release;
+          summary = run_nuscenes_tracking(r).to_json();
+        }
+        return py::module_::import("json").attr("loads")(summary);
+      },
+      py::arg("dataroot"), py::arg("detections"), py::arg("out"), py::arg("version"), py::arg("split"),
+      py::arg("preset"), py::arg("config"), py::arg("classes"), py::arg("threads"));
 }
 
 }  // namespace mot3d::python
