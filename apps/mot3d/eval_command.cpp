@@ -87,7 +87,15 @@ int run_nuscenes_eval(const EvalArgs& a) {
   };
   for (const auto& c : run.result.classes) row(c.name, [&](const char* m) { return c.label_metric(m); });
   row("mean", [&](const char* m) { return run.result.mean(m); });
-  if (r.out) fmt::print("  written    {}/metrics_summary.json, metrics_details.json\n", r.out->string());
+  fmt::print("{:<11} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6}  (TrackEval's definitions, similarity 1 - d / 2 m)\n",
+             "class", "HOTA", "DetA", "AssA", "LocA", "IDF1", "IDR", "IDP");
+  for (const auto& c : run.result.classes) {
+    fmt::print("{:<11} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6}\n", c.name, figure(c.HOTA, 3), figure(c.DetA, 3),
+               figure(c.AssA, 3), figure(c.LocA, 3), figure(c.IDF1, 3), figure(c.IDR, 3), figure(c.IDP, 3));
+  }
+  if (r.out) {
+    fmt::print("  written    {}/metrics_summary.json, metrics_details.json, metrics_hota_idf1.json\n", r.out->string());
+  }
   return 0;
 }
 

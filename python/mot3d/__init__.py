@@ -181,9 +181,11 @@ def evaluate_nuscenes(
     ``mot3d eval --format nuscenes`` does, and returns its ``metrics_summary.json`` as a dict
     (``amota``, ``amotp``, ..., ``label_metrics`` per class; undefined figures are NaN, as the devkit
     writes them). compat="nuscenes-devkit" keeps the devkit's gap interpolation defect (issue #1141).
-    With out, writes ``out/metrics_summary.json`` and ``out/metrics_details.json``.
+    ``hota_idf1`` adds HOTA, DetA, AssA, LocA, IDF1, IDR and IDP per class (TrackEval's definitions with
+    the similarity 1 - d / 2 m), which the devkit does not give. With out, writes
+    ``out/metrics_summary.json``, ``out/metrics_details.json`` and ``out/metrics_hota_idf1.json``.
     """
-    text = _mot3d._evaluate_nuscenes(
+    summary, extra = _mot3d._evaluate_nuscenes(
         _os.fspath(dataroot),
         _os.fspath(results),
         str(version),
@@ -191,4 +193,6 @@ def evaluate_nuscenes(
         compat,
         None if out is None else _os.fspath(out),
     )
-    return _json.loads(text)
+    result = _json.loads(summary)
+    result["hota_idf1"] = _json.loads(extra)
+    return result

@@ -56,10 +56,9 @@ void bind_eval(py::module_& m) {
         r.out = out;
         py::gil_scoped_release release;
         const NuscenesEvalRun run = run_nuscenes_evaluation(r);
-        return run.result.summary_json(run.seconds);
+        return std::pair{run.result.summary_json(run.seconds), run.result.hota_idf1_json()};
       },
-      py::arg("dataroot"), py::arg("results"), py::arg("version"), py::arg("split"), py::arg("compat"),
-      py::arg("out"));
+      py::arg("dataroot"), py::arg("results"), py::arg("version"), py::arg("split"), py::arg("compat"), py::arg("out"));
 }
 
 }  // namespace mot3d::python

@@ -23,6 +23,8 @@ def test_track_then_evaluate_the_synthetic_root_as_the_cli_does(data_dir, cli, t
                                                   "truck"}
     written = json.loads((tmp_path / "metrics/metrics_summary.json").read_text())
     assert written["amota"] == got["amota"]
+    assert 0.0 < got["hota_idf1"]["car"]["HOTA"] <= 1.0 and 0.0 < got["hota_idf1"]["car"]["IDF1"] <= 1.0
+    assert json.loads((tmp_path / "metrics/metrics_hota_idf1.json").read_text()) == got["hota_idf1"]
 
 
 def test_compat_mode_gives_the_devkits_figures(data_dir):

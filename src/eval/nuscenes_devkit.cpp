@@ -10,6 +10,9 @@
 #include <fmt/format.h>
 
 #include "mot3d/assign/linear_assignment.hpp"
+#include "mot3d/eval/hota.hpp"
+#include "mot3d/eval/identity.hpp"
+#include "mot3d/eval/matched_sequence.hpp"
 
 namespace mot3d::eval {
 
@@ -459,8 +462,65 @@ std::array<double, kNuscenesDetailMetrics.size()> metrics_of(const Counts& c) {
   return m;
 }
 
+/// The class's boxes of one scene as TrackEval's input: IDs relabelled, similarity 1 - d / T for d < T.
+MatchedSequence matched_scene(const SceneFrames& g, const SceneFrames& p, int cls, double threshold) {
+  MatchedSequence m;
+  m.num_timesteps = static_cast<int>(g.frames.size());
+  std::unordered_map<std::string, int> gt_ids, trk_ids;
+  std::vector<const EvalBox*> gt, pred;
+  for (std::size_t k = 0; k < g.frames.size(); ++k) {
+    gt.clear();
+    pred.clear();
+    for (const EvalBox& b : g.frames[k]) {
+      if (b.cls == cls) gt.push_back(&b);
+    }
+    for (const EvalBox& b : p.frames[k]) {
+      if (b.cls == cls) pred.push_back(&b);
+    }
+    std::vector<int>& gi = m.gt_ids.emplace_back();
+    std::vector<int>& ti = m.tracker_ids.emplace_back();
+    for (const EvalBox* b : gt) gi.push_back(gt_ids.emplace(b->id, static_cast<int>(gt_ids.size())).first->second);
+    for (const EvalBox* b : pred) ti.push_back(trk_ids.emplace(b->id, static_cast<int>(trk_ids.size())).first->second);
+    std::vector<double> dense(gt.size() * pred.size(), 0.0);
+    for (std::size_t i = 0; i < gt.size(); ++i) {
+      for (std::size_t j = 0; j < pred.size(); ++j) {
+        const double d = std::hypot(gt[i]->translation.x() - pred[j]->translation.x(),
+                                    gt[i]->translation.y() - pred[j]->translation.y());
+        dense[i * pred.size() + j] = d < threshold ? 1.0 - d / threshold : 0.0;
+      }
+    }
+    m.similarity.push_back(
+        SparseSimilarity::from_dense(static_cast<int>(gt.size()), static_cast<int>(pred.size()), dense));
+    m.num_gt_dets += static_cast<std::int64_t>(gt.size());
+    m.num_tracker_dets += static_cast<std::int64_t>(pred.size());
+  }
+  m.num_gt_ids = static_cast<int>(gt_ids.size());
+  m.num_tracker_ids = static_cast<int>(trk_ids.size());
+  return m;
+}
+
+void add_hota_idf1(const ClassData& c, const NuscenesDevkitOptions& o, NuscenesClassResult& r) {
+  std::vector<HotaResult> hotas;
+  std::vector<IdentityResult> ids;
+  for (std::size_t s = 0; s < c.gt->size(); ++s) {
+    const MatchedSequence m = matched_scene((*c.gt)[s], (*c.pred)[s], c.cls, o.distance_threshold_m);
+    hotas.push_back(hota(m));
+    ids.push_back(identity(m, 1e-9));
+  }
+  const HotaResult h = combine_hota(hotas);
+  const IdentityResult i = combine_identity(ids);
+  r.HOTA = HotaResult::mean(h.HOTA);
+  r.DetA = HotaResult::mean(h.DetA);
+  r.AssA = HotaResult::mean(h.AssA);
+  r.LocA = HotaResult::mean(h.LocA);
+  r.IDF1 = i.IDF1;
+  r.IDR = i.IDR;
+  r.IDP = i.IDP;
+}
+
 NuscenesClassResult evaluate_class(const ClassData& c, const NuscenesDevkitOptions& o) {
   NuscenesClassResult r;
+  r.HOTA = r.DetA = r.AssA = r.LocA = r.IDF1 = r.IDR = r.IDP = kNaN;
   r.name = std::string(kClasses[static_cast<std::size_t>(c.cls)]);
   const auto n = static_cast<std::size_t>(o.num_thresholds);
   for (auto& v : r.details) v.assign(n, kNaN);
@@ -477,6 +537,7 @@ NuscenesClassResult evaluate_class(const ClassData& c, const NuscenesDevkitOptio
     }
   }
   if (gt_boxes == 0) return r;  // every figure NaN
+  add_hota_idf1(c, o, r);
   // compute_thresholds
   std::vector<double> scores;
   (void)accumulate(c, 0.0, true, o, &scores);
@@ -648,6 +709,20 @@ std::string NuscenesTrackingResult::details_json() const {
       out += "]";
     }
     out += "\n  }";
+  }
+  out += "\n}\n";
+  return out;
+}
+
+std::string NuscenesTrackingResult::hota_idf1_json() const {
+  std::string out = "{";
+  for (std::size_t c = 0; c < classes.size(); ++c) {
+    const NuscenesClassResult& r = classes[c];
+    out += fmt::format(
+        "{}\n  \"{}\": {{\"HOTA\": {}, \"DetA\": {}, \"AssA\": {}, \"LocA\": {}, \"IDF1\": {}, \"IDR\": {}, "
+        "\"IDP\": {}}}",
+        c ? "," : "", r.name, py_float(r.HOTA), py_float(r.DetA), py_float(r.AssA), py_float(r.LocA), py_float(r.IDF1),
+        py_float(r.IDR), py_float(r.IDP));
   }
   out += "\n}\n";
   return out;

@@ -23,6 +23,7 @@ NuscenesEvalRun run_nuscenes_evaluation(const NuscenesEvalRequest& r) {
     std::filesystem::create_directories(*r.out);
     io::write_file_atomic(*r.out / "metrics_summary.json", run.result.summary_json(run.seconds));
     io::write_file_atomic(*r.out / "metrics_details.json", run.result.details_json());
+    io::write_file_atomic(*r.out / "metrics_hota_idf1.json", run.result.hota_idf1_json());
   }
   return run;
 }

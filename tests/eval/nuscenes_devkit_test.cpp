@@ -175,6 +175,9 @@ TEST(NuscenesDevkit, AGapOfTwoKeyFramesIsFilledCorrectlyByDefaultAndMirroredInCo
   EXPECT_EQ(right.label_metric("motp"), 0.0);
   EXPECT_EQ(right.label_metric("lgd"), 0.0);
   EXPECT_DOUBLE_EQ(right.label_metric("amota"), 1.0);  // every threshold 0.9, MOTAR 1
+  // Tracked exactly: HOTA and IDF1 are 1 too.
+  EXPECT_DOUBLE_EQ(right.HOTA, 1.0);
+  EXPECT_DOUBLE_EQ(right.IDF1, 1.0);
   NuscenesDevkitOptions compat;
   compat.compat_interpolation = true;
   const NuscenesClassResult devkit = evaluate_nuscenes_tracking(d, scenes, tracks, compat).classes[2];
@@ -187,6 +190,12 @@ TEST(NuscenesDevkit, AGapOfTwoKeyFramesIsFilledCorrectlyByDefaultAndMirroredInCo
   EXPECT_EQ(devkit.label_metric("lgd"), 1.0);    // two frames unmatched, half a second each
   EXPECT_EQ(devkit.label_metric("motar"), 0.0);  // 1 - ((2 + 2) - 0.5 * 4) / (0.5 * 4)
   EXPECT_DOUBLE_EQ(devkit.label_metric("amota"), 0.0);
+  // Two of four frames matched, at distance 0: DetA = 2 / (2 + 2 + 2) at every alpha; the one ID pair has
+  // TPA 2, FNA 2, FPA 2: AssA 1/3 too; IDF1 = 2 IDTP / (2 IDTP + IDFN + IDFP) = 4 / 8.
+  EXPECT_NEAR(devkit.DetA, 1.0 / 3.0, 1e-12);
+  EXPECT_NEAR(devkit.AssA, 1.0 / 3.0, 1e-12);
+  EXPECT_NEAR(devkit.HOTA, 1.0 / 3.0, 1e-12);
+  EXPECT_NEAR(devkit.IDF1, 0.5, 1e-12);
   // Recall 0.5 at most: the 22 grid points above it are unreached (NaN), the 18 from 0.1 to 0.5 at 0.9.
   const auto& confidence = devkit.detail("confidence");
   EXPECT_EQ(std::count_if(confidence.begin(), confidence.end(), [](double c) { return std::isnan(c); }), 22);

@@ -54,6 +54,12 @@ struct NuscenesClassResult {
   std::array<std::vector<double>, kNuscenesDetailMetrics.size()> details;  ///< by kNuscenesDetailMetrics
   std::array<double, kNuscenesSummaryMetrics.size()> label{};              ///< by kNuscenesSummaryMetrics
 
+  /// What the devkit does not give, on the same GT and tracks (filtered and gap-filled, every predicted
+  /// box whatever its score): HOTA, DetA, AssA, LocA (means over alpha 0.05..0.95) and IDF1, IDR, IDP,
+  /// TrackEval's definitions with the similarity 1 - d / 2 m of the BEV centre distance d. NaN when
+  /// undefined (no GT).
+  double HOTA = 0, DetA = 0, AssA = 0, LocA = 0, IDF1 = 0, IDR = 0, IDP = 0;
+
   [[nodiscard]] const std::vector<double>& detail(std::string_view metric) const;
   [[nodiscard]] double label_metric(std::string_view metric) const;
 };
@@ -69,6 +75,8 @@ struct NuscenesTrackingResult {
   /// Python's json module does). `eval_time` is the summary's eval_time.
   [[nodiscard]] std::string summary_json(double eval_time) const;
   [[nodiscard]] std::string details_json() const;
+  /// HOTA and the identity figures per class, JSON (not a devkit file: metrics_hota_idf1.json).
+  [[nodiscard]] std::string hota_idf1_json() const;
 };
 
 /// Evaluates a tracking submission over the scenes of a split (the submission checked to cover them).

@@ -16,9 +16,11 @@ struct NuscenesEvalRequest {
   std::filesystem::path dataroot;
   std::string version = "v1.0-trainval";
   std::string split = "val";
-  std::filesystem::path results;             ///< a tracking submission
-  bool compat_devkit = false;                ///< --compat nuscenes-devkit: keep the devkit's interpolation defect
-  std::optional<std::filesystem::path> out;  ///< writes out/metrics_summary.json and out/metrics_details.json
+  std::filesystem::path results;  ///< a tracking submission
+  bool compat_devkit = false;     ///< --compat nuscenes-devkit: keep the devkit's interpolation defect
+  /// Writes out/metrics_summary.json and out/metrics_details.json (the devkit's files) and
+  /// out/metrics_hota_idf1.json (HOTA and IDF1, which the devkit does not give).
+  std::optional<std::filesystem::path> out;
 };
 
 struct NuscenesEvalRun {
