@@ -100,20 +100,9 @@ int class_index(std::string_view name) {
   return -1;
 }
 
-/// A box as the evaluation sees it.
-struct EvalBox {
-  Eigen::Vector3d translation;
-  std::string id;
-  int cls = 0;
-  double score = -1.0;
-};
-
-using Frame = std::vector<EvalBox>;
-
-struct SceneFrames {
-  std::vector<std::int64_t> timestamps;
-  std::vector<Frame> frames;
-};
+using nuscenes_detail::FrameBox;
+using nuscenes_detail::Scene;
+using Frame = std::vector<FrameBox>;
 
 /// pyquaternion's rotation of a unit (normalised) quaternion.
 Eigen::Matrix3d rotation_of(const Eigen::Quaterniond& q) { return q.normalized().toRotationMatrix(); }
@@ -151,15 +140,15 @@ bool kept(const Eigen::Vector3d& translation,
 
 /// interpolate_tracks: gaps in each track filled linearly, boxes appended to the frames in the devkit's
 /// order (frames in time order, tracks in order of first appearance).
-void interpolate(SceneFrames& scene, bool compat) {
+void interpolate(Scene& scene, bool compat) {
   struct Track {
     std::vector<std::size_t> frames;
-    std::vector<EvalBox> boxes;
+    std::vector<FrameBox> boxes;
   };
   std::vector<Track> tracks;
   std::unordered_map<std::string, std::size_t> slot;
   for (std::size_t k = 0; k < scene.frames.size(); ++k) {
-    for (const EvalBox& b : scene.frames[k]) {
+    for (const FrameBox& b : scene.frames[k]) {
       const auto [it, added] = slot.emplace(b.id, tracks.size());
       if (added) tracks.emplace_back();
       tracks[it->second].frames.push_back(k);
@@ -178,9 +167,9 @@ void interpolate(SceneFrames& scene, bool compat) {
       // The devkit gives the right box the weight of the left one (issue #1141).
       const double ratio = compat ? static_cast<double>(tr - ts) / static_cast<double>(tr - tl)
                                   : static_cast<double>(ts - tl) / static_cast<double>(tr - tl);
-      const EvalBox& a = t.boxes[left];
-      const EvalBox& b = t.boxes[right];
-      EvalBox box;
+      const FrameBox& a = t.boxes[left];
+      const FrameBox& b = t.boxes[right];
+      FrameBox box;
       for (int d = 0; d < 3; ++d) box.translation[d] = (1.0 - ratio) * a.translation[d] + ratio * b.translation[d];
       box.score = (1.0 - ratio) * a.score + ratio * b.score;
       box.id = b.id;
@@ -326,8 +315,8 @@ double sklearn_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) noex
 }
 
 struct ClassData {
-  std::vector<SceneFrames> const* gt = nullptr;
-  std::vector<SceneFrames> const* pred = nullptr;
+  std::vector<Scene> const* gt = nullptr;
+  std::vector<Scene> const* pred = nullptr;
   int cls = 0;
 };
 
@@ -337,25 +326,25 @@ Counts accumulate(
   Counts counts;
   for (std::size_t s = 0; s < c.gt->size(); ++s) {
     Accumulator acc(counts);
-    const SceneFrames& g = (*c.gt)[s];
-    const SceneFrames& p = (*c.pred)[s];
+    const Scene& g = (*c.gt)[s];
+    const Scene& p = (*c.pred)[s];
     std::int64_t frame = 0;
-    std::vector<const EvalBox*> gt, pred;
+    std::vector<const FrameBox*> gt, pred;
     std::vector<std::string> oids, hids, matched;
     for (std::size_t k = 0; k < g.frames.size(); ++k) {
       gt.clear();
       pred.clear();
-      for (const EvalBox& b : g.frames[k]) {
+      for (const FrameBox& b : g.frames[k]) {
         if (b.cls == c.cls) gt.push_back(&b);
       }
-      for (const EvalBox& b : p.frames[k]) {
+      for (const FrameBox& b : p.frames[k]) {
         if (b.cls == c.cls && (all || b.score >= threshold)) pred.push_back(&b);
       }
       if (gt.empty() && pred.empty()) continue;
       oids.clear();
       hids.clear();
-      for (const EvalBox* b : gt) oids.push_back(b->id);
-      for (const EvalBox* b : pred) hids.push_back(b->id);
+      for (const FrameBox* b : gt) oids.push_back(b->id);
+      for (const FrameBox* b : pred) hids.push_back(b->id);
       std::vector<double> d(gt.size() * pred.size());
       for (std::size_t i = 0; i < gt.size(); ++i) {
         for (std::size_t j = 0; j < pred.size(); ++j) {
@@ -366,7 +355,7 @@ Counts accumulate(
       matched.clear();
       acc.update(oids, hids, std::move(d), counts.frames + frame, scores != nullptr ? &matched : nullptr);
       if (scores != nullptr) {
-        for (const EvalBox* b : pred) {
+        for (const FrameBox* b : pred) {
           if (std::find(matched.begin(), matched.end(), b->id) != matched.end()) scores->push_back(b->score);
         }
       }
@@ -463,24 +452,24 @@ std::array<double, kNuscenesDetailMetrics.size()> metrics_of(const Counts& c) {
 }
 
 /// The class's boxes of one scene as TrackEval's input: IDs relabelled, similarity 1 - d / T for d < T.
-MatchedSequence matched_scene(const SceneFrames& g, const SceneFrames& p, int cls, double threshold) {
+MatchedSequence matched_scene(const Scene& g, const Scene& p, int cls, double threshold) {
   MatchedSequence m;
   m.num_timesteps = static_cast<int>(g.frames.size());
   std::unordered_map<std::string, int> gt_ids, trk_ids;
-  std::vector<const EvalBox*> gt, pred;
+  std::vector<const FrameBox*> gt, pred;
   for (std::size_t k = 0; k < g.frames.size(); ++k) {
     gt.clear();
     pred.clear();
-    for (const EvalBox& b : g.frames[k]) {
+    for (const FrameBox& b : g.frames[k]) {
       if (b.cls == cls) gt.push_back(&b);
     }
-    for (const EvalBox& b : p.frames[k]) {
+    for (const FrameBox& b : p.frames[k]) {
       if (b.cls == cls) pred.push_back(&b);
     }
     std::vector<int>& gi = m.gt_ids.emplace_back();
     std::vector<int>& ti = m.tracker_ids.emplace_back();
-    for (const EvalBox* b : gt) gi.push_back(gt_ids.emplace(b->id, static_cast<int>(gt_ids.size())).first->second);
-    for (const EvalBox* b : pred) ti.push_back(trk_ids.emplace(b->id, static_cast<int>(trk_ids.size())).first->second);
+    for (const FrameBox* b : gt) gi.push_back(gt_ids.emplace(b->id, static_cast<int>(gt_ids.size())).first->second);
+    for (const FrameBox* b : pred) ti.push_back(trk_ids.emplace(b->id, static_cast<int>(trk_ids.size())).first->second);
     std::vector<double> dense(gt.size() * pred.size(), 0.0);
     for (std::size_t i = 0; i < gt.size(); ++i) {
       for (std::size_t j = 0; j < pred.size(); ++j) {
@@ -518,18 +507,18 @@ void add_hota_idf1(const ClassData& c, const NuscenesDevkitOptions& o, NuscenesC
   r.IDP = i.IDP;
 }
 
-NuscenesClassResult evaluate_class(const ClassData& c, const NuscenesDevkitOptions& o) {
+NuscenesClassResult evaluate_class(const ClassData& c, std::string name, const NuscenesDevkitOptions& o) {
   NuscenesClassResult r;
   r.HOTA = r.DetA = r.AssA = r.LocA = r.IDF1 = r.IDR = r.IDP = kNaN;
-  r.name = std::string(kClasses[static_cast<std::size_t>(c.cls)]);
+  r.name = std::move(name);
   const auto n = static_cast<std::size_t>(o.num_thresholds);
   for (auto& v : r.details) v.assign(n, kNaN);
   r.label.fill(kNaN);
   std::int64_t gt_boxes = 0;
   std::unordered_set<std::string> gt_ids;
-  for (const SceneFrames& s : *c.gt) {
+  for (const Scene& s : *c.gt) {
     for (const Frame& f : s.frames) {
-      for (const EvalBox& b : f) {
+      for (const FrameBox& b : f) {
         if (b.cls != c.cls) continue;
         ++gt_boxes;
         gt_ids.insert(b.id);
@@ -605,9 +594,9 @@ NuscenesClassResult evaluate_class(const ClassData& c, const NuscenesDevkitOptio
     if (std::isnan(mota[t])) continue;
     if (best == n || mota[t] > mota[best]) best = t;
   }
-  const auto summary_index = [](std::string_view name) {
+  const auto summary_index = [](std::string_view metric) {
     for (std::size_t i = 0; i < kNuscenesSummaryMetrics.size(); ++i) {
-      if (kNuscenesSummaryMetrics[i] == name) return i;
+      if (kNuscenesSummaryMetrics[i] == metric) return i;
     }
     throw std::logic_error("unknown metric");
   };
@@ -732,11 +721,11 @@ NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dat
                                                   std::span<const io::NuscenesScene* const> scenes,
                                                   const io::NuscenesSubmission& tracks,
                                                   const NuscenesDevkitOptions& o) {
-  std::vector<SceneFrames> gt(scenes.size()), pred(scenes.size());
+  std::vector<Scene> gt(scenes.size()), pred(scenes.size());
   for (std::size_t s = 0; s < scenes.size(); ++s) {
     const io::NuscenesScene& scene = *scenes[s];
-    SceneFrames& g = gt[s];
-    SceneFrames& p = pred[s];
+    Scene& g = gt[s];
+    Scene& p = pred[s];
     for (const io::NuscenesSample& sample : scene.samples) {
       g.timestamps.push_back(sample.timestamp_us);
       p.timestamps.push_back(sample.timestamp_us);
@@ -755,25 +744,44 @@ NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dat
       g.frames.push_back(std::move(gf));
       p.frames.push_back(std::move(pf));
     }
-    // Each predicted track's score: the mean of its boxes' (before interpolation).
-    std::unordered_map<std::string, std::vector<double>> by_id;
-    for (const Frame& f : p.frames) {
-      for (const EvalBox& b : f) by_id[b.id].push_back(b.score);
-    }
-    std::unordered_map<std::string, double> mean;
-    for (const auto& [id, v] : by_id) mean[id] = numpy_sum(v) / static_cast<double>(v.size());
-    for (Frame& f : p.frames) {
-      for (EvalBox& b : f) b.score = mean.at(b.id);
-    }
+    nuscenes_detail::average_track_scores(p);
     interpolate(g, o.compat_interpolation);
     interpolate(p, o.compat_interpolation);
   }
   NuscenesTrackingResult result;
   result.meta_json = tracks.meta_json;
   for (std::size_t c = 0; c < kClasses.size(); ++c) {
-    result.classes.push_back(evaluate_class({&gt, &pred, static_cast<int>(c)}, o));
+    result.classes.push_back(evaluate_class({&gt, &pred, static_cast<int>(c)}, std::string(kClasses[c]), o));
   }
   return result;
 }
+
+namespace nuscenes_detail {
+
+void average_track_scores(Scene& scene) {
+  // The scores in the devkit's order (frames, then boxes) for its np.mean.
+  std::unordered_map<std::string, std::vector<double>> by_id;
+  for (const Frame& f : scene.frames) {
+    for (const FrameBox& b : f) by_id[b.id].push_back(b.score);
+  }
+  std::unordered_map<std::string, double> mean;
+  for (const auto& [id, v] : by_id) mean[id] = numpy_sum(v) / static_cast<double>(v.size());
+  for (Frame& f : scene.frames) {
+    for (FrameBox& b : f) b.score = mean.at(b.id);
+  }
+}
+
+void fill_gaps(Scene& scene, bool compat) { interpolate(scene, compat); }
+
+NuscenesClassResult evaluate_scenes(const std::vector<Scene>& gt,
+                                    const std::vector<Scene>& pred,
+                                    int cls,
+                                    std::string name,
+                                    const NuscenesDevkitOptions& options) {
+  if (gt.size() != pred.size()) throw std::invalid_argument("evaluate_scenes: one prediction scene per GT scene");
+  return evaluate_class({&gt, &pred, cls}, std::move(name), options);
+}
+
+}  // namespace nuscenes_detail
 
 }  // namespace mot3d::eval

@@ -240,7 +240,7 @@ TEST(CliEval, NuscenesProtocolOnKittiAndSyntheticData) {
   const auto j = nlohmann::json::parse(read_text(dir / "n.json"));
   EXPECT_EQ(j["protocol"], "nuscenes");
   EXPECT_GT(j["classes"]["car"]["AMOTA"].get<double>(), 0.3);
-  EXPECT_EQ(j["classes"]["car"]["curve"].size(), 36u);
+  EXPECT_EQ(j["classes"]["car"]["curve"].size(), 40u);  // the devkit's 40 recall points from 0.1
   MOT3D_REQUIRE_DATA(data);
   r = run_command(kCli + " eval --gt " + (data / "kitti/label_02").string() + " --results " +
                   (data / "reference/ab3dmot_2020_car_val").string() + " --seqmap " +

@@ -30,14 +30,15 @@ TEST(NuscenesProtocol, RecallGridIsLinspaceFromTenPercent) {
   // 8 TPs of 10 GT, scores 0.8 .. 0.1: recall reaches 0.8; grid points above it are not reached.
   std::vector<double> scores{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8};
   const auto grid = nuscenes_recall_grid(scores, 10, NuscenesOptions{});
-  ASSERT_EQ(grid.size(), 36u);  // linspace(0, 1, 40) has 36 points >= 0.1
-  EXPECT_NEAR(grid.front().recall_target, 4.0 / 39.0, 1e-15);
+  ASSERT_EQ(grid.size(), 40u);  // the devkit's np.linspace(0.1, 1, 40).round(12)
+  EXPECT_DOUBLE_EQ(grid.front().recall_target, 0.1);
   EXPECT_DOUBLE_EQ(grid.back().recall_target, 1.0);
   int reached = 0;
   for (const auto& p : grid) reached += p.reached;
-  EXPECT_EQ(reached, 28);  // 4/39 .. 31/39 <= 0.8
-  // recall 4/39 lies between 0.1 (score 0.8) and 0.2 (score 0.7).
-  EXPECT_NEAR(grid.front().threshold, 0.8 - (4.0 / 39.0 - 0.1) / 0.1 * 0.1, 1e-12);
+  EXPECT_EQ(reached, 31);  // 0.1 + k 0.9 / 39 <= 0.8 for k = 0 .. 30
+  // recall 0.1 is the first TP's: its score exactly; 0.1 + 0.9 / 39 lies between 0.1 (0.8) and 0.2 (0.7).
+  EXPECT_DOUBLE_EQ(grid.front().threshold, 0.8);
+  EXPECT_NEAR(grid[1].threshold, 0.8 - 0.9 / 39 / 0.1 * 0.1, 1e-9);
   EXPECT_TRUE(std::isnan(grid.back().threshold));
 }
 
@@ -69,9 +70,9 @@ TEST(NuscenesProtocol, PerfectTrackingAndASwitch) {
   EXPECT_NEAR(r.best.MOTA, 0.99, 1e-12);
   // Scores are all 1, so every reached point keeps every track: MOTAR = 1 - (1 - 0.01 * 100) / 99 at r = 0.99.
   EXPECT_NEAR(r.best.MOTAR, 1.0 - (1.0 - 0.01 * 100) / 99.0, 1e-12);
-  // 35 of the 36 points are reached (r <= 0.99); the last counts 0 (AMOTA) and 2 m (AMOTP).
-  EXPECT_NEAR(r.AMOTA, 35.0 * r.best.MOTAR / 36.0, 1e-12);
-  EXPECT_NEAR(r.AMOTP_m, (35 * 0.5 + 2.0) / 36.0, 1e-12);
+  // 39 of the 40 points are reached (r <= 0.99); the last counts 0 (AMOTA) and 2 m (AMOTP).
+  EXPECT_NEAR(r.AMOTA, 39.0 * r.best.MOTAR / 40.0, 1e-12);
+  EXPECT_NEAR(r.AMOTP_m, (39 * 0.5 + 2.0) / 40.0, 1e-12);
 }
 
 TEST(NuscenesProtocol, DistanceThresholdDecidesMatches) {

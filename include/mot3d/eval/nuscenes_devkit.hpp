@@ -26,6 +26,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "mot3d/io/nuscenes.hpp"
 
 namespace mot3d::eval {
@@ -86,6 +88,31 @@ struct NuscenesTrackingResult {
                                                                 const NuscenesDevkitOptions& options = {});
 
 namespace nuscenes_detail {
+/// A box as the evaluation sees it once loaded: its centre (x, y used), its track's ID, its class (an
+/// index the caller chooses) and its score (-1 for GT).
+struct FrameBox {
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  std::string id;
+  int cls = 0;
+  double score = -1.0;
+};
+/// A scene's frames in time order (timestamps in microseconds).
+struct Scene {
+  std::vector<std::int64_t> timestamps;
+  std::vector<std::vector<FrameBox>> frames;
+};
+/// create_tracks' steps: each track's score replaced by its mean, and gaps filled (compat: the devkit's
+/// swapped weights).
+void average_track_scores(Scene& scene);
+void fill_gaps(Scene& scene, bool compat);
+/// The devkit's evaluation of one class (`cls`) on prepared scenes, named `name`; the other protocol
+/// (`--protocol nuscenes` on KITTI-format data) runs on this.
+[[nodiscard]] NuscenesClassResult evaluate_scenes(const std::vector<Scene>& gt,
+                                                  const std::vector<Scene>& pred,
+                                                  int cls,
+                                                  std::string name,
+                                                  const NuscenesDevkitOptions& options);
+
 /// numpy's float64 sum of a 1-D array (np.add.reduce's pairwise summation: 8 running sums in blocks of
 /// up to 128, halves beyond).
 [[nodiscard]] double numpy_sum(std::span<const double> values) noexcept;

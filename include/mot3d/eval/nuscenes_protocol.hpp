@@ -1,18 +1,18 @@
 #pragma once
 /// \file
-/// nuScenes-style AMOTA / AMOTP (Caesar et al., CVPR 2020; the nuScenes devkit's tracking evaluation) on
-/// any data mot3d reads.
+/// nuScenes-style AMOTA / AMOTP (Caesar et al., CVPR 2020) on any data mot3d reads: the nuScenes devkit's
+/// tracking evaluation (eval/nuscenes_devkit.hpp, which this runs on) applied to KITTI-format GT and
+/// tracks of one class, without the filters that need a nuScenes dataset (class ranges, point counts,
+/// bike racks).
 ///
-/// How it differs from the paper's AMOTA / sAMOTA (kitti_eval.hpp):
-///  - matching: BEV centre distance below 2 m (not 3D IoU); pairs matched in the previous frame are kept
-///    while still valid, as py-motmetrics does; no ignored GT or DontCare regions;
-///  - recall grid: linspace(0, 1, 40) restricted to >= 0.1 (36 points), thresholds interpolated linearly
-///    from the TPs' box scores (np.interp, right = 0); the paper: 40 points 1/40 .. 1 from the TPs' scores;
-///  - MOTAR_r uses the *measured* recall r = matches / P of the pass: max(0, 1 - (IDS + FP + FN - (1 - r) P)
-///    / (r P)); the paper's sMOTA uses the nominal recall of the point;
-///  - AMOTA averages MOTAR (unreached points count 0); AMOTP averages the mean matched distance in metres
-///    (lower is better; unreached points count 2 m), where the paper's AMOTP averages 3D IoU (higher is
-///    better).
+/// As the devkit: BEV centre distance below 2 m, last frame's pairs kept while valid (py-motmetrics);
+/// each track's score its mean; gaps in GT and tracks filled by linear interpolation (the correct
+/// weights); 40 recall points np.linspace(0.1, 1, 40), thresholds np.interp'd from the TPs' scores;
+/// MOTAR with the measured recall; AMOTA averages MOTAR (unreached points 0), AMOTP the mean matched
+/// distance in metres (unreached points 2 m). How it differs from the paper's AMOTA / sAMOTA
+/// (kitti_eval.hpp): the matching (distance, not 3D IoU; no ignored GT or DontCare regions), the grid
+/// (the paper's 40 points 1/40 .. 1), MOTAR's recall (the paper's sMOTA uses the point's nominal recall),
+/// and AMOTP (the paper averages 3D IoU, higher is better).
 
 #include <cstdint>
 #include <vector>
@@ -41,7 +41,7 @@ struct NuscenesResult {
   std::vector<NuscenesPoint> points;
   double AMOTA = 0.0;
   double AMOTP_m = 0.0;  ///< metres, lower is better
-  NuscenesPoint best;    ///< the reached point with the highest MOTA; with none reached, every trajectory
+  NuscenesPoint best;    ///< the point of highest MOTA as the devkit picks it (none reached: its worst values)
 };
 
 /// MOTAR of one pass: max(0, 1 - (misses + switches + FP - (1 - r) P) / (r P)) with r = matches / P;
@@ -52,7 +52,8 @@ struct NuscenesResult {
                            std::int64_t fp,
                            std::int64_t num_objects) noexcept;
 
-/// np.interp(x, xp, fp, right = right): linear interpolation on increasing xp, fp[0] left of xp[0].
+/// np.interp(x, xp, fp, right = right): linear interpolation on increasing xp, fp[0] left of xp[0], with
+/// numpy's arithmetic.
 [[nodiscard]] double interp(double x,
                             const std::vector<double>& xp,
                             const std::vector<double>& fp,
