@@ -177,31 +177,23 @@ NuscenesDataset read_tables(const TableSource& source, std::string_view version)
   const auto attributes = names("attribute", "name");
   const auto sensors = names("sensor", "channel");
 
-  std::unordered_map<std::string, std::string> sensor_of_calibration;
-  {
-    const std::unique_ptr<JsonFile> opened = source.open("calibrated_sensor");
+  // Token -> the name its link points at (a calibration's sensor channel, an instance's category).
+  auto linked_names = [&](std::string_view table, std::string_view link_key,
+                          const std::unordered_map<std::string, std::string>& targets) {
+    std::unordered_map<std::string, std::string> map;
+    const std::unique_ptr<JsonFile> opened = source.open(table);
     JsonFile& file = *opened;
     for_each_record(file, [&](object& r, std::size_t k) {
       std::string token = string_field(file, r, k, "token");
-      const std::string sensor = string_field(file, r, k, "sensor_token");
-      const auto it = sensors.find(sensor);
-      if (it == sensors.end()) file.fail(fmt::format("record {}: sensor_token '{}' is not in the dataset", k, sensor));
-      sensor_of_calibration[std::move(token)] = it->second;
+      const std::string link = string_field(file, r, k, link_key);
+      const auto it = targets.find(link);
+      if (it == targets.end()) file.fail(fmt::format("record {}: {} '{}' is not in the dataset", k, link_key, link));
+      map[std::move(token)] = it->second;
     });
-  }
-  std::unordered_map<std::string, std::string> category_of_instance;
-  {
-    const std::unique_ptr<JsonFile> opened = source.open("instance");
-    JsonFile& file = *opened;
-    for_each_record(file, [&](object& r, std::size_t k) {
-      std::string token = string_field(file, r, k, "token");
-      const std::string category = string_field(file, r, k, "category_token");
-      const auto it = categories.find(category);
-      if (it == categories.end())
-        file.fail(fmt::format("record {}: category_token '{}' is not in the dataset", k, category));
-      category_of_instance[std::move(token)] = it->second;
-    });
-  }
+    return map;
+  };
+  const auto sensor_of_calibration = linked_names("calibrated_sensor", "sensor_token", sensors);
+  const auto category_of_instance = linked_names("instance", "category_token", categories);
   std::unordered_map<std::string, NuscenesPose> poses;
   {
     const std::unique_ptr<JsonFile> opened = source.open("ego_pose");
