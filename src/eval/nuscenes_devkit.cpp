@@ -751,7 +751,22 @@ NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dat
   NuscenesTrackingResult result;
   result.meta_json = tracks.meta_json;
   for (std::size_t c = 0; c < kClasses.size(); ++c) {
-    result.classes.push_back(evaluate_class({&gt, &pred, static_cast<int>(c)}, std::string(kClasses[c]), o));
+    // The class's boxes alone, so that the 40 passes over them do not walk the other classes' too.
+    const auto of_class = [&](const std::vector<Scene>& all) {
+      std::vector<Scene> out(all.size());
+      for (std::size_t s = 0; s < all.size(); ++s) {
+        out[s].timestamps = all[s].timestamps;
+        out[s].frames.resize(all[s].frames.size());
+        for (std::size_t k = 0; k < all[s].frames.size(); ++k) {
+          for (const FrameBox& b : all[s].frames[k]) {
+            if (b.cls == static_cast<int>(c)) out[s].frames[k].push_back(b);
+          }
+        }
+      }
+      return out;
+    };
+    const std::vector<Scene> gt_c = of_class(gt), pred_c = of_class(pred);
+    result.classes.push_back(evaluate_class({&gt_c, &pred_c, static_cast<int>(c)}, std::string(kClasses[c]), o));
   }
   return result;
 }
