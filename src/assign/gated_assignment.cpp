@@ -10,6 +10,7 @@ namespace mot3d {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();  // a pair bound not computed yet
 
 }  // namespace
 
@@ -31,11 +32,17 @@ void GatedAssignmentSolver::solve(const SparseMatrixView& m, const FarCosts& far
   std::fill(row_to_col.begin(), row_to_col.end(), -1);
   if (m.rows == 0 || m.cols == 0) return;
   far_ = &far;
+  off_entry_ = far.off_entry_bound();
   transposed_ = m.cols < m.rows;
   wide_.load(m, 1.0, transposed_);
   nr_ = wide_.rows;
   nc_ = wide_.cols;
   memo_.clear(8 * static_cast<std::size_t>(nr_));
+  hoods_.assign(static_cast<std::size_t>(nr_), Neighbourhood{});
+  hood_pool_.clear();
+  known_stamp_.assign(static_cast<std::size_t>(nc_), 0);
+  known_bound_.resize(static_cast<std::size_t>(nc_));
+  known_step_ = 0;
   solve_wide();
   for (int i = 0; i < nr_; ++i) {
     if (transposed_) {
@@ -137,9 +144,13 @@ double GatedAssignmentSolver::far_bound(int i, int j) const {
 }
 
 void GatedAssignmentSolver::relax(int i, double min_val, int j) {
-  // Off the entries: the bound first, the cost only when it could shorten the path. A column whose length
-  // is not yet needed only keeps its lower bound.
-  const double bound = min_val + far_bound(i, j) - u_[i] - v_[j];
+  // Off the entries, from the cheapest proof up: the floor every off-entry cost meets (enough for most
+  // pairs: a well-matched row's dual is low), the pair's bound, and the cost only when neither shows that
+  // row i cannot shorten the path. (The same operations in the same order as the length: rounding is
+  // monotone, so a lower cost never gives a longer length.) A column whose length is not yet needed only
+  // keeps its lower bound.
+  if (!(min_val + off_entry_ - u_[i] - v_[j] < shortest_[j])) return;
+  const double bound = min_val + std::max(off_entry_, far_bound(i, j)) - u_[i] - v_[j];
   if (lazy_[j]) {
     shortest_[j] = std::min(shortest_[j], bound);
     return;
@@ -213,18 +224,41 @@ bool GatedAssignmentSolver::expand(Visit& visit, double lowest, bool all) {
         std::isfinite(lowest) && visit.radius >= 0.0 && far_->bound_beyond(side, visit.row, visit.radius) > need;
     radius = far_enough ? visit.radius : std::max(1e-3, 2.0 * std::max(visit.radius, 0.0));
   }
-  near_.clear();
-  const bool complete = far_->within(side, visit.row, radius, near_);
+  // The row's neighbourhood as an earlier search of this solve found it, if that reached far enough: a row
+  // whose path is long is visited by search after search, each time with a new `need`.
+  Neighbourhood& hood = hoods_[static_cast<std::size_t>(visit.row)];
+  if (!(hood.complete || hood.radius >= radius)) {
+    near_.clear();
+    hood.complete = far_->within(side, visit.row, radius, near_);
+    hood.radius = radius;
+    // The bounds the smaller neighbourhood computed carry over.
+    if (++known_step_ == 0) {
+      std::fill(known_stamp_.begin(), known_stamp_.end(), 0);
+      known_step_ = 1;
+    }
+    for (std::size_t k = hood.begin; k < hood.end; ++k) {
+      const NearColumn& near = hood_pool_[k];
+      if (std::isnan(near.bound)) continue;
+      known_stamp_[near.col] = known_step_;
+      known_bound_[near.col] = near.bound;
+    }
+    hood.begin = hood_pool_.size();
+    for (const int j : near_) hood_pool_.push_back({j, known_stamp_[j] == known_step_ ? known_bound_[j] : kUnknown});
+    hood.end = hood_pool_.size();
+  }
+  radius = hood.radius;
   // A column found whose own bound already clears `need` stays out; the row's bound covers it. (visit
   // stays valid: materialize() reads visits_ but does not grow it.)
   const std::size_t before = active_.size();
   double left_out = kInf;
-  for (const int j : near_) {
+  for (std::size_t k = hood.begin; k < hood.end; ++k) {
+    NearColumn& near = hood_pool_[k];
+    const int j = near.col;
     if (removed_[j] || explicit_[j]) continue;
     if (!all && need < kInf) {
-      const double b = far_bound(visit.row, j);
-      if (b > need) {
-        left_out = std::min(left_out, b);
+      if (std::isnan(near.bound)) near.bound = std::max(off_entry_, far_bound(visit.row, j));
+      if (near.bound > need) {
+        left_out = std::min(left_out, near.bound);
         continue;
       }
     }
@@ -232,8 +266,8 @@ bool GatedAssignmentSolver::expand(Visit& visit, double lowest, bool all) {
   }
   const double old_bound = visit.bound, old_radius = visit.radius;
   visit.radius = radius;
-  visit.complete = complete;
-  const double beyond = complete ? kInf : far_->bound_beyond(side, visit.row, radius);
+  visit.complete = hood.complete;
+  const double beyond = hood.complete ? kInf : far_->bound_beyond(side, visit.row, radius);
   visit.bound = std::max(far_->off_entry_bound(), std::min(beyond, left_out));
   return active_.size() > before || visit.bound > old_bound || radius > old_radius;
 }

@@ -47,8 +47,12 @@ class FarCosts {
 /// has an entry in it or when the distance bound of some visited row cannot show it longer than the
 /// shortest path so far; every other column is provably longer, so the dense scan could not pick it and
 /// its length is never needed. Each visited row's neighbourhood is searched out only as far as that
-/// proof needs. The cost of a search is then the entries and near neighbours of the rows it visits, not
-/// the width of the matrix. On a warm solver solve() allocates nothing.
+/// proof needs, and what it finds (the columns and, once computed, their pair bounds) is kept for the rest
+/// of the solve: near the end of a nearly square problem the same rows lie on search after search. A
+/// column's length is first bounded by off_entry_bound() (which settles most, since a well-matched row's
+/// dual is low), then by its pair bound, and its cost computed only when neither shows it longer. The cost
+/// of a search is then the entries and near neighbours of the rows it visits, not the width of the
+/// matrix. On a warm solver solve() allocates nothing.
 class GatedAssignmentSolver {
  public:
   /// row_to_col must have `m.rows` entries; on return row_to_col[r] is r's column or -1. Throws
@@ -82,6 +86,17 @@ class GatedAssignmentSolver {
     std::size_t count_ = 0;
   };
 
+  /// The columns within `radius` of a row (maybe more) with their pair bounds, kept for the whole solve.
+  struct Neighbourhood {
+    std::size_t begin = 0, end = 0;  // in hood_pool_
+    double radius = -1.0;            // < 0: not searched yet
+    bool complete = false;           // holds every column
+  };
+  struct NearColumn {
+    int col = 0;
+    double bound = 0.0;
+  };
+
   void solve_wide();
   void dijkstra(int cur_row);
   [[nodiscard]] double far_cost(int i, int j);
@@ -100,6 +115,7 @@ class GatedAssignmentSolver {
   [[nodiscard]] double lower_length(const Visit& visit) const noexcept;
 
   const FarCosts* far_ = nullptr;
+  double off_entry_ = 0.0;  // far_->off_entry_bound()
   bool transposed_ = false;
   int nr_ = 0, nc_ = 0;
   detail::WideRows wide_;
@@ -120,6 +136,11 @@ class GatedAssignmentSolver {
   std::vector<std::uint32_t> stamp_;
   std::uint32_t step_ = 0;
   CostMemo memo_;
+  std::vector<Neighbourhood> hoods_;  // per row of the solve
+  std::vector<NearColumn> hood_pool_;
+  std::vector<double> known_bound_;  // a row's bounds while its neighbourhood grows, by column
+  std::vector<std::uint32_t> known_stamp_;
+  std::uint32_t known_step_ = 0;
 };
 
 }  // namespace mot3d
