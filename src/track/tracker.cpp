@@ -734,14 +734,16 @@ class Core {
   }
 
   /// A lower bound on the cost -GIoU of detection d and track t (no tighter than -1 for footprints that may
-  /// overlap), from disjoint_hull_area_floor, which is exact for equal boxes side by side.
+  /// overlap), from disjoint_hull_area_floor, which is exact for equal boxes side by side. Footprints are
+  /// disjoint when their circumscribed circles are, or else when they are apart along the line joining the
+  /// centres (cars side by side in neighbouring lanes: their circles meet).
   double giou_pair_floor(std::size_t d, std::size_t t) const noexcept {
     const BoxTerms& a = far_terms_[0][d];
     const BoxTerms& b = far_terms_[1][t];
     const double dx = a.x - b.x, dz = a.z - b.z;
     const double d2 = dx * dx + dz * dz;
     const double r = a.radius + b.radius;
-    if (d2 <= r * r) return -1.0 - 1e-9;  // the footprints may overlap
+    if (d2 <= r * r && !apart_along_centre_line(a.rect, b.rect)) return -1.0 - 1e-9;  // they may overlap
     const bool bev = config_.metric == AffinityMetric::kGiouBev;
     return giou_cost_floor_of_hull(bev ? a.area + b.area : a.volume + b.volume,
                                    disjoint_hull_area_floor(a.rect, b.rect),

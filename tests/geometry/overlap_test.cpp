@@ -294,6 +294,53 @@ TEST(DisjointHullFloor, NeverExceedsTheHull) {
   EXPECT_GT(tight, kTrials / 2);
 }
 
+// apart_along_centre_line, by hand: two 4 x 2 cars side by side 2.5 apart across their length (the gap
+// 0.5) have circumscribed circles that meet (radii sqrt(5) = 2.24 each) but are apart along the joining
+// line; 1.9 apart they overlap; nose to tail 4.1 apart they are apart, 3.9 apart not; touching is not apart.
+TEST(ApartAlongCentreLine, SideBySideAndNoseToTail) {
+  const BevRect a = bev_rect(car(0, 0, 0));
+  EXPECT_TRUE(apart_along_centre_line(a, bev_rect(car(0, 2.5, 0))));
+  EXPECT_FALSE(apart_along_centre_line(a, bev_rect(car(0, 1.9, 0))));
+  EXPECT_TRUE(apart_along_centre_line(a, bev_rect(car(4.1, 0, 0))));
+  EXPECT_FALSE(apart_along_centre_line(a, bev_rect(car(3.9, 0, 0))));
+  EXPECT_FALSE(apart_along_centre_line(a, bev_rect(car(4.0, 0, 0))));
+  EXPECT_FALSE(apart_along_centre_line(a, a));  // the same box: no line joins the centres
+  // Turned by 90 degrees the second car reaches 2 along x: 3.1 apart is clear, 2.9 is not.
+  EXPECT_TRUE(apart_along_centre_line(a, bev_rect(car(3.1, 0, kPi / 2))));
+  EXPECT_FALSE(apart_along_centre_line(a, bev_rect(car(2.9, 0, kPi / 2))));
+}
+
+// Random pairs close enough for their circles to meet, any sizes and headings, near and far from the origin:
+// whenever apart_along_centre_line says apart, the computed intersection is exactly 0 and
+// disjoint_hull_area_floor does not exceed the computed hull, which is what the tracker's GIoU floor needs.
+// Many such pairs are apart (the test fails if the test rarely says so).
+TEST(ApartAlongCentreLine, ApartMeansNoIntersectionAndTheHullFloorHolds) {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(0, 1), size(0, 6), yaw(-4, 4);
+  int apart = 0;
+  constexpr int kTrials = 200000;
+  for (int k = 0; k < kTrials; ++k) {
+    const double far = k % 2 == 0 ? 1.0 : 2000.0;
+    const double ox = far * (u(rng) - 0.5), oz = far * (u(rng) - 0.5);
+    Box3D a{ox, 0, oz, yaw(rng), size(rng), size(rng), 1};
+    Box3D b{0, 0, 0, yaw(rng), size(rng), size(rng), 1};
+    if (k % 5 == 0) b = Box3D{0, 0, 0, a.yaw + (k % 10 == 0 ? 0.0 : kPi / 2), a.l, a.w, 1};  // equal boxes
+    if (k % 7 == 0) b.yaw = a.yaw;
+    const double r = 0.5 * std::hypot(a.l, a.w) + 0.5 * std::hypot(b.l, b.w);
+    const double d = r * u(rng) * (k % 3 == 0 ? 1.0 : 1.0 + 1e-9);
+    const double angle = k % 11 == 0 ? 0.0 : 6.283185307179586 * u(rng);
+    b.x = a.x + d * std::cos(angle);
+    b.z = a.z + d * std::sin(angle);
+    if (!apart_along_centre_line(bev_rect(a), bev_rect(b))) continue;
+    ++apart;
+    ASSERT_EQ(intersection_area_bev(a, b), 0.0) << "trial " << k;
+    ASSERT_EQ(iou_3d(a, b), 0.0) << "trial " << k;
+    const double hull = hull_area_bev(a, b);
+    ASSERT_LE(disjoint_hull_area_floor(bev_rect(a), bev_rect(b)), hull * (1.0 + 1e-12) + 1e-9) << "trial " << k;
+  }
+  EXPECT_GT(apart, kTrials / 10);
+}
+
 }  // namespace
 }  // namespace mot3d
 

@@ -102,6 +102,24 @@ struct BevRect {
   return std::max({quad, a.area + b.area, chord});
 }
 
+/// True when the two rectangles are apart along the line joining their centres, with room for the rounding
+/// of their computed corners: each reaches |half_length . u| + |half_width . u| along the unit u from its
+/// centre to the other's, and the reaches leave a gap. Then the footprints are disjoint (their
+/// intersection clips to nothing, so their IoU is exactly 0) and disjoint_hull_area_floor holds, also for
+/// boxes whose circumscribed circles meet (side by side, across their length). The margin, a relative
+/// 1e-9 of the reaches and of the coordinates' size, is far above that rounding; boxes that nearly touch
+/// are not called apart.
+[[nodiscard]] inline bool apart_along_centre_line(const BevRect& a, const BevRect& b) noexcept {
+  const PointBev delta = b.centre - a.centre;
+  // Along delta (|delta| times the reaches, compared with |delta|^2: no square root).
+  const double reach = std::abs(a.half_length.dot(delta)) + std::abs(a.half_width.dot(delta)) +
+                       std::abs(b.half_length.dot(delta)) + std::abs(b.half_width.dot(delta));
+  const double scale =
+      1.0 + std::max({std::abs(a.centre.x()), std::abs(a.centre.y()), std::abs(b.centre.x()), std::abs(b.centre.y())});
+  const double margin = 1e-9 * (reach + scale * (std::abs(delta.x()) + std::abs(delta.y())));
+  return delta.squaredNorm() - reach > margin;
+}
+
 /// Euclidean distance between the boxes' geometric centres (metres).
 [[nodiscard]] double centre_distance_3d(const Box3D& a, const Box3D& b) noexcept;
 
