@@ -164,6 +164,14 @@ BevRect bev_rect(const Box3D& box) noexcept {
           std::min(box.l, box.w)};
 }
 
+BevCorners corners_bev(const BevRect& rect) noexcept {
+  // corners_bev(box)'s order and sums.
+  const PointBev& c = rect.centre;
+  const PointBev& l = rect.half_length;
+  const PointBev& w = rect.half_width;
+  return {c + l + w, c - l + w, c - l - w, c + l - w};
+}
+
 double vertical_overlap(const Box3D& a, const Box3D& b) noexcept {
   return std::max(0.0, std::min(a.y_bottom(), b.y_bottom()) - std::max(a.y_top(), b.y_top()));
 }

@@ -467,13 +467,20 @@ class Core {
     }
   }
 
-  /// Each box's BEV corners, once a frame, for the overlap metrics (the pairs would each recompute them).
+  /// Each box's BEV rectangle and corners, once a frame, for the overlap metrics (the pairs would each
+  /// recompute them).
   void prepare_corners(std::span<const Detection> dets) {
     if (!uses_corners()) return;
-    det_corners_.resize(dets.size());
-    for (std::size_t d = 0; d < dets.size(); ++d) det_corners_[d] = corners_bev(dets[d].box);
-    trk_corners_.resize(tracks_.size());
-    for (std::size_t t = 0; t < tracks_.size(); ++t) trk_corners_[t] = corners_bev(tracks_[t].box);
+    const auto fill = [](auto&& box_at, std::size_t n, std::vector<BevRect>& rects, std::vector<BevCorners>& corners) {
+      rects.resize(n);
+      corners.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        rects[i] = bev_rect(box_at(i));
+        corners[i] = corners_bev(rects[i]);
+      }
+    };
+    fill([&](std::size_t i) -> const Box3D& { return dets[i].box; }, dets.size(), det_rects_, det_corners_);
+    fill([&](std::size_t i) -> const Box3D& { return tracks_[i].box; }, tracks_.size(), trk_rects_, trk_corners_);
   }
 
   [[nodiscard]] bool uses_corners() const noexcept {
@@ -753,9 +760,9 @@ class Core {
   /// Fills far_terms_ for the frame's detections and tracks.
   void prepare_box_terms(std::span<const Detection> dets) {
     far_terms_[0].resize(dets.size());
-    for (std::size_t i = 0; i < dets.size(); ++i) far_terms_[0][i] = BoxTerms::of(dets[i].box);
+    for (std::size_t i = 0; i < dets.size(); ++i) far_terms_[0][i] = BoxTerms::of(dets[i].box, det_rects_[i]);
     far_terms_[1].resize(tracks_.size());
-    for (std::size_t i = 0; i < tracks_.size(); ++i) far_terms_[1][i] = BoxTerms::of(tracks_[i].box);
+    for (std::size_t i = 0; i < tracks_.size(); ++i) far_terms_[1][i] = BoxTerms::of(tracks_[i].box, trk_rects_[i]);
   }
 
   /// The largest standard deviation of the x-z block of track t's innovation covariance (slightly
@@ -774,9 +781,9 @@ class Core {
     double x = 0.0, z = 0.0, radius = 0.0, area = 0.0, volume = 0.0, short_side = 0.0, top = 0.0, bottom = 0.0;
     BevRect rect;
 
-    static BoxTerms of(const Box3D& b) noexcept {
-      return {b.x,       b.z,          circumradius(b), b.l * b.w, b.l * b.w * b.h, std::min(b.l, b.w),
-              b.y_top(), b.y_bottom(), bev_rect(b)};
+    /// The terms of box b, whose bev_rect is `rect`.
+    static BoxTerms of(const Box3D& b, const BevRect& rect) noexcept {
+      return {b.x, b.z, circumradius(b), b.l * b.w, b.l * b.w * b.h, std::min(b.l, b.w), b.y_top(), b.y_bottom(), rect};
     }
   };
 
@@ -1163,7 +1170,8 @@ class Core {
   std::vector<char> keep_;
   std::size_t first_stage_ = 0;
   GainMemo<Filter> gains_;
-  std::vector<BevCorners> det_corners_, trk_corners_;  // this frame's, for the overlap metrics
+  std::vector<BevRect> det_rects_, trk_rects_;  // this frame's, for the overlap metrics
+  std::vector<BevCorners> det_corners_, trk_corners_;
   std::int64_t next_id_;
   int frame_count_ = 0;
   std::vector<Track> tracks_;    // oldest first

@@ -241,6 +241,20 @@ TEST(OverlapProperties, CornerFormsEqualTheBoxFormsBitForBit) {
 namespace mot3d {
 namespace {
 
+// corners_bev of a box's bev_rect is corners_bev of the box, bit for bit, for any heading and size.
+TEST(BevRect, CornersAreTheBoxCornersBitForBit) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 20000; ++k) {
+    const Box3D b{3000 * u(rng), u(rng), 3000 * u(rng), 10 * u(rng), 6 * std::abs(u(rng)), 3 * std::abs(u(rng)), 1};
+    const BevCorners from_box = corners_bev(b), from_rect = corners_bev(bev_rect(b));
+    for (int c = 0; c < 4; ++c) {
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(from_rect[c].x()), std::bit_cast<std::uint64_t>(from_box[c].x())) << k;
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(from_rect[c].y()), std::bit_cast<std::uint64_t>(from_box[c].y())) << k;
+    }
+  }
+}
+
 // disjoint_hull_area_floor, by hand: two 4 x 2 boxes (area 8) 10 apart along their length have the hull
 // (10 + 4) x 2 = 28; 5 apart across it, 4 x (5 + 2) = 28. The bound is exact for both (the chord bound
 // the tracker had, D (s_a + s_b) / 2 + (A_a + A_b) / 2, is 28 and 18).

@@ -70,6 +70,10 @@ struct BevRect {
 
 [[nodiscard]] BevRect bev_rect(const Box3D& box) noexcept;
 
+/// The corners of a BevRect: for bev_rect(box), corners_bev(box) bit for bit (the same sums), without its
+/// second cosine and sine for a caller that needs both.
+[[nodiscard]] BevCorners corners_bev(const BevRect& rect) noexcept;
+
 /// A lower bound on the area of the convex hull of two rectangles that do not overlap, a few
 /// multiplications where the hull takes a sort, and exact for equal boxes side by side. With n across the
 /// line joining the centres and p+, p- each rectangle's corners extreme along n and -n (opposite corners),
