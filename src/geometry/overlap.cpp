@@ -56,6 +56,13 @@ double hull_not_below(double hull, double uni) noexcept {
 
 }  // namespace
 
+namespace {
+
+/// 0.5 hypot(l, w): may_overlap_bev's circumradius.
+double footprint_radius(const Box3D& b) noexcept { return 0.5 * std::hypot(b.l, b.w); }
+
+}  // namespace
+
 bool may_overlap_bev(const Box3D& a, const Box3D& b) noexcept {
   const double dx = a.x - b.x;
   const double dz = a.z - b.z;
@@ -68,15 +75,27 @@ bool may_overlap_bev(const Box3D& a, const Box3D& b) noexcept {
   if (d2 > hi * hi * (1.0 + 1e-9)) return false;
   const double lo = 0.5 * (std::max(a.l, a.w) + std::max(b.l, b.w));
   if (d2 < lo * lo * (1.0 - 1e-9)) return true;
-  const double ra = 0.5 * std::hypot(a.l, a.w);
-  const double rb = 0.5 * std::hypot(b.l, b.w);
-  const double r = ra + rb;
+  const double r = footprint_radius(a) + footprint_radius(b);
   return d2 <= r * r;
+}
+
+BevFootprint bev_footprint(const Box3D& box) noexcept { return {corners_bev(box), footprint_radius(box)}; }
+
+BevFootprint bev_footprint(const Box3D& box, const BevRect& rect) noexcept {
+  return {corners_bev(rect), footprint_radius(box)};
+}
+
+bool may_overlap_bev(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept {
+  // The hypot test of may_overlap_bev, whose shortcuts only ever agree with it.
+  const double dx = a.x - b.x;
+  const double dz = a.z - b.z;
+  const double r = fa.radius + fb.radius;
+  return dx * dx + dz * dz <= r * r;
 }
 
 namespace {
 
-/// The clipping and the hull, from the corners (the box forms below compute them, the corner forms take them).
+/// The clipping, from the corners (the box forms below compute them, the footprint forms take them).
 double clipped_area(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept {
   Polygon p0;
   Polygon p1;
@@ -94,23 +113,25 @@ double clipped_area(const Box3D& a, const Box3D& b, const BevCorners& ca, const 
 }
 
 /// The early answers of intersection_area_bev, before any corner is needed; nullopt when it must clip.
-std::optional<double> intersection_shortcut(const Box3D& a, const Box3D& b) noexcept {
+/// `overlap` is may_overlap_bev's answer, asked only when needed.
+template <typename MayOverlap>
+std::optional<double> intersection_shortcut(const Box3D& a, const Box3D& b, MayOverlap overlap) noexcept {
   if (a.area_bev() <= 0.0 || b.area_bev() <= 0.0) return 0.0;
   if (a.x == b.x && a.z == b.z && a.l == b.l && a.w == b.w && a.yaw == b.yaw) return a.area_bev();
-  if (!may_overlap_bev(a, b)) return 0.0;
+  if (!overlap()) return 0.0;
   return std::nullopt;
 }
 
 }  // namespace
 
 double intersection_area_bev(const Box3D& a, const Box3D& b) noexcept {
-  if (const std::optional<double> quick = intersection_shortcut(a, b)) return *quick;
+  if (const auto quick = intersection_shortcut(a, b, [&] { return may_overlap_bev(a, b); })) return *quick;
   return clipped_area(a, b, corners_bev(a), corners_bev(b));
 }
 
-double intersection_area_bev(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept {
-  if (const std::optional<double> quick = intersection_shortcut(a, b)) return *quick;
-  return clipped_area(a, b, ca, cb);
+double intersection_area_bev(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept {
+  if (const auto quick = intersection_shortcut(a, b, [&] { return may_overlap_bev(a, b, fa, fb); })) return *quick;
+  return clipped_area(a, b, fa.corners, fb.corners);
 }
 
 double hull_area_bev(const Box3D& a, const Box3D& b) noexcept { return hull_area_bev(corners_bev(a), corners_bev(b)); }
@@ -182,7 +203,7 @@ double vertical_span(const Box3D& a, const Box3D& b) noexcept {
 
 namespace {
 
-// The IoU family from an intersection and a hull taken as callables, so the box forms and the corner forms
+// The IoU family from an intersection and a hull taken as callables, so the box forms and the footprint forms
 // are one formula each (the same operations in the same order: the same bits).
 template <typename Inter>
 double iou_bev_of(const Box3D& a, const Box3D& b, Inter inter_area) noexcept {
@@ -234,19 +255,19 @@ double giou_3d(const Box3D& a, const Box3D& b) noexcept {
       a, b, [&] { return intersection_area_bev(a, b); }, [&] { return hull_area_bev(a, b); });
 }
 
-double iou_bev(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept {
-  return iou_bev_of(a, b, [&] { return intersection_area_bev(a, b, ca, cb); });
+double iou_bev(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept {
+  return iou_bev_of(a, b, [&] { return intersection_area_bev(a, b, fa, fb); });
 }
-double iou_3d(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept {
-  return iou_3d_of(a, b, [&] { return intersection_area_bev(a, b, ca, cb); });
+double iou_3d(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept {
+  return iou_3d_of(a, b, [&] { return intersection_area_bev(a, b, fa, fb); });
 }
-double giou_bev(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept {
+double giou_bev(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept {
   return giou_bev_of(
-      a, b, [&] { return intersection_area_bev(a, b, ca, cb); }, [&] { return hull_area_bev(ca, cb); });
+      a, b, [&] { return intersection_area_bev(a, b, fa, fb); }, [&] { return hull_area_bev(fa.corners, fb.corners); });
 }
-double giou_3d(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept {
+double giou_3d(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept {
   return giou_3d_of(
-      a, b, [&] { return intersection_area_bev(a, b, ca, cb); }, [&] { return hull_area_bev(ca, cb); });
+      a, b, [&] { return intersection_area_bev(a, b, fa, fb); }, [&] { return hull_area_bev(fa.corners, fb.corners); });
 }
 
 double centre_distance_3d(const Box3D& a, const Box3D& b) noexcept { return (a.centre() - b.centre()).norm(); }

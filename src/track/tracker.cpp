@@ -467,20 +467,20 @@ class Core {
     }
   }
 
-  /// Each box's BEV rectangle and corners, once a frame, for the overlap metrics (the pairs would each
+  /// Each box's BEV rectangle and footprint, once a frame, for the overlap metrics (the pairs would each
   /// recompute them).
   void prepare_corners(std::span<const Detection> dets) {
     if (!uses_corners()) return;
-    const auto fill = [](auto&& box_at, std::size_t n, std::vector<BevRect>& rects, std::vector<BevCorners>& corners) {
+    const auto fill = [](auto&& box_at, std::size_t n, std::vector<BevRect>& rects, std::vector<BevFootprint>& shapes) {
       rects.resize(n);
-      corners.resize(n);
+      shapes.resize(n);
       for (std::size_t i = 0; i < n; ++i) {
         rects[i] = bev_rect(box_at(i));
-        corners[i] = corners_bev(rects[i]);
+        shapes[i] = bev_footprint(box_at(i), rects[i]);
       }
     };
-    fill([&](std::size_t i) -> const Box3D& { return dets[i].box; }, dets.size(), det_rects_, det_corners_);
-    fill([&](std::size_t i) -> const Box3D& { return tracks_[i].box; }, tracks_.size(), trk_rects_, trk_corners_);
+    fill([&](std::size_t i) -> const Box3D& { return dets[i].box; }, dets.size(), det_rects_, det_shapes_);
+    fill([&](std::size_t i) -> const Box3D& { return tracks_[i].box; }, tracks_.size(), trk_rects_, trk_shapes_);
   }
 
   [[nodiscard]] bool uses_corners() const noexcept {
@@ -493,13 +493,13 @@ class Core {
     const Box3D& trk = tracks_[t].box;
     switch (config_.metric) {
       case AffinityMetric::kIou3d:
-        return iou_3d(det, trk, det_corners_[d], trk_corners_[t]);
+        return iou_3d(det, trk, det_shapes_[d], trk_shapes_[t]);
       case AffinityMetric::kGiou3d:
-        return giou_3d(det, trk, det_corners_[d], trk_corners_[t]);
+        return giou_3d(det, trk, det_shapes_[d], trk_shapes_[t]);
       case AffinityMetric::kIouBev:
-        return iou_bev(det, trk, det_corners_[d], trk_corners_[t]);
+        return iou_bev(det, trk, det_shapes_[d], trk_shapes_[t]);
       case AffinityMetric::kGiouBev:
-        return giou_bev(det, trk, det_corners_[d], trk_corners_[t]);
+        return giou_bev(det, trk, det_shapes_[d], trk_shapes_[t]);
       case AffinityMetric::kDist3d:
         return -centre_distance_3d(det, trk);
       case AffinityMetric::kDistBev:
@@ -655,7 +655,7 @@ class Core {
       switch (config_.metric) {
         case AffinityMetric::kIou3d:
         case AffinityMetric::kIouBev:
-          return may_overlap_bev(det, trk);
+          return may_overlap_bev(det, trk, det_shapes_[d], trk_shapes_[t]);
         case AffinityMetric::kGiou3d:
         case AffinityMetric::kGiouBev:
           // Out only when the pair's cost floor shows GIoU below the threshold.
@@ -1171,7 +1171,7 @@ class Core {
   std::size_t first_stage_ = 0;
   GainMemo<Filter> gains_;
   std::vector<BevRect> det_rects_, trk_rects_;  // this frame's, for the overlap metrics
-  std::vector<BevCorners> det_corners_, trk_corners_;
+  std::vector<BevFootprint> det_shapes_, trk_shapes_;
   std::int64_t next_id_;
   int frame_count_ = 0;
   std::vector<Track> tracks_;    // oldest first

@@ -217,7 +217,7 @@ TEST(Overlap, FootprintPreTestIsTheCircumcircleTestExactly) {
 
 // The forms taking precomputed corners (the tracker's) return the box forms' values bit for bit: random
 // pairs near and far, identical, rotated copies and zero-sized boxes.
-TEST(OverlapProperties, CornerFormsEqualTheBoxFormsBitForBit) {
+TEST(OverlapProperties, FootprintFormsEqualTheBoxFormsBitForBit) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> pos(-6, 6), size(0, 5), yaw(-4, 4), y(-1, 1);
   const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
@@ -226,13 +226,20 @@ TEST(OverlapProperties, CornerFormsEqualTheBoxFormsBitForBit) {
     Box3D b = k % 7 == 0 ? a : Box3D{pos(rng), y(rng), pos(rng), yaw(rng), size(rng), size(rng), size(rng)};
     if (k % 11 == 0) b.yaw = a.yaw + std::numbers::pi / 2;
     if (k % 13 == 0) a.l = 0;
-    const BevCorners ca = corners_bev(a), cb = corners_bev(b);
-    ASSERT_EQ(bits(intersection_area_bev(a, b, ca, cb)), bits(intersection_area_bev(a, b))) << k;
-    ASSERT_EQ(bits(hull_area_bev(ca, cb)), bits(hull_area_bev(a, b))) << k;
-    ASSERT_EQ(bits(iou_bev(a, b, ca, cb)), bits(iou_bev(a, b))) << k;
-    ASSERT_EQ(bits(iou_3d(a, b, ca, cb)), bits(iou_3d(a, b))) << k;
-    ASSERT_EQ(bits(giou_bev(a, b, ca, cb)), bits(giou_bev(a, b))) << k;
-    ASSERT_EQ(bits(giou_3d(a, b, ca, cb)), bits(giou_3d(a, b))) << k;
+    if (k % 17 == 0) {  // circles just meeting or just apart: may_overlap_bev's shortcuts against its hypot test
+      const double r = 0.5 * std::hypot(a.l, a.w) + 0.5 * std::hypot(b.l, b.w);
+      b.x = a.x + r * (1.0 + 1e-12 * (pos(rng) / 6.0));
+      b.z = a.z;
+    }
+    const BevFootprint fa = k % 2 == 0 ? bev_footprint(a) : bev_footprint(a, bev_rect(a));
+    const BevFootprint fb = bev_footprint(b);
+    ASSERT_EQ(may_overlap_bev(a, b, fa, fb), may_overlap_bev(a, b)) << k;
+    ASSERT_EQ(bits(intersection_area_bev(a, b, fa, fb)), bits(intersection_area_bev(a, b))) << k;
+    ASSERT_EQ(bits(hull_area_bev(fa.corners, fb.corners)), bits(hull_area_bev(a, b))) << k;
+    ASSERT_EQ(bits(iou_bev(a, b, fa, fb)), bits(iou_bev(a, b))) << k;
+    ASSERT_EQ(bits(iou_3d(a, b, fa, fb)), bits(iou_3d(a, b))) << k;
+    ASSERT_EQ(bits(giou_bev(a, b, fa, fb)), bits(giou_bev(a, b))) << k;
+    ASSERT_EQ(bits(giou_3d(a, b, fa, fb)), bits(giou_3d(a, b))) << k;
   }
 }
 

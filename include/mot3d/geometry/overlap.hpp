@@ -46,17 +46,34 @@ namespace mot3d {
 /// A box's corners_bev(), computed once for the many pairs it takes part in.
 using BevCorners = std::array<PointBev, 4>;
 
-/// The same measures with each box's corners_bev() given (`ca` of `a`, `cb` of `b`): the very same values,
-/// without the trigonometry of the corners for every pair (a tracker computes them once a box a frame).
+/// What the pair measures need of a box's footprint, computed once for the many pairs it takes part in
+/// (a tracker does it once a box a frame): its corners_bev() and the radius of its circumscribed circle
+/// exactly as may_overlap_bev computes it, 0.5 hypot(l, w). Make it with bev_footprint().
+struct BevFootprint {
+  BevCorners corners{};
+  double radius = 0.0;
+};
+
+[[nodiscard]] BevFootprint bev_footprint(const Box3D& box) noexcept;
+
+/// may_overlap_bev(a, b) from the boxes' footprints (`fa` of `a`, `fb` of `b`): the same answer without
+/// its hypot.
+[[nodiscard]] bool may_overlap_bev(const Box3D& a,
+                                   const Box3D& b,
+                                   const BevFootprint& fa,
+                                   const BevFootprint& fb) noexcept;
+
+/// The same measures with each box's footprint given: the very same values, without the trigonometry of
+/// the corners and the circles' radii for every pair.
 [[nodiscard]] double intersection_area_bev(const Box3D& a,
                                            const Box3D& b,
-                                           const BevCorners& ca,
-                                           const BevCorners& cb) noexcept;
+                                           const BevFootprint& fa,
+                                           const BevFootprint& fb) noexcept;
 [[nodiscard]] double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept;
-[[nodiscard]] double iou_bev(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept;
-[[nodiscard]] double iou_3d(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept;
-[[nodiscard]] double giou_bev(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept;
-[[nodiscard]] double giou_3d(const Box3D& a, const Box3D& b, const BevCorners& ca, const BevCorners& cb) noexcept;
+[[nodiscard]] double iou_bev(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept;
+[[nodiscard]] double iou_3d(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept;
+[[nodiscard]] double giou_bev(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept;
+[[nodiscard]] double giou_3d(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept;
 
 /// A box's BEV rectangle as its centre and half axes (the vectors corners_bev() adds to the centre), for
 /// disjoint_hull_area_floor.
@@ -73,6 +90,9 @@ struct BevRect {
 /// The corners of a BevRect: for bev_rect(box), corners_bev(box) bit for bit (the same sums), without its
 /// second cosine and sine for a caller that needs both.
 [[nodiscard]] BevCorners corners_bev(const BevRect& rect) noexcept;
+
+/// bev_footprint(box) with the corners from rect = bev_rect(box).
+[[nodiscard]] BevFootprint bev_footprint(const Box3D& box, const BevRect& rect) noexcept;
 
 /// A lower bound on the area of the convex hull of two rectangles that do not overlap, a few
 /// multiplications where the hull takes a sort, and exact for equal boxes side by side. With n across the
