@@ -86,6 +86,7 @@ BevFootprint bev_footprint(const Box3D& box, const BevRect& rect) noexcept {
 }
 
 bool may_overlap_bev(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept {
+  if (std::isnan(fa.radius) || std::isnan(fb.radius)) return may_overlap_bev(a, b);
   // The hypot test of may_overlap_bev, whose shortcuts only ever agree with it.
   const double dx = a.x - b.x;
   const double dz = a.z - b.z;

@@ -471,12 +471,16 @@ class Core {
   /// recompute them).
   void prepare_corners(std::span<const Detection> dets) {
     if (!uses_corners()) return;
-    const auto fill = [](auto&& box_at, std::size_t n, std::vector<BevRect>& rects, std::vector<BevFootprint>& shapes) {
+    // The circles' radii (a hypot each) pay in a dense frame, where many neighbours fall between
+    // may_overlap_bev's cheap bounds.
+    const bool dense = dets.size() + tracks_.size() >= 64;
+    const auto fill = [dense](auto&& box_at, std::size_t n, std::vector<BevRect>& rects,
+                              std::vector<BevFootprint>& shapes) {
       rects.resize(n);
       shapes.resize(n);
       for (std::size_t i = 0; i < n; ++i) {
         rects[i] = bev_rect(box_at(i));
-        shapes[i] = bev_footprint(box_at(i), rects[i]);
+        shapes[i] = dense ? bev_footprint(box_at(i), rects[i]) : BevFootprint{corners_bev(rects[i])};
       }
     };
     fill([&](std::size_t i) -> const Box3D& { return dets[i].box; }, dets.size(), det_rects_, det_shapes_);

@@ -232,7 +232,7 @@ TEST(OverlapProperties, FootprintFormsEqualTheBoxFormsBitForBit) {
       b.z = a.z;
     }
     const BevFootprint fa = k % 2 == 0 ? bev_footprint(a) : bev_footprint(a, bev_rect(a));
-    const BevFootprint fb = bev_footprint(b);
+    const BevFootprint fb = k % 3 == 0 ? BevFootprint{corners_bev(b)} : bev_footprint(b);  // radius left out
     ASSERT_EQ(may_overlap_bev(a, b, fa, fb), may_overlap_bev(a, b)) << k;
     ASSERT_EQ(bits(intersection_area_bev(a, b, fa, fb)), bits(intersection_area_bev(a, b))) << k;
     ASSERT_EQ(bits(hull_area_bev(fa.corners, fb.corners)), bits(hull_area_bev(a, b))) << k;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "mot3d/geometry/box3d.hpp"
 
@@ -48,16 +49,18 @@ using BevCorners = std::array<PointBev, 4>;
 
 /// What the pair measures need of a box's footprint, computed once for the many pairs it takes part in
 /// (a tracker does it once a box a frame): its corners_bev() and the radius of its circumscribed circle
-/// exactly as may_overlap_bev computes it, 0.5 hypot(l, w). Make it with bev_footprint().
+/// exactly as may_overlap_bev computes it, 0.5 hypot(l, w), or NaN to leave that to may_overlap_bev
+/// (whose cheap bounds settle most pairs of a sparse scene: there a hypot per box costs more than it
+/// saves). Make it with bev_footprint(), or as BevFootprint{corners} without the radius.
 struct BevFootprint {
   BevCorners corners{};
-  double radius = 0.0;
+  double radius = std::numeric_limits<double>::quiet_NaN();
 };
 
 [[nodiscard]] BevFootprint bev_footprint(const Box3D& box) noexcept;
 
-/// may_overlap_bev(a, b) from the boxes' footprints (`fa` of `a`, `fb` of `b`): the same answer without
-/// its hypot.
+/// may_overlap_bev(a, b) from the boxes' footprints (`fa` of `a`, `fb` of `b`): the same answer, without
+/// its hypot when both radii are given.
 [[nodiscard]] bool may_overlap_bev(const Box3D& a,
                                    const Box3D& b,
                                    const BevFootprint& fa,
