@@ -40,6 +40,7 @@ void GatedAssignmentSolver::solve(const SparseMatrixView& m, const FarCosts& far
   memo_.clear(8 * static_cast<std::size_t>(nr_));
   hoods_.assign(static_cast<std::size_t>(nr_), Neighbourhood{});
   hood_pool_.clear();
+  hood_budget_ = 64 * static_cast<std::size_t>(nc_);
   known_stamp_.assign(static_cast<std::size_t>(nc_), 0);
   known_bound_.resize(static_cast<std::size_t>(nc_));
   known_step_ = 0;
@@ -229,7 +230,8 @@ bool GatedAssignmentSolver::expand(Visit& visit, double lowest, bool all) {
   Neighbourhood& hood = hoods_[static_cast<std::size_t>(visit.row)];
   if (!(hood.complete || hood.radius >= radius)) {
     near_.clear();
-    hood.complete = far_->within(side, visit.row, radius, near_);
+    const bool complete_now = far_->within(side, visit.row, radius, near_);
+    hood.complete = complete_now;
     hood.radius = radius;
     // The bounds the smaller neighbourhood computed carry over.
     if (++known_step_ == 0) {
@@ -241,6 +243,16 @@ bool GatedAssignmentSolver::expand(Visit& visit, double lowest, bool all) {
       if (std::isnan(near.bound)) continue;
       known_stamp_[near.col] = known_step_;
       known_bound_[near.col] = near.bound;
+    }
+    // Memory stays bounded: the old list's room is reused when it is the last one (a row widened again in
+    // the same search), and past a budget every kept neighbourhood is dropped and found again when needed.
+    if (hood.end == hood_pool_.size()) {
+      hood_pool_.resize(hood.begin);
+    } else if (hood_pool_.size() + near_.size() > hood_budget_) {
+      std::fill(hoods_.begin(), hoods_.end(), Neighbourhood{});
+      hood_pool_.clear();
+      hood.radius = radius;
+      hood.complete = complete_now;
     }
     hood.begin = hood_pool_.size();
     for (const int j : near_) hood_pool_.push_back({j, known_stamp_[j] == known_step_ ? known_bound_[j] : kUnknown});

@@ -138,6 +138,7 @@ class GatedAssignmentSolver {
   CostMemo memo_;
   std::vector<Neighbourhood> hoods_;  // per row of the solve
   std::vector<NearColumn> hood_pool_;
+  std::size_t hood_budget_ = 0;      // entries hood_pool_ may hold
   std::vector<double> known_bound_;  // a row's bounds while its neighbourhood grows, by column
   std::vector<std::uint32_t> known_stamp_;
   std::uint32_t known_step_ = 0;
