@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <numbers>
 #include <random>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -289,24 +290,37 @@ TEST(DisjointHullFloor, OnlyTheQuadrilateralWhenADiagonalSplitsTheOtherBox) {
 }
 
 // Random pairs whose circumscribed circles are apart (from just apart to far), any sizes and headings,
-// far from the origin: the bound never exceeds the hull computed from the corners beyond rounding, and it
+// up to 1 km from the origin: the bound never exceeds the hull computed from the corners beyond rounding, and it
 // is within a few per cent of it on most pairs.
+/// A pair of boxes for the hull floor tests, the k-th of a family: a of any size and heading within
+/// `spread` of the origin, b of any size and heading (every fifth the same footprint as a, turned by 0 or
+/// 90 degrees; every seventh a's heading; every seventeenth a of zero width), b's centre `distance(r, u)`
+/// from a's, with r their circumradii's sum, in any direction (every eleventh along x).
+template <typename Distance>
+std::pair<Box3D, Box3D> hull_test_pair(std::mt19937_64& rng, int k, double spread, Distance distance) {
+  std::uniform_real_distribution<double> u(0, 1), size(0, 6), yaw(-4, 4);
+  const double ox = spread * (u(rng) - 0.5), oz = spread * (u(rng) - 0.5);
+  Box3D a{ox, 0, oz, yaw(rng), size(rng), size(rng), 1};
+  Box3D b{0, 0, 0, yaw(rng), size(rng), size(rng), 1};
+  if (k % 5 == 0) b = Box3D{0, 0, 0, a.yaw + (k % 10 == 0 ? 0.0 : kPi / 2), a.l, a.w, 1};  // equal boxes
+  if (k % 7 == 0) b.yaw = a.yaw;
+  if (k % 17 == 0) a.w = 0;
+  const double r = 0.5 * std::hypot(a.l, a.w) + 0.5 * std::hypot(b.l, b.w);
+  const double d = distance(r, [&] { return u(rng); });
+  const double angle = k % 11 == 0 ? 0.0 : 6.283185307179586 * u(rng);
+  b.x = a.x + d * std::cos(angle);
+  b.z = a.z + d * std::sin(angle);
+  return {a, b};
+}
+
 TEST(DisjointHullFloor, NeverExceedsTheHull) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(0, 1), size(0, 6), yaw(-4, 4);
   int tight = 0;
   constexpr int kTrials = 200000;
   for (int k = 0; k < kTrials; ++k) {
-    const double ox = 2000 * (u(rng) - 0.5), oz = 2000 * (u(rng) - 0.5);
-    Box3D a{ox, 0, oz, yaw(rng), size(rng), size(rng), 1};
-    Box3D b{0, 0, 0, yaw(rng), size(rng), size(rng), 1};
-    if (k % 5 == 0) b = Box3D{0, 0, 0, a.yaw + (k % 10 == 0 ? 0.0 : kPi / 2), a.l, a.w, 1};  // equal boxes
-    if (k % 17 == 0) a.w = 0;
-    const double r = 0.5 * std::hypot(a.l, a.w) + 0.5 * std::hypot(b.l, b.w);
-    const double d = r * (1.0 + 1e-9 + (k % 3 == 0 ? 0.0 : 4.0 * u(rng)));
-    const double angle = 6.283185307179586 * u(rng);
-    b.x = a.x + d * std::cos(angle);
-    b.z = a.z + d * std::sin(angle);
+    const auto [a, b] = hull_test_pair(rng, k, 2000.0, [&](double r, auto u) {
+      return r * (1.0 + 1e-9 + (k % 3 == 0 ? 0.0 : 4.0 * u()));  // from just apart to far
+    });
     const double hull = hull_area_bev(a, b);
     const double floor = disjoint_hull_area_floor(bev_rect(a), bev_rect(b));
     ASSERT_LE(floor, hull * (1.0 + 1e-12) + 1e-9) << "trial " << k;
@@ -337,21 +351,12 @@ TEST(ApartAlongCentreLine, SideBySideAndNoseToTail) {
 // Many such pairs are apart (the test fails if the test rarely says so).
 TEST(ApartAlongCentreLine, ApartMeansNoIntersectionAndTheHullFloorHolds) {
   std::mt19937_64 rng(12);
-  std::uniform_real_distribution<double> u(0, 1), size(0, 6), yaw(-4, 4);
   int apart = 0;
   constexpr int kTrials = 200000;
   for (int k = 0; k < kTrials; ++k) {
-    const double far = k % 2 == 0 ? 1.0 : 2000.0;
-    const double ox = far * (u(rng) - 0.5), oz = far * (u(rng) - 0.5);
-    Box3D a{ox, 0, oz, yaw(rng), size(rng), size(rng), 1};
-    Box3D b{0, 0, 0, yaw(rng), size(rng), size(rng), 1};
-    if (k % 5 == 0) b = Box3D{0, 0, 0, a.yaw + (k % 10 == 0 ? 0.0 : kPi / 2), a.l, a.w, 1};  // equal boxes
-    if (k % 7 == 0) b.yaw = a.yaw;
-    const double r = 0.5 * std::hypot(a.l, a.w) + 0.5 * std::hypot(b.l, b.w);
-    const double d = r * u(rng) * (k % 3 == 0 ? 1.0 : 1.0 + 1e-9);
-    const double angle = k % 11 == 0 ? 0.0 : 6.283185307179586 * u(rng);
-    b.x = a.x + d * std::cos(angle);
-    b.z = a.z + d * std::sin(angle);
+    const auto [a, b] = hull_test_pair(rng, k, k % 2 == 0 ? 1.0 : 2000.0, [&](double r, auto u) {
+      return r * u() * (k % 3 == 0 ? 1.0 : 1.0 + 1e-9);  // the circles meet, or only just do not
+    });
     if (!apart_along_centre_line(bev_rect(a), bev_rect(b))) continue;
     ++apart;
     ASSERT_EQ(intersection_area_bev(a, b), 0.0) << "trial " << k;
