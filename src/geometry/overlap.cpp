@@ -54,10 +54,6 @@ double hull_not_below(double hull, double uni) noexcept {
   return hull - uni <= 1e-12 * std::max(hull, uni) ? uni : hull;
 }
 
-}  // namespace
-
-namespace {
-
 /// 0.5 hypot(l, w): may_overlap_bev's circumradius.
 double footprint_radius(const Box3D& b) noexcept { return 0.5 * std::hypot(b.l, b.w); }
 
