@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -145,6 +146,84 @@ TEST(KalmanFilter, StructuredProductsEqualTheDenseOnesToTheBit) {
       }
     }
   }
+}
+
+TEST(KalmanFilter, PatternedCovariancesTakeTheStructuredGainWithTheDenseBits) {
+  // Diagonal P0, Q and R of every scale (zeros too), random runs of hits and misses: every covariance
+  // keeps the position-velocity pattern, takes structured_gain(), and gives the dense gain's bits and
+  // Eigen's expressions' filter bit for bit.
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  std::uniform_real_distribution<double> exponent(-12.0, 12.0);
+  const auto variance = [&] { return rng() % 9 == 0 ? 0.0 : std::pow(10.0, exponent(rng)); };
+  int structured = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Model m;
+    for (int i = 0; i < 10; ++i) {
+      m.p0(i, i) = variance();
+      m.q(i, i) = variance();
+    }
+    for (int i = 0; i < 7; ++i) m.r(i, i) = variance() + 1e-9;  // S must be positive definite
+    const Filter::Sensor sensor(m.h, m.r);
+    Filter::State x0;
+    for (int i = 0; i < 10; ++i) x0(i) = u(rng);
+    Filter kf(x0, m.p0);
+    DenseFilter dense{x0, m.p0};
+    for (int step = 0; step < 12; ++step) {
+      if (step > 0 || trial % 2 == 0) {  // an update straight after birth now and then
+        kf.predict(m.f, m.q);
+        dense.predict(m);
+      }
+      if (rng() % 4 == 0) continue;  // a miss
+      Filter::Gain fast, slow;
+      ASSERT_TRUE(Filter::structured_gain(kf.p(), sensor, fast)) << trial << " step " << step;
+      ASSERT_TRUE(Filter::dense_gain(kf.p(), sensor, slow));
+      for (int i = 0; i < 70; ++i) ASSERT_TRUE(same_bits(fast.k.data()[i], slow.k.data()[i])) << trial << " K " << i;
+      for (int i = 0; i < 100; ++i) {
+        ASSERT_TRUE(same_bits(fast.p.data()[i], slow.p.data()[i]))
+            << trial << " step " << step << " P " << i << ": " << std::hexfloat << fast.p.data()[i] << " vs "
+            << slow.p.data()[i];
+      }
+      ++structured;
+      BoxMeasurement z;
+      for (int i = 0; i < 7; ++i) z(i) = dense.x(i) + u(rng);
+      ASSERT_TRUE(kf.update(z, sensor));
+      dense.update(z, m);
+      for (int i = 0; i < 10; ++i) ASSERT_TRUE(same_bits(kf.x()(i), dense.x(i))) << trial << " x " << i;
+      for (int i = 0; i < 100; ++i) ASSERT_TRUE(same_bits(kf.p().data()[i], dense.p.data()[i])) << trial << " P " << i;
+    }
+  }
+  EXPECT_GT(structured, 2000);
+}
+
+TEST(KalmanFilter, ACovarianceOffThePatternTakesTheDenseGain) {
+  const Model m;
+  const Filter::Sensor sensor(m.h, m.r);
+  Filter::StateCov p = m.p0;
+  Filter::Gain g;
+  ASSERT_TRUE(Filter::structured_gain(p, sensor, g));
+  p(0, 1) = p(1, 0) = 0.5;  // two measured entries correlated
+  EXPECT_FALSE(Filter::structured_gain(p, sensor, g));
+  p = m.p0;
+  p(0, 7) = p(7, 0) = p(1, 7) = p(7, 1) = 0.5;  // one velocity paired with two positions
+  EXPECT_FALSE(Filter::structured_gain(p, sensor, g));
+  p = m.p0;
+  p(0, 7) = 0.5;  // a pair on one side of the diagonal only
+  EXPECT_FALSE(Filter::structured_gain(p, sensor, g));
+  p = m.p0;
+  p(8, 8) = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(Filter::structured_gain(p, sensor, g));
+  Filter::MeasurementCov r = m.r;
+  r(2, 3) = r(3, 2) = 0.1;  // correlated measurement noise
+  EXPECT_FALSE(Filter::structured_gain(m.p0, Filter::Sensor(m.h, r), g));
+  // gain() still answers for each, through the dense path.
+  p = m.p0;
+  p(0, 1) = p(1, 0) = 0.5;
+  Filter::Gain dense;
+  ASSERT_TRUE(Filter::gain(p, sensor, g));
+  ASSERT_TRUE(Filter::dense_gain(p, sensor, dense));
+  EXPECT_EQ(std::memcmp(g.p.data(), dense.p.data(), sizeof(double) * 100), 0);
+  EXPECT_EQ(std::memcmp(g.k.data(), dense.k.data(), sizeof(double) * 70), 0);
 }
 
 TEST(KalmanFilter, AGeneralTransitionTakesTheDenseProducts) {

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include <Eigen/Cholesky>
@@ -27,8 +28,10 @@ namespace mot3d {
 /// velocity F (the identity plus unit entries: position += velocity) turns F x, F P and F P F^T into a few
 /// row and column additions: each entry is one sum a + b of exact products, whatever the order. An
 /// observation H = [I 0] (the measurement is the leading M state entries) makes H x, H P H^T and P H^T
-/// block selections and K H a zero-padded K. Any other F or H takes the dense products; the Joseph-form
-/// products, whose summation order matters, always do. The sign of a zero is kept dense-exact too: a dense
+/// block selections and K H a zero-padded K. Any other F or H takes the dense products. The gain and the
+/// Joseph-form products, whose summation order matters in general, use structure only for a covariance of
+/// the constant-velocity pattern (structured_gain(): at most two non-zero terms an entry, whose sum has
+/// one value in any order). The sign of a zero is kept dense-exact too: a dense
 /// row sum that contains a +0 product turns -0 into +0, which adding +0.0 reproduces; every row of these
 /// products has one as long as the state holds a positive entry off the row's own non-zeros (the box sizes).
 template <int N, int M>
@@ -50,12 +53,14 @@ class KalmanFilter {
     }
   };
 
-  /// An observation model H with its noise R, and whether H = [I 0], found once.
+  /// An observation model H with its noise R, and whether H = [I 0] and R is diagonal, found once.
   struct Sensor {
     Observation h;
     MeasurementCov r;
-    bool leading = false;  ///< H = [I 0]: the measurement is the leading M entries of the state
-    Sensor(const Observation& h_in, const MeasurementCov& r_in) : h(h_in), r(r_in), leading(observes_leading(h)) {}
+    bool leading = false;   ///< H = [I 0]: the measurement is the leading M entries of the state
+    bool diagonal = false;  ///< R is finite and diagonal
+    Sensor(const Observation& h_in, const MeasurementCov& r_in)
+        : h(h_in), r(r_in), leading(observes_leading(h)), diagonal(r.allFinite() && r.isDiagonal(0.0)) {}
   };
 
   KalmanFilter() = default;
@@ -111,8 +116,109 @@ class KalmanFilter {
   };
 
   /// Computes the Gain for covariance p. False when the innovation covariance is not positive definite or
-  /// the new covariance would not be finite.
+  /// the new covariance would not be finite. A covariance with the pattern of structured_gain() takes it;
+  /// every other one dense_gain(). Both give the same bits.
   static bool gain(const StateCov& p, const Sensor& o, Gain& out) noexcept {
+    if constexpr (N == 10 && M == 7) {
+      if (structured_gain(p, o, out)) return true;
+    }
+    return dense_gain(p, o, out);
+  }
+
+  /// gain() for a covariance whose only off-diagonal non-zeros pair a measured entry (index < M) with an
+  /// unmeasured one, each entry in at most one pair: a constant-velocity filter's P grown from diagonal
+  /// P0 and Q (position i and its velocity), observed by H = [I 0] with a diagonal R. Then S is diagonal,
+  /// LDLT's pivoting, solves and updates only move or add exact zeros, and K = P H^T S^-1 is P's column
+  /// over S's diagonal. Every entry of the Joseph products has at most two non-zero terms, and of K R K^T
+  /// one. A sum from +0 is never -0 (x + -x is +0), so zero terms change none of its partial sums, and two
+  /// terms add the same way in either order: each entry equals the dense kernels' own sum (its last step,
+  /// adding K R K^T's term, is taken as they take it). False, with `out` unspecified, when the pattern does
+  /// not hold, S's diagonal is not a normal positive number or a value is not finite (the dense path then
+  /// decides, as it decides any non-finite case). N = 10, M = 7 only: the filter's tests hold it to
+  /// Eigen's expression bit for bit there.
+  static bool structured_gain(const StateCov& p, const Sensor& o, Gain& out) noexcept {
+    if (!o.leading || !o.diagonal || !p.allFinite()) return false;
+    // The pairs are the non-zeros of P's measured rows and unmeasured columns, at most one in each row and
+    // column and mirrored across the diagonal; P's other non-zeros are the diagonal's.
+    std::array<int, N> partner;
+    partner.fill(-1);
+    Eigen::Index paired = 0;
+    for (int j = M; j < N; ++j) {
+      for (int i = 0; i < M; ++i) {
+        if (p(i, j) == 0.0) continue;
+        if (partner[i] >= 0 || partner[j] >= 0 || p(j, i) == 0.0) return false;
+        partner[i] = j;
+        partner[j] = i;
+        paired += 2;
+      }
+    }
+    if ((p.array() != 0.0).count() != (p.diagonal().array() != 0.0).count() + paired) return false;
+    // K: column j is (P(:, j) + 0.0) / S(j, j), +0 where P is zero.
+    Eigen::Matrix<double, N, M>& k = out.k;
+    k.setZero();
+    for (int j = 0; j < M; ++j) {
+      const double s = p(j, j) + o.r(j, j);
+      if (!(s > std::numeric_limits<double>::min()) || !std::isfinite(s)) return false;  // as the solve takes D
+      k(j, j) = (p(j, j) + 0.0) / s;
+      if (partner[j] >= 0) k(partner[j], j) = (p(partner[j], j) + 0.0) / s;
+    }
+    if (!k.allFinite()) return false;
+    // Row i of I - K H: (i, 1 - K(i, i)) for a measured i; (i, 1) and (partner, 0 - K(i, partner)) for an
+    // unmeasured one. measured[i]: the column of K's one non-zero in row i, or -1.
+    struct Term {
+      int col = -1;
+      double value = 0.0;
+    };
+    std::array<std::array<Term, 2>, N> ikh;
+    std::array<int, N> measured;
+    for (int i = 0; i < N; ++i) {
+      if (i < M) {
+        ikh[i] = {Term{i, 1.0 - k(i, i)}, Term{}};
+        measured[i] = i;
+      } else {
+        ikh[i] = {Term{i, 1.0}, partner[i] >= 0 ? Term{partner[i], 0.0 - k(i, partner[i])} : Term{}};
+        measured[i] = partner[i];
+      }
+    }
+    // (I - K H) P, whose row i is non-zero at i and partner(i) only.
+    std::array<std::array<double, 2>, N> ip{};  // (i, i) and (i, partner(i))
+    for (int i = 0; i < N; ++i) {
+      for (int e = 0; e < 2; ++e) {
+        const int j = e == 0 ? i : partner[i];
+        if (j < 0) continue;
+        double sum = 0.0;
+        for (const Term& t : ikh[i]) {
+          if (t.col >= 0) sum += t.value * p(t.col, j);
+        }
+        if (!std::isfinite(sum)) return false;
+        ip[i][e] = sum;
+      }
+    }
+    const auto ip_at = [&](int i, int q) { return q == i ? ip[i][0] : q == partner[i] ? ip[i][1] : 0.0; };
+    // That times (I - K H)^T, plus K R K^T.
+    StateCov& p_new = out.p;
+    p_new.setZero();
+    for (int i = 0; i < N; ++i) {
+      for (const int j : {i, partner[i]}) {
+        if (j < 0) continue;
+        double sum = 0.0;
+        for (const Term& t : ikh[j]) {
+          if (t.col >= 0) sum += ip_at(i, t.col) * t.value;
+        }
+        double krk = 0.0;
+        if (const int q = measured[i]; q >= 0 && q == measured[j]) {
+          const double kr = k(i, q) * o.r(q, q) + 0.0;
+          if (!std::isfinite(kr)) return false;
+          krk += kr * k(j, q);
+        }
+        p_new(i, j) = sum + krk;
+      }
+    }
+    return p_new.allFinite();
+  }
+
+  /// gain() by the general products, for any covariance and sensor.
+  static bool dense_gain(const StateCov& p, const Sensor& o, Gain& out) noexcept {
     const Observation& h = o.h;
     const MeasurementCov& r = o.r;
     const bool leading = o.leading;
