@@ -682,10 +682,15 @@ class Core {
     grid_.build(tx_, tz_, std::isfinite(cell) ? cell : 1e300);
     for (std::size_t d = 0; d < nd; ++d) {
       const Box3D& det = dets[d].box;
-      grid_.for_each_near(det.x, det.z, query_radius(det), [&](int ti) {
+      const double radius = query_radius(det);
+      // The grid's cells cover a square about the circle: the tracks in its corners are out at the cost of
+      // a comparison (with room for the rounding of the squares; the radius bounds every track).
+      const double reach2 = radius * radius * (1.0 + 1e-9);
+      grid_.for_each_near(det.x, det.z, radius, [&](int ti) {
         const auto t = static_cast<std::size_t>(ti);
         const double dx = det.x - tx_[t], dz = det.z - tz_[t];
-        if (!in_gate(d, det, t, dx * dx + dz * dz)) return;
+        const double dist2 = dx * dx + dz * dz;
+        if (dist2 > reach2 || !in_gate(d, det, t, dist2)) return;
         // matrix_entry() without its second overlap test: IoU's gate is that test.
         const double a = affinity(d, det, t);
         if (hungarian ? (!iou || a != 0.0) : a >= min_affinity) {
