@@ -1241,6 +1241,10 @@ const TrackerConfig kEmptyConfig{};
 
 std::string detection_error(const Detection& d) {
   const Box3D& b = d.box;
+  // The usual answer first: every tracked frame checks every detection.
+  const bool finite = std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.z) && std::isfinite(b.yaw) &&
+                      std::isfinite(b.l) && std::isfinite(b.w) && std::isfinite(b.h) && std::isfinite(d.score);
+  if (finite && b.l > 0.0 && b.w > 0.0 && b.h > 0.0 && (!d.velocity || d.velocity->allFinite())) return {};
   for (const auto& [name, v] : {std::pair{"x", b.x},
                                 {"y", b.y},
                                 {"z", b.z},
