@@ -662,8 +662,9 @@ class Core {
           return may_overlap_bev(det, trk, det_shapes_[d], trk_shapes_[t]);
         case AffinityMetric::kGiou3d:
         case AffinityMetric::kGiouBev:
-          // Out only when the pair's cost floor shows GIoU below the threshold.
-          return !(giou_pair_floor(d, t) > -tau);
+          // Out only when the pair's cost floor shows GIoU below the threshold (most pairs by the chord
+          // bound's few products).
+          return !giou_chord_rules_out(d, t, dist2, tau) && !(giou_pair_floor(d, t) > -tau);
         case AffinityMetric::kDist3d:
         case AffinityMetric::kDistBev:
           reach = tau;
@@ -747,6 +748,27 @@ class Core {
   static double giou_cost_floor_of_hull(double u, double hull, double h) noexcept {
     const double f = 1.0 - u / (hull * (1.0 - 1e-12) * h);
     return (f > 0.0 ? f : 0.0) - 1e-9;
+  }
+
+  /// True when detection d and track t, centres dist2 apart squared, are out of the GIoU gate for threshold
+  /// tau by the chord bound alone: their circumscribed circles are apart and giou_cost_floor() of the pair's
+  /// own terms at that distance passes -tau with a relative 1e-6 to spare, far above the floors' slack. Then
+  /// giou_pair_floor() rules the pair out too (its hull floor is never below the chord bound's), so this only
+  /// spares it: D s h (1 + tau) >= 2 U (1 + 1e-6) - A h (1 + tau), squared, is a few products where the hull
+  /// floor takes a square root and a division. Thresholds within 0.01 of -1 leave every pair to the floor.
+  bool giou_chord_rules_out(std::size_t d, std::size_t t, double dist2, double tau) const noexcept {
+    const double room = 1.0 + tau;
+    if (!(room >= 0.01)) return false;
+    const BoxTerms& a = far_terms_[0][d];
+    const BoxTerms& b = far_terms_[1][t];
+    const double r = a.radius + b.radius;
+    if (!(dist2 > r * r * (1.0 + 1e-9))) return false;  // may overlap: the chord bound is for disjoint boxes
+    const bool bev = config_.metric == AffinityMetric::kGiouBev;
+    const double u = bev ? a.area + b.area : a.volume + b.volume;
+    const double h = bev ? 1.0 : std::max(a.bottom, b.bottom) - std::min(a.top, b.top);
+    const double per_metre = (a.short_side + b.short_side) * h * room;
+    const double needed = 2.0 * u * (1.0 + 1e-6) - (a.area + b.area) * h * room;
+    return needed <= 0.0 || dist2 * per_metre * per_metre >= needed * needed * (1.0 + 1e-6);
   }
 
   /// A lower bound on the cost -GIoU of detection d and track t (no tighter than -1 for footprints that may
