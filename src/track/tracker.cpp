@@ -129,24 +129,16 @@ class GainMemo {
     bool ok = false;
   };
 
-  /// Four independent lanes: one chain of 100 dependent multiplies took longer than the memcmp after it.
-  /// (Any hash would do: a hit is confirmed bit for bit.)
+  /// The diagonal's bits in two lanes: ten words tell covariances apart as well as a hundred (histories
+  /// differ in every variance), at a tenth of the cost. (Any hash would do: a hit is confirmed bit for bit.)
   static std::uint64_t hash(const StateCov& p) noexcept {
-    constexpr int kLanes = 4;
-    constexpr int kSize = StateCov::SizeAtCompileTime;
-    std::array<std::uint64_t, kLanes> h{0x243F6A8885A308D3ULL, 0x13198A2E03707344ULL, 0xA4093822299F31D0ULL,
-                                        0x082EFA98EC4E6C89ULL};
-    int i = 0;
-    for (; i + kLanes <= kSize; i += kLanes) {
-      for (int k = 0; k < kLanes; ++k) {
-        std::uint64_t& lane = h[static_cast<std::size_t>(k)];
-        lane = (lane ^ std::bit_cast<std::uint64_t>(p.data()[i + k])) * 0x9E3779B97F4A7C15ULL;
-        lane ^= lane >> 29;
-      }
+    std::array<std::uint64_t, 2> h{0x243F6A8885A308D3ULL, 0x13198A2E03707344ULL};
+    for (int i = 0; i < StateCov::RowsAtCompileTime; ++i) {
+      std::uint64_t& lane = h[static_cast<std::size_t>(i & 1)];
+      lane = (lane ^ std::bit_cast<std::uint64_t>(p(i, i))) * 0x9E3779B97F4A7C15ULL;
+      lane ^= lane >> 29;
     }
-    for (; i < kSize; ++i) h[0] = (h[0] ^ std::bit_cast<std::uint64_t>(p.data()[i])) * 0x9E3779B97F4A7C15ULL;
-    std::uint64_t out = h[0];
-    for (int k = 1; k < kLanes; ++k) out = (out ^ (out >> 31) ^ h[static_cast<std::size_t>(k)]) * 0xBF58476D1CE4E5B9ULL;
+    const std::uint64_t out = (h[0] ^ (h[0] >> 31) ^ h[1]) * 0xBF58476D1CE4E5B9ULL;
     return out ^ (out >> 29);
   }
 
