@@ -25,26 +25,31 @@ double signed_area(const PointBev* p, int n) noexcept {
   return 0.5 * twice;
 }
 
-/// Keeps the part of `in` on the left of (or on) the directed line a -> b.
-void clip_half_plane(const Polygon& in, const PointBev& a, const PointBev& b, Polygon& out) noexcept {
-  out.n = 0;
-  if (in.n == 0) return;
-  const PointBev* prev = &in.v[in.n - 1];
-  double d_prev = cross(a, b, *prev);
+/// Keeps the part of `in` on the left of (or on) the directed line a -> b. Returns false, leaving `out`
+/// untouched, when every vertex is on that side: the part kept is `in` itself, vertex for vertex.
+bool clip_half_plane(const Polygon& in, const PointBev& a, const PointBev& b, Polygon& out) noexcept {
+  // cross(a, b, p) for every vertex first, with a and the edge held apart from the polygons (the same
+  // operations: the same values).
+  const double ax = a.x(), ay = a.y(), ex = b.x() - ax, ey = b.y() - ay;
+  std::array<double, 12> d;
+  bool all_in = true;
   for (int i = 0; i < in.n; ++i) {
-    const PointBev& cur = in.v[i];
-    const double d_cur = cross(a, b, cur);
-    const bool cur_in = d_cur >= 0.0;
-    const bool prev_in = d_prev >= 0.0;
-    if (cur_in != prev_in && out.n < static_cast<int>(out.v.size())) {
-      // One of d_prev, d_cur is >= 0 and the other < 0, so the denominator is never 0.
-      const double t = d_prev / (d_prev - d_cur);
-      out.v[out.n++] = *prev + t * (cur - *prev);
-    }
-    if (cur_in && out.n < static_cast<int>(out.v.size())) out.v[out.n++] = cur;
-    prev = &cur;
-    d_prev = d_cur;
+    d[i] = ex * (in.v[i].y() - ay) - ey * (in.v[i].x() - ax);
+    all_in = all_in && d[i] >= 0.0;
   }
+  if (all_in && in.n > 0) return false;
+  out.n = 0;
+  if (in.n == 0) return true;
+  for (int i = 0, p = in.n - 1; i < in.n; p = i++) {
+    const bool cur_in = d[i] >= 0.0;
+    if (cur_in != (d[p] >= 0.0) && out.n < static_cast<int>(out.v.size())) {
+      // One of d[p], d[i] is >= 0 and the other < 0, so the denominator is never 0.
+      const double t = d[p] / (d[p] - d[i]);
+      out.v[out.n++] = in.v[p] + t * (in.v[i] - in.v[p]);
+    }
+    if (cur_in && out.n < static_cast<int>(out.v.size())) out.v[out.n++] = in.v[i];
+  }
+  return true;
 }
 
 /// The enclosing hull is never smaller than the union; a hull that exceeds it by rounding noise only (the
@@ -101,8 +106,7 @@ double clipped_area(const Box3D& a, const Box3D& b, const BevCorners& ca, const 
   Polygon* cur = &p0;
   Polygon* next = &p1;
   for (int i = 0; i < 4 && cur->n > 0; ++i) {
-    clip_half_plane(*cur, cb[i], cb[(i + 1) % 4], *next);
-    std::swap(cur, next);
+    if (clip_half_plane(*cur, cb[i], cb[(i + 1) % 4], *next)) std::swap(cur, next);
   }
   if (cur->n < 3) return 0.0;
   const double area = signed_area(cur->v.data(), cur->n);
