@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 #include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -419,6 +420,68 @@ TEST(OverlapProperties, HullAreaEqualsTheTextbookMonotoneChainBitForBit) {
     if (k % 13 == 0) ca[0].x() = -0.0, cb[1].x() = 0.0, cb[2].y() = -0.0;
     ASSERT_EQ(bits(hull_area_bev(ca, cb)), bits(reference_hull_area(ca, cb))) << k;
   }
+}
+
+/// The textbook intersection of two footprints: Sutherland-Hodgman, clipping a's corners by each of b's
+/// edges in turn (every vertex's side from cross(), every polygon rebuilt), then the shoelace, clamped as
+/// intersection_area_bev clamps it, which answers an identical footprint with its area.
+double reference_intersection_area(const Box3D& a, const Box3D& b) {
+  if (a.x == b.x && a.z == b.z && a.l == b.l && a.w == b.w && a.yaw == b.yaw) return a.area_bev();
+  const auto cross = [](const PointBev& o, const PointBev& p, const PointBev& q) {
+    return (p.x() - o.x()) * (q.y() - o.y()) - (p.y() - o.y()) * (q.x() - o.x());
+  };
+  const BevCorners cb = corners_bev(b);
+  std::vector<PointBev> poly;
+  for (const PointBev& c : corners_bev(a)) poly.push_back(c);
+  for (int e = 0; e < 4 && !poly.empty(); ++e) {
+    const PointBev& p0 = cb[e];
+    const PointBev& p1 = cb[(e + 1) % 4];
+    std::vector<PointBev> out;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const PointBev& prev = poly[(i + poly.size() - 1) % poly.size()];
+      const PointBev& cur = poly[i];
+      const double dp = cross(p0, p1, prev), dc = cross(p0, p1, cur);
+      if ((dc >= 0.0) != (dp >= 0.0)) out.push_back(prev + dp / (dp - dc) * (cur - prev));
+      if (dc >= 0.0) out.push_back(cur);
+    }
+    poly = std::move(out);
+  }
+  if (poly.size() < 3) return 0.0;
+  double twice = 0.0;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    twice += poly[j].x() * poly[i].y() - poly[i].x() * poly[j].y();
+  }
+  return std::clamp(0.5 * twice, 0.0, std::min(a.area_bev(), b.area_bev()));
+}
+
+// intersection_area_bev finds each vertex's side of a clipping edge once and keeps a polygon that an edge
+// holds whole: the same bits as the textbook clipping on overlapping random pairs, nested ones (every edge
+// holds the polygon), near-identical ones, axis-aligned ones on a grid (shared edges and corners) and
+// boxes far from the origin.
+TEST(OverlapProperties, IntersectionEqualsTheTextbookClippingBitForBit) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> pos(-2, 2), size(0.5, 5), yaw(-4, 4), tiny(-1e-6, 1e-6);
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  int clipped = 0;
+  for (int k = 0; k < 100000; ++k) {
+    Box3D a{pos(rng), 0, pos(rng), yaw(rng), size(rng), size(rng), 1};
+    Box3D b{pos(rng), 0, pos(rng), yaw(rng), size(rng), size(rng), 1};
+    if (k % 3 == 0) b = Box3D{a.x + tiny(rng), 0, a.z + tiny(rng), a.yaw + tiny(rng), a.l, a.w, 1};
+    if (k % 5 == 0) b = Box3D{a.x, 0, a.z, a.yaw, 0.3 * a.l, 0.3 * a.w, 1};  // nested in a
+    if (k % 7 == 0) {
+      a.yaw = (k % 4) * kPi / 2, b.yaw = ((k / 7) % 4) * kPi / 2;
+      a.x = std::round(a.x), a.z = std::round(a.z), b.x = std::round(b.x), b.z = std::round(b.z);
+      a.l = b.l = 4, a.w = b.w = 2;
+    }
+    if (k % 11 == 0) a.x += 1e6, b.x += 1e6;
+    for (const auto& [p, q] : {std::pair{a, b}, std::pair{b, a}}) {
+      const double want = reference_intersection_area(p, q);
+      clipped += want > 0.0;
+      ASSERT_EQ(bits(intersection_area_bev(p, q)), bits(want)) << k;
+      ASSERT_EQ(bits(intersection_area_bev(p, q, bev_footprint(p), bev_footprint(q))), bits(want)) << k;
+    }
+  }
+  EXPECT_GT(clipped, 100000);  // most pairs overlap
 }
 
 }  // namespace
