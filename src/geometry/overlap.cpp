@@ -26,7 +26,8 @@ double signed_area(const PointBev* p, int n) noexcept {
 }
 
 /// Keeps the part of `in` on the left of (or on) the directed line a -> b. Returns false, leaving `out`
-/// untouched, when every vertex is on that side: the part kept is `in` itself, vertex for vertex.
+/// untouched, when every vertex is on that side (or there is none): the part kept is `in` itself, vertex
+/// for vertex.
 bool clip_half_plane(const Polygon& in, const PointBev& a, const PointBev& b, Polygon& out) noexcept {
   // cross(a, b, p) for every vertex first, with a and the edge held apart from the polygons (the same
   // operations: the same values).
@@ -37,9 +38,8 @@ bool clip_half_plane(const Polygon& in, const PointBev& a, const PointBev& b, Po
     d[i] = ex * (in.v[i].y() - ay) - ey * (in.v[i].x() - ax);
     all_in = all_in && d[i] >= 0.0;
   }
-  if (all_in && in.n > 0) return false;
+  if (all_in) return false;  // an empty polygon too: it stays empty
   out.n = 0;
-  if (in.n == 0) return true;
   for (int i = 0, p = in.n - 1; i < in.n; p = i++) {
     const bool cur_in = d[i] >= 0.0;
     if (cur_in != (d[p] >= 0.0) && out.n < static_cast<int>(out.v.size())) {
