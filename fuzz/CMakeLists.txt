@@ -3,7 +3,7 @@
 # bounded number of seeded random mutations, so a short fuzz run is part of ctest on any compiler.
 set(MOT3D_FUZZ_ENGINE "standalone" CACHE STRING "libfuzzer or standalone")
 
-foreach(target detections kitti_tracking seqmap config_yaml nuscenes_submission nuscenes_tables)
+foreach(target detections kitti_tracking seqmap config_yaml nuscenes_submission nuscenes_tables kitti_calib poses)
   if(MOT3D_FUZZ_ENGINE STREQUAL "libfuzzer")
     add_executable(${target}_fuzz ${target}_fuzz.cpp)
     target_compile_options(${target}_fuzz PRIVATE -fsanitize=fuzzer)

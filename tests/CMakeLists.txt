@@ -22,7 +22,7 @@ mot3d_test(assign_test assign/gated_assignment_test.cpp assign/linear_assignment
 mot3d_test(track_test support/alloc_counter.cpp track/tracker_test.cpp track/presets_test.cpp track/tracker_config_test.cpp
            track/sparse_association_test.cpp track/tracker_extensions_test.cpp track/config_fields_test.cpp)
 mot3d_test(io_test io/detections_test.cpp io/kitti_tracking_test.cpp io/seqmap_test.cpp io/config_yaml_test.cpp
-           io/atomic_file_test.cpp io/nuscenes_test.cpp)
+           io/atomic_file_test.cpp io/nuscenes_test.cpp io/kitti_calib_test.cpp)
 mot3d_test(eval_test eval/hota_test.cpp eval/nuscenes_devkit_test.cpp eval/nuscenes_protocol_test.cpp eval/kitti_eval_test.cpp eval/reference_eval_test.cpp report/eval_report_test.cpp
            report/viewer_test.cpp)
 mot3d_test(pipeline_test pipeline/track_sequences_test.cpp pipeline/nuscenes_track_test.cpp pipeline/parallel_for_test.cpp pipeline/reference_test.cpp
@@ -30,7 +30,7 @@ mot3d_test(pipeline_test pipeline/track_sequences_test.cpp pipeline/nuscenes_tra
            pipeline/kitti_mot3d_test.cpp pipeline/paper_rows_test.cpp pipeline/paper_test.cpp)
 mot3d_test(render_test render/render_test.cpp)
 if(TARGET mot3d_cli)
-  mot3d_test(cli_test cli/cli_test.cpp cli/cli_contracts_test.cpp)
+  mot3d_test(cli_test cli/cli_test.cpp cli/cli_contracts_test.cpp cli/cli_review_test.cpp)
   add_dependencies(cli_test mot3d_cli)
 endif()
 

@@ -5,6 +5,8 @@
 
 #include "commands.hpp"
 
+#include "mot3d/io/atomic_file.hpp"
+#include "mot3d/io/nuscenes.hpp"
 #include "mot3d/pipeline/eval_run.hpp"
 #include "mot3d/pipeline/nuscenes_eval.hpp"
 #include "mot3d/report/eval_report.hpp"
@@ -51,6 +53,30 @@ EvalRequest request_of(const EvalArgs& a) {
   return r;
 }
 
+/// Refuses an output (--json, --curves, --plots, --report, --ab3dmot-report, --out) that is one of the inputs.
+void refuse_outputs_over_inputs(const EvalArgs& a) {
+  std::vector<std::filesystem::path> inputs;
+  for (const std::string* p : {&a.gt, &a.results, &a.seqmap, &a.detections, &a.dataroot}) {
+    if (!p->empty()) inputs.emplace_back(*p);
+  }
+  if (!a.results.empty()) inputs.push_back(std::filesystem::path(a.results) / "data");
+  if (!a.dataroot.empty()) {
+    for (auto& t : io::nuscenes_table_paths(a.dataroot, a.version)) inputs.push_back(std::move(t));
+  }
+  const std::pair<const char*, const std::string*> outputs[] = {
+      {"--json", &a.json},     {"--curves", &a.curves},   {"--plots", &a.plots},
+      {"--report", &a.report}, {"--ab3dmot-report", &a.ab3dmot_text}};
+  for (const auto& [name, path] : outputs) {
+    if (!path->empty()) io::refuse_overwriting_inputs(name, *path, inputs);
+  }
+  if (!a.out.empty()) {
+    io::refuse_overwriting_inputs("--out", a.out, inputs);
+    for (const char* file : {"metrics_summary.json", "metrics_details.json", "metrics_hota_idf1.json"}) {
+      io::refuse_overwriting_inputs("--out", std::filesystem::path(a.out) / file, inputs);
+    }
+  }
+}
+
 int run_nuscenes_eval(const EvalArgs& a) {
   if (a.dataroot.empty()) throw std::invalid_argument("--format nuscenes needs --dataroot");
   if (!a.gt.empty()) throw std::invalid_argument("--format nuscenes reads the ground truth from --dataroot, not --gt");
@@ -61,12 +87,14 @@ int run_nuscenes_eval(const EvalArgs& a) {
                              "--report", "--detections", "--per-sequence", "--protocol", "--verbose"}) {
     if (a.command->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is for --format kitti", unused));
   }
+  // --classes picks the devkit's tracking classes to score (and to average); without it, all seven.
   NuscenesEvalRequest r;
   r.dataroot = a.dataroot;
   r.version = a.version;
   r.split = a.split;
   r.results = a.results;
   r.compat_devkit = a.compat == "nuscenes-devkit";
+  if (a.command->count("--classes") > 0) r.classes = a.classes;
   if (!a.out.empty()) r.out = a.out;
   const NuscenesEvalRun run = run_nuscenes_evaluation(r);
   if (a.quiet) return 0;
@@ -78,10 +106,12 @@ int run_nuscenes_eval(const EvalArgs& a) {
 }
 
 int run_eval(const EvalArgs& a) {
+  refuse_outputs_over_inputs(a);
   if (a.format == "nuscenes") return run_nuscenes_eval(a);
   if (a.gt.empty()) throw std::invalid_argument("--gt is required (KITTI tracking labels)");
-  if (!a.dataroot.empty() || !a.out.empty())
-    throw std::invalid_argument("--dataroot and --out are for --format nuscenes");
+  for (const char* unused : {"--dataroot", "--out", "--version", "--split"}) {
+    if (a.command->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is for --format nuscenes", unused));
+  }
   const EvalRequest request = request_of(a);
   if (a.verbose && request.protocol == EvalProtocol::kNuscenes) {
     throw std::invalid_argument("the nuscenes protocol does not support --verbose (AB3DMOT's printout)");

@@ -11,6 +11,7 @@ namespace {
 
 void print_preset(const Preset& p, bool full) {
   fmt::print("{}  ({}): {}\n", p.name, p.dataset->name, p.description);
+  fmt::print("  scores: {}\n", p.score_scale.empty() ? "any scale (no score rule)" : p.score_scale);
   for (const ClassConfig& c : p.classes) {
     const TrackerConfig& k = c.config;
     fmt::print("  {:<11} {:<11} {:>6} {:<9} min_hits {} max_age {}", c.object_class.name, to_string(k.metric),

@@ -23,6 +23,7 @@ struct RenderArgs {
   bool no_video = false, quiet = false, no_errors = false;
   std::string mode = "3d", compat;
   std::optional<double> threshold, score_threshold;
+  CLI::App* command = nullptr;
 };
 
 /// A progress bar on the terminal (standard error, only when it is a terminal).
@@ -37,6 +38,14 @@ void progress_bar(std::size_t done, std::size_t total) {
 }
 
 int run_render_command(const RenderArgs& a) {
+  if (a.gt.empty()) {
+    // These choose how the evaluation's errors are marked, which needs the ground truth.
+    for (const char* option : {"--mode", "--threshold", "--compat", "--score-threshold", "--no-errors"}) {
+      if (a.command->count(option) > 0) {
+        throw std::invalid_argument(fmt::format("{} sets how errors are marked against the ground truth: give --gt", option));
+      }
+    }
+  }
   RenderRequest r;
   r.results = a.results;
   r.out = a.out;
@@ -93,6 +102,7 @@ int run_render_command(const RenderArgs& a) {
 Action add_render_command(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* cmd = app.add_subcommand("render", "Draw tracking results: bird's-eye view and camera frames, and a video");
+  args->command = cmd;
   cmd->add_option("--results", args->results,
                   "Folder of KITTI tracking results <seq>.txt (or what `mot3d track --out` wrote)")
       ->required()

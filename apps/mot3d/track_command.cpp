@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "mot3d/io/atomic_file.hpp"
+#include "mot3d/io/nuscenes.hpp"
 #include "mot3d/pipeline/nuscenes_track.hpp"
 #include "mot3d/pipeline/track_run.hpp"
 
@@ -29,7 +30,12 @@ struct TrackArgs {
   std::string split = "val";
   bool preset_given = false;
   std::string poses, oxts, calib;
+  CLI::App* command = nullptr;
 };
+
+void print_warnings(const TrackSummary& s) {
+  for (const std::string& w : s.warnings) fmt::print(stderr, "mot3d track: warning: {}\n", w);
+}
 
 void print_summary(const TrackSummary& s, const std::string& results) {
   fmt::print("mot3d track: preset {}, classes {}, {} thread{}\n", s.preset, s.class_list(), s.threads,
@@ -42,6 +48,19 @@ void print_summary(const TrackSummary& s, const std::string& results) {
   fmt::print("  results    {}\n", results);
 }
 
+/// Every file and folder the run reads, so that --json cannot name one of them.
+std::vector<std::filesystem::path> inputs_of(const TrackArgs& a) {
+  std::vector<std::filesystem::path> out(a.detections.begin(), a.detections.end());
+  for (const std::string* p : {&a.config, &a.seqmap, &a.poses, &a.oxts, &a.calib, &a.dataroot}) {
+    if (!p->empty()) out.emplace_back(*p);
+  }
+  if (!a.dataroot.empty()) {
+    for (auto& t : io::nuscenes_table_paths(a.dataroot, a.version)) out.push_back(std::move(t));
+  }
+  out.emplace_back(a.out);
+  return out;
+}
+
 int run_nuscenes_track(const TrackArgs& a) {
   if (a.dataroot.empty()) throw std::invalid_argument("--format nuscenes needs --dataroot");
   if (!a.poses.empty() || !a.oxts.empty()) {
@@ -50,6 +69,7 @@ int run_nuscenes_track(const TrackArgs& a) {
   if (a.detections.size() != 1) {
     throw std::invalid_argument("--format nuscenes takes one detection submission (results_nusc.json)");
   }
+  if (!a.seqmap.empty()) throw std::invalid_argument("--seqmap is for --format kitti (--split chooses nuScenes scenes)");
   NuscenesTrackRequest r;
   r.dataroot = a.dataroot;
   r.version = a.version;
@@ -65,14 +85,18 @@ int run_nuscenes_track(const TrackArgs& a) {
   r.threads = a.threads;
   if (!a.association.empty()) r.association = parse_association(a.association);
   const TrackSummary s = run_nuscenes_tracking(r);
+  print_warnings(s);
   if (!a.quiet) print_summary(s, a.out);
   if (!a.json.empty()) io::write_file_atomic(a.json, s.to_json());
   return 0;
 }
 
 int run_track(const TrackArgs& a) {
+  if (!a.json.empty()) io::refuse_overwriting_inputs("--json", a.json, inputs_of(a));
   if (a.format == "nuscenes") return run_nuscenes_track(a);
-  if (!a.dataroot.empty()) throw std::invalid_argument("--dataroot is for --format nuscenes");
+  for (const char* unused : {"--dataroot", "--version", "--split"}) {
+    if (a.command->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is for --format nuscenes", unused));
+  }
   TrackRequest r;
   r.detections.assign(a.detections.begin(), a.detections.end());
   r.out = a.out;
@@ -89,6 +113,7 @@ int run_track(const TrackArgs& a) {
   if (!a.oxts.empty()) r.oxts = a.oxts;
   if (!a.calib.empty()) r.calib = a.calib;
   const TrackSummary s = run_tracking(r);
+  print_warnings(s);
   if (!a.quiet) print_summary(s, (std::filesystem::path(a.out) / "data").string());
   if (!a.json.empty()) io::write_file_atomic(a.json, s.to_json());
   return 0;
@@ -99,6 +124,7 @@ int run_track(const TrackArgs& a) {
 Action add_track_command(CLI::App& app) {
   auto args = std::make_shared<TrackArgs>();
   CLI::App* cmd = app.add_subcommand("track", "Track folders of AB3DMOT detection files; write KITTI tracking results");
+  args->command = cmd;
   cmd->add_option("detections", args->detections,
                   "kitti: folder(s) of per-sequence detection files <seq>.txt (AB3DMOT format: frame,type,x1,y1,"
                   "x2,y2,score,h,w,l,x,y,z,rot_y,alpha); files of one sequence in several folders are merged. "

@@ -1,5 +1,6 @@
 // mot3d tune: grid or coordinate search over tracker config fields on KITTI-format data, with folds.
 
+#include <filesystem>
 #include <memory>
 
 #include <fmt/format.h>
@@ -18,6 +19,8 @@ struct TuneArgs {
   double weight = 0.5;
   int rounds = 3, folds = 1, threads = 1;
   bool quiet = false;
+  std::string poses, oxts, calib;
+  CLI::App* command = nullptr;
 };
 
 std::string chosen_text(const TunedClass& c) {
@@ -27,7 +30,23 @@ std::string chosen_text(const TunedClass& c) {
 }
 
 int run_tune(const TuneArgs& a) {
+  if (a.command->count("--weight") > 0 && a.objective != "mix") {
+    throw std::invalid_argument(fmt::format("--weight weighs the mix objective; --objective {} has none", a.objective));
+  }
+  if (a.command->count("--rounds") > 0 && a.search == "grid") {
+    throw std::invalid_argument("--rounds counts the coordinate search's passes; --search grid makes one");
+  }
+  {
+    std::vector<std::filesystem::path> inputs(a.detections.begin(), a.detections.end());
+    for (const std::string* p : {&a.gt, &a.seqmap, &a.config, &a.poses, &a.oxts, &a.calib}) {
+      if (!p->empty()) inputs.emplace_back(*p);
+    }
+    io::refuse_overwriting_inputs("--out", a.out, inputs);
+  }
   TuneRequest r;
+  if (!a.poses.empty()) r.poses = a.poses;
+  if (!a.oxts.empty()) r.oxts = a.oxts;
+  if (!a.calib.empty()) r.calib = a.calib;
   r.detections.assign(a.detections.begin(), a.detections.end());
   r.gt_dir = a.gt;
   r.seqmap = a.seqmap;
@@ -76,6 +95,7 @@ Action add_tune_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "tune",
       "Search tracker config fields for the best sAMOTA / HOTA on KITTI-format data, with folds over sequences");
+  a->command = cmd;
   cmd->add_option("detections", a->detections, "Detection folders (AB3DMOT format, <seq>.txt)")
       ->required()
       ->check(CLI::ExistingDirectory);
@@ -110,6 +130,15 @@ Action add_tune_command(CLI::App& app) {
   cmd->add_option("--compat", a->compat, "Evaluate as ab3dmot-2020 does (see mot3d eval)")
       ->check(CLI::IsMember({"ab3dmot-2020"}));
   cmd->add_option("--out,-o", a->out, "The best config, as YAML for mot3d track --config")->required();
+  auto* poses = cmd->add_option("--poses", a->poses, "Ego poses, a folder of <seq>.txt (as mot3d track --poses)")
+                    ->check(CLI::ExistingDirectory);
+  auto* oxts = cmd->add_option("--oxts", a->oxts, "Ego poses from KITTI oxts files (<seq>.txt); needs --calib")
+                   ->check(CLI::ExistingDirectory)
+                   ->excludes(poses);
+  cmd->add_option("--calib", a->calib, "KITTI calibration folder (<seq>.txt) for --oxts")
+      ->check(CLI::ExistingDirectory)
+      ->needs(oxts);
+  oxts->needs("--calib");
   cmd->add_flag("--quiet,-q", a->quiet, "Print nothing on success");
   return [a] { return run_tune(*a); };
 }

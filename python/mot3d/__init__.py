@@ -14,6 +14,7 @@ Boxes are in the KITTI rectified camera frame (x right, y down, z forward), (x, 
 from __future__ import annotations
 
 import json as _json
+import operator as _operator
 import os as _os
 from typing import Iterable, Optional, Sequence, Union
 
@@ -87,12 +88,19 @@ def track_sequences(
         preset,
         None if config is None else _os.fspath(config),
         [] if classes is None else _names(classes, "classes"),
-        int(threads),
+        _count(threads, "threads"),
         None if seqmap is None else _os.fspath(seqmap),
         None if poses is None else _os.fspath(poses),
         None if oxts is None else _os.fspath(oxts),
         None if calib is None else _os.fspath(calib),
     )
+
+
+def _count(value: object, what: str) -> int:
+    """An int argument given as an int: not a bool, and not a float that int() would truncate."""
+    if isinstance(value, bool) or not hasattr(type(value), "__index__"):
+        raise TypeError(f"{what} must be an int, got {type(value).__name__}")
+    return _operator.index(value)
 
 
 def _names(value: Union[str, Iterable[str]], what: str) -> list:
@@ -173,7 +181,7 @@ def track_nuscenes(
         preset,
         None if config is None else _os.fspath(config),
         [] if classes is None else _names(classes, "classes"),
-        int(threads),
+        _count(threads, "threads"),
     )
 
 

@@ -72,8 +72,9 @@ class PyTracker {
                      const py::object& info_obj,
                      const std::string& box_order,
                      const py::object& velocities_obj,
-                     const std::optional<double>& timestamp,
+                     const py::object& timestamp_obj,
                      const py::object& ego_motion_obj) {
+    const std::optional<double> timestamp = strict_real(timestamp_obj, "timestamp");
     const bool hwl = hwl_order(box_order);
     const DoubleArray boxes = real_array(boxes_obj, "boxes");
     const bool empty_1d = boxes.ndim() == 1 && boxes.shape(0) == 0;
@@ -101,6 +102,10 @@ class PyTracker {
       const DoubleArray m = real_array(ego_motion_obj, "ego_motion");
       if (m.ndim() != 2 || (m.shape(0) != 3 && m.shape(0) != 4) || m.shape(1) != 4)
         throw py::value_error("ego_motion must be a (3, 4) or (4, 4) matrix: current_from_previous");
+      if (m.shape(0) == 4 && !(m.at(3, 0) == 0.0 && m.at(3, 1) == 0.0 && m.at(3, 2) == 0.0 && m.at(3, 3) == 1.0)) {
+        throw py::value_error(fmt::format("ego_motion's last row must be 0 0 0 1 (a rigid transform), got {} {} {} {}",
+                                          m.at(3, 0), m.at(3, 1), m.at(3, 2), m.at(3, 3)));
+      }
       RigidTransform t;
       for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 3; ++c) t.rotation(r, c) = m.at(r, c);
@@ -334,6 +339,17 @@ PyObject* PyTracker::fast_update(PyObject* self, PyObject* const* args, Py_ssize
     return r;
   };
   try {
+    // pybind11's records of the two classes, found once: each lookup hashes the type's mangled name.
+    static const py::detail::type_info* const tracker_type = py::detail::get_type_info(typeid(PyTracker));
+    static const py::detail::type_info* const result_type = py::detail::get_type_info(typeid(TrackResult));
+    // `self` is a Tracker (CPython checks it before calling a method descriptor), perhaps one made by
+    // Tracker.__new__ or a subclass whose __init__ never built the C++ object.
+    const py::detail::value_and_holder vh =
+        reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder(tracker_type, false);
+    if (!vh || !vh.holder_constructed()) {
+      PyErr_SetString(PyExc_TypeError, "this Tracker was never initialised: Tracker.__init__ was not called");
+      return nullptr;
+    }
     // The arguments as update(boxes, scores=None, info=None, box_order="hwlxyzr") binds them.
     std::array<PyObject*, 4> arg{};
     if (nargs > 4) return general();
@@ -366,14 +382,6 @@ PyObject* PyTracker::fast_update(PyObject* self, PyObject* const* args, Py_ssize
       const Py_intptr_t* sd = fast::float64_dims(arg[1], 1, &scores);
       if (sd == nullptr || sd[0] != n) return general();
     }
-    // pybind11's records of the two classes, found once: each lookup hashes the type's mangled name.
-    static const py::detail::type_info* const tracker_type = py::detail::get_type_info(typeid(PyTracker));
-    static const py::detail::type_info* const result_type = py::detail::get_type_info(typeid(TrackResult));
-    // `self` is a Tracker (CPython checks it before calling a method descriptor), perhaps a subclass whose
-    // __init__ never built the C++ object: update() raises pybind11's error for that.
-    const py::detail::value_and_holder vh =
-        reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder(tracker_type, false);
-    if (!vh || !vh.holder_constructed()) return general();
     PyTracker& t = *vh.value_ptr<PyTracker>();
     TrackResult res;
     {
@@ -409,12 +417,18 @@ TrackerConfig make_config(const std::optional<std::string>& preset,
                           const std::optional<py::dict>& noise,
                           const py::kwargs& fields) {
   TrackerConfig c;
-  if (preset) {
-    const Preset* p = find_preset(*preset);
-    if (p == nullptr) throw py::value_error(fmt::format("unknown preset \"{}\"", *preset));
-    if (!category) throw py::value_error(fmt::format("preset \"{}\" needs a category (the class name)", *preset));
+  if (preset || category) {
+    // A category alone is one of the default preset's classes (kitti-2020, whose settings are the defaults).
+    const std::string name = preset.value_or("kitti-2020");
+    const Preset* p = find_preset(name);
+    if (p == nullptr) throw py::value_error(fmt::format("unknown preset \"{}\"", name));
+    if (!category) throw py::value_error(fmt::format("preset \"{}\" needs a category (the class name)", name));
     const ClassConfig* cc = p->find(*category);
-    if (cc == nullptr) throw py::value_error(fmt::format("preset \"{}\" has no category \"{}\"", *preset, *category));
+    if (cc == nullptr) {
+      std::string known;
+      for (const ClassConfig& k : p->classes) known += fmt::format("{}{}", known.empty() ? "" : ", ", k.object_class.name);
+      throw py::value_error(fmt::format("preset \"{}\" has no category \"{}\" (it has: {})", name, *category, known));
+    }
     c = cc->config;
   }
   if (metric) {
@@ -514,6 +528,29 @@ py::dict config_dict(const TrackerConfig& c) {
 }
 
 /// first_id as an int64 in 1..kMaxTrackId; ValueError otherwise (a Python int may be any size).
+/// The Python type's name, for messages.
+std::string type_name(const py::handle& v) { return py::str(py::type::of(v).attr("__name__")).cast<std::string>(); }
+
+/// An int argument that is an int (not a bool, which Python counts as one, nor a float); nullopt for None.
+std::optional<int> strict_int(const py::object& v, const char* name) {
+  if (v.is_none()) return std::nullopt;
+  if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v)) {
+    throw py::type_error(fmt::format("{} must be an int, got {}", name, type_name(v)));
+  }
+  const auto x = v.cast<long long>();
+  if (x < INT32_MIN || x > INT32_MAX) throw py::value_error(fmt::format("{} is out of range: {}", name, x));
+  return static_cast<int>(x);
+}
+
+/// A real-number argument that is an int or a float (not a bool); nullopt for None.
+std::optional<double> strict_real(const py::object& v, const char* name) {
+  if (v.is_none()) return std::nullopt;
+  if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v))) {
+    throw py::type_error(fmt::format("{} must be a number, got {}", name, type_name(v)));
+  }
+  return v.cast<double>();
+}
+
 std::int64_t checked_first_id(const py::int_& first_id) {
   const py::int_ lo(1), hi(kMaxTrackId);
   if (first_id < lo || first_id > hi) {
@@ -569,14 +606,18 @@ Boxes are in the KITTI camera frame (x right, y down, z forward; (x, y, z) the b
 )doc");
   tracker
       .def(py::init([](std::optional<std::string> preset, std::optional<std::string> category,
-                       std::optional<std::string> metric, std::optional<double> threshold,
-                       std::optional<std::string> algorithm, std::optional<int> min_hits, std::optional<int> max_age,
+                       std::optional<std::string> metric, const py::object& threshold,
+                       std::optional<std::string> algorithm, const py::object& min_hits, const py::object& max_age,
                        std::optional<bool> orientation_correction, std::optional<bool> angular_velocity,
-                       std::optional<py::dict> noise, const py::int_& first_id, const py::kwargs& fields) {
+                       std::optional<py::dict> noise, const py::object& first_id, const py::kwargs& fields) {
+             if (py::isinstance<py::bool_>(first_id) || !py::isinstance<py::int_>(first_id)) {
+               throw py::type_error(fmt::format("first_id must be an int, got {}", type_name(first_id)));
+             }
              return std::make_unique<PyTracker>(
-                 make_config(preset, category, metric, threshold, algorithm, min_hits, max_age, orientation_correction,
+                 make_config(preset, category, metric, strict_real(threshold, "threshold"), algorithm,
+                             strict_int(min_hits, "min_hits"), strict_int(max_age, "max_age"), orientation_correction,
                              angular_velocity, noise, fields),
-                 checked_first_id(first_id));
+                 checked_first_id(first_id.cast<py::int_>()));
            }),
            py::arg("preset") = py::none(), py::arg("category") = py::none(), py::kw_only(),
            py::arg("metric") = py::none(), py::arg("threshold") = py::none(), py::arg("algorithm") = py::none(),

@@ -155,3 +155,32 @@ def test_evaluate_takes_a_class_string_and_refuses_repeats(data_dir, tmp_path):
         mot3d.evaluate(gt, ref, seqmap=seqmap, classes="car", protocol="nuscenes", compat="ab3dmot-2020")
     with pytest.raises(mot3d.ParseError, match="no results file for any"):
         mot3d.evaluate(gt, tmp_path, seqmap=seqmap, classes="car")
+
+
+def test_review3_edge_cases_are_refused(tmp_path):
+    """The third review's Python cases (issue 25, item 21): each is refused with a clear message instead of
+    being taken as something else."""
+    with pytest.raises(ValueError, match='no category "NoSuchClass"'):
+        mot3d.Tracker(category="NoSuchClass")
+    assert mot3d.Tracker(category="Car").config == mot3d.Tracker().config  # kitti-2020's Car: the defaults
+    with pytest.raises(TypeError, match="min_hits must be an int, got bool"):
+        mot3d.Tracker(min_hits=True)
+    with pytest.raises(TypeError, match="max_age must be an int"):
+        mot3d.Tracker(max_age=2.5)
+    with pytest.raises(TypeError, match="threshold must be a number, got bool"):
+        mot3d.Tracker(threshold=True)
+    t = mot3d.Tracker()
+    boxes = np.array([car()])
+    with pytest.raises(TypeError, match="timestamp must be a number, got bool"):
+        t.update(boxes, timestamp=True)
+    m = np.eye(4)
+    m[3, 0] = 0.5
+    with pytest.raises(ValueError, match="last row must be 0 0 0 1"):
+        t.update(boxes, ego_motion=m)
+    t.update(boxes, ego_motion=np.eye(4))  # a rigid 4x4 is fine
+    with pytest.raises(TypeError, match="never initialised"):
+        mot3d.Tracker.__new__(mot3d.Tracker).update(boxes)
+    with pytest.raises(TypeError, match="threads must be an int, got float"):
+        mot3d.track_sequences(str(tmp_path), str(tmp_path / "out"), threads=1.9)
+    with pytest.raises(ValueError, match="frame_period must be in"):
+        mot3d.Tracker(frame_period=1e-320)

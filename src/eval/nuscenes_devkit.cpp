@@ -573,7 +573,7 @@ NuscenesClassResult evaluate_class(const ClassData& c, std::string name, const N
     const auto set = [&](Metric m, double v) { r.details[m].assign(n, v); };
     set(kMotar, 0.0);
     set(kMota, 0.0);
-    set(kMotp, 2.0);
+    set(kMotp, o.distance_threshold_m);  // the worst MOTP is the matching distance (the devkit's 2 m at 2 m)
     set(kRecall, 0.0);
     set(kMt, 0.0);
     set(kMl, static_cast<double>(gt_ids.size()));
@@ -615,7 +615,7 @@ NuscenesClassResult evaluate_class(const ClassData& c, std::string name, const N
     return numpy_sum(v) / static_cast<double>(v.size());
   };
   r.label[summary_index("amota")] = average(kMotar, 0.0);
-  r.label[summary_index("amotp")] = average(kMotp, 2.0);
+  r.label[summary_index("amotp")] = average(kMotp, o.distance_threshold_m);
   return r;
 }
 
@@ -748,9 +748,19 @@ NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dat
     interpolate(g, o.compat_interpolation);
     interpolate(p, o.compat_interpolation);
   }
+  for (const std::string& name : o.classes) {
+    if (std::find(kClasses.begin(), kClasses.end(), name) == kClasses.end()) {
+      throw std::invalid_argument(fmt::format(
+          "unknown nuScenes tracking class \"{}\" (bicycle, bus, car, motorcycle, pedestrian, trailer, truck)", name));
+    }
+    if (std::count(o.classes.begin(), o.classes.end(), name) > 1) {
+      throw std::invalid_argument(fmt::format("class \"{}\" given twice", name));
+    }
+  }
   NuscenesTrackingResult result;
   result.meta_json = tracks.meta_json;
   for (std::size_t c = 0; c < kClasses.size(); ++c) {
+    if (!o.classes.empty() && std::find(o.classes.begin(), o.classes.end(), kClasses[c]) == o.classes.end()) continue;
     // The class's boxes alone, so that the 40 passes over them do not walk the other classes' too.
     const auto of_class = [&](const std::vector<Scene>& all) {
       std::vector<Scene> out(all.size());

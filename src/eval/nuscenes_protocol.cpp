@@ -24,35 +24,46 @@ NuscenesDevkitOptions devkit_options(const NuscenesOptions& o) {
 }
 
 /// The class's GT and tracks of every sequence as the devkit's scenes: BEV centres (x, z), IDs as text,
-/// frames 0.1 s apart over the frames that hold a box.
+/// frames 0.1 s apart over the sequence's whole frame range (its seqmap range, or 0 to its last box), so
+/// that a track's gap is filled at every frame it spans, whatever other objects the frames hold.
 void load(const std::vector<EvalSequence>& sequences,
           const EvalClass& cls,
           std::vector<nuscenes_detail::Scene>& gt,
           std::vector<nuscenes_detail::Scene>& pred) {
   for (const EvalSequence& s : sequences) {
-    std::map<int, std::size_t> frame_index;
-    for (const io::KittiObject& o : s.ground_truth) {
-      if (lower(o.type) == cls.type && is_gt_object_id(o.track_id)) frame_index.emplace(o.frame, 0);
-    }
-    for (const io::KittiObject& o : s.tracks) {
-      if (lower(o.type) == cls.type) frame_index.emplace(o.frame, 0);
-    }
-    nuscenes_detail::Scene& g = gt.emplace_back();
-    nuscenes_detail::Scene& p = pred.emplace_back();
-    for (auto& [frame, index] : frame_index) {
-      index = g.frames.size();
-      g.timestamps.push_back(static_cast<std::int64_t>(frame) * 100000);
-      p.timestamps.push_back(static_cast<std::int64_t>(frame) * 100000);
-      g.frames.emplace_back();
-      p.frames.emplace_back();
-    }
+    // The range: the sequence's frames (EvalSequence counts the devkit's extra frame), widened to any box
+    // outside them.
+    int lo = s.first_frame, hi = s.first_frame + s.n_frames - 2;
+    bool any = false;
     for (const io::KittiObject& o : s.ground_truth) {
       if (lower(o.type) != cls.type || !is_gt_object_id(o.track_id)) continue;
-      g.frames[frame_index.at(o.frame)].push_back({{o.box.x, o.box.z, 0.0}, std::to_string(o.track_id), 0, -1.0});
+      lo = std::min(lo, o.frame);
+      hi = std::max(hi, o.frame);
+      any = true;
     }
     for (const io::KittiObject& o : s.tracks) {
       if (lower(o.type) != cls.type) continue;
-      p.frames[frame_index.at(o.frame)].push_back(
+      lo = std::min(lo, o.frame);
+      hi = std::max(hi, o.frame);
+      any = true;
+    }
+    nuscenes_detail::Scene& g = gt.emplace_back();
+    nuscenes_detail::Scene& p = pred.emplace_back();
+    if (!any) continue;  // nothing of the class: no frame to score (as before)
+    const auto index_of = [&](int frame) { return static_cast<std::size_t>(frame - lo); };
+    const auto n = static_cast<std::size_t>(hi - lo + 1);
+    g.timestamps.resize(n);
+    for (std::size_t k = 0; k < n; ++k) g.timestamps[k] = static_cast<std::int64_t>(lo + static_cast<int>(k)) * 100000;
+    p.timestamps = g.timestamps;
+    g.frames.resize(n);
+    p.frames.resize(n);
+    for (const io::KittiObject& o : s.ground_truth) {
+      if (lower(o.type) != cls.type || !is_gt_object_id(o.track_id)) continue;
+      g.frames[index_of(o.frame)].push_back({{o.box.x, o.box.z, 0.0}, std::to_string(o.track_id), 0, -1.0});
+    }
+    for (const io::KittiObject& o : s.tracks) {
+      if (lower(o.type) != cls.type) continue;
+      p.frames[index_of(o.frame)].push_back(
           {{o.box.x, o.box.z, 0.0}, std::to_string(o.track_id), 0, o.score.value_or(1.0)});
     }
     nuscenes_detail::average_track_scores(p);

@@ -43,4 +43,57 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
   }
 }
 
+namespace {
+
+std::filesystem::path normal(const std::filesystem::path& p) {
+  std::error_code ec;
+  std::filesystem::path out = std::filesystem::weakly_canonical(std::filesystem::absolute(p, ec), ec);
+  if (ec) out = std::filesystem::absolute(p).lexically_normal();
+  // "dir/" and "dir" are one folder.
+  if (!out.has_filename() && out.has_parent_path() && out != out.root_path()) out = out.parent_path();
+  return out;
+}
+
+}  // namespace
+
+bool same_path(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::error_code ec;
+  if (std::filesystem::exists(a, ec) && std::filesystem::exists(b, ec) && std::filesystem::equivalent(a, b, ec)) {
+    return true;
+  }
+  return normal(a) == normal(b);
+}
+
+bool is_within(const std::filesystem::path& inner, const std::filesystem::path& folder) {
+  const std::filesystem::path i = normal(inner), f = normal(folder);
+  auto fi = f.begin();
+  auto ii = i.begin();
+  for (; fi != f.end(); ++fi, ++ii) {
+    if (ii == i.end() || *fi != *ii) return false;
+  }
+  return true;
+}
+
+void refuse_overwriting_inputs(std::string_view what,
+                               const std::filesystem::path& output,
+                               std::span<const std::filesystem::path> inputs,
+                               bool clears_folder) {
+  for (const std::filesystem::path& input : inputs) {
+    if (input.empty()) continue;
+    std::error_code ec;
+    const bool overwrites_a_file_of_the_folder = std::filesystem::is_regular_file(output, ec) &&
+                                                 std::filesystem::is_directory(input, ec) &&
+                                                 same_path(std::filesystem::absolute(output).parent_path(), input);
+    if (same_path(output, input) || overwrites_a_file_of_the_folder) {
+      throw std::invalid_argument(
+          fmt::format("{} {} is one of this run's inputs: refusing to write over it", what, output.string()));
+    }
+    if (clears_folder && is_within(input, output)) {
+      throw std::invalid_argument(fmt::format("{} {} holds the input {}, and its old contents are removed before "
+                                              "writing: refusing to write there",
+                                              what, output.string(), input.string()));
+    }
+  }
+}
+
 }  // namespace mot3d::io

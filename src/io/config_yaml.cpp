@@ -108,6 +108,7 @@ Preset parse_document(const YAML::Node& root, const std::string& file_name) {
     if (base == nullptr) fail_at(file_name, p, fmt::format("unknown preset \"{}\"", p.Scalar()));
     out.dataset = base->dataset;
     out.classes = base->classes;
+    out.score_scale = base->score_scale;
   }
   if (const YAML::Node d = root["dataset"]) {
     const Dataset* ds = find_dataset(scalar<std::string>(file_name, d, "dataset", "kitti or nuscenes"));

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "mot3d/io/limits.hpp"
 #include "text_reader.hpp"
 
 namespace mot3d::io {
@@ -20,7 +21,7 @@ std::vector<FrameDetection> parse_ab3dmot_detections(std::string_view text,
     FrameDetection fd;
     fd.line = scan.line();
     const long long frame = scan.integer(0, "frame");
-    if (frame < 0 || frame > 100'000'000) scan.fail(fmt::format("frame must be in 0..100000000, got {}", frame), 0);
+    if (frame < 0 || frame > kMaxFrame) scan.fail(fmt::format("frame must be in 0..{}, got {}", kMaxFrame, frame), 0);
     fd.frame = static_cast<int>(frame);
     if (fd.frame < prev_frame) {
       scan.fail(

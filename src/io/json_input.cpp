@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -23,6 +25,13 @@ void JsonFile::start() {
   if (const auto error = parser_.iterate(text_).get(doc_); error != simdjson::SUCCESS) {
     throw ParseError(name_, 0, 0, fmt::format("not JSON: {}", simdjson::error_message(error)));
   }
+}
+
+void JsonFile::expect_end() {
+  // After the value, the parser's position is past the last token unless another value follows.
+  const char* at = nullptr;
+  if (doc_.current_location().get(at) != simdjson::SUCCESS) return;
+  fail("unexpected content after the JSON value: a file holds one JSON value (Python's json.load: \"Extra data\")");
 }
 
 std::array<int, 2> JsonFile::line_column(std::size_t offset) const noexcept {
@@ -56,11 +65,44 @@ std::string Where::str() const {
   return key.empty() ? fmt::format("{} {}", kind, index) : fmt::format("{} {}: '{}'", kind, index, key);
 }
 
+void check_unique_keys(JsonFile& file, simdjson::ondemand::object& object, const Where& where) {
+  // Records have a dozen keys: a linear scan over those seen beats hashing them.
+  std::array<std::string_view, 24> small{};
+  std::vector<std::string_view> more;
+  std::size_t n = 0;
+  for (auto field : object) {
+    std::string_view key;
+    if (field.unescaped_key().get(key) != simdjson::SUCCESS) file.fail(fmt::format("{}: a key is not a string", where.str()));
+    const auto same = [&](std::string_view k) { return k == key; };
+    if (std::any_of(small.begin(), small.begin() + static_cast<std::ptrdiff_t>(std::min(n, small.size())), same) ||
+        std::any_of(more.begin(), more.end(), same)) {
+      file.fail(fmt::format("{}: key '{}' is given twice", where.str(), key));
+    }
+    if (n < small.size()) {
+      small[n] = key;
+    } else {
+      more.push_back(key);
+    }
+    ++n;
+  }
+  bool ok = false;
+  if (object.reset().get(ok) != simdjson::SUCCESS) file.fail(fmt::format("{}: cannot re-read the object", where.str()));
+}
+
 double finite_number(JsonFile& file, simdjson::ondemand::value value, const Where& where) {
   double x = 0.0;
   if (value.get_double().get(x) != simdjson::SUCCESS) file.fail(fmt::format("{}: expected a number", where.str()));
   if (!std::isfinite(x)) file.fail(fmt::format("{}: expected a finite number", where.str()));
   return x;
+}
+
+double finite_number_or_nan(JsonFile& file, simdjson::ondemand::value value, const Where& where) {
+  std::string_view raw = value.raw_json_token();  // may carry the whitespace after it
+  while (!raw.empty() && (raw.back() == ' ' || raw.back() == '\n' || raw.back() == '\r' || raw.back() == '\t')) {
+    raw.remove_suffix(1);
+  }
+  if (raw == "NaN") return std::numeric_limits<double>::quiet_NaN();
+  return finite_number(file, value, where);
 }
 
 std::string string_of(simdjson::ondemand::value value) { return std::string(std::string_view(value.get_string())); }

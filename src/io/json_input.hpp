@@ -31,6 +31,11 @@ class JsonFile {
   simdjson::ondemand::document& document() noexcept { return doc_; }
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
 
+  /// ParseError at what follows when the document holds more than one JSON value (`[...] [...]`,
+  /// `{...}{...}`): Python's json.load refuses such a file ("Extra data"), so a reader that stopped at the
+  /// first value would score less than the file says. Call once the value has been read to its end.
+  void expect_end();
+
   /// Throws ParseError at the parser's current position (or at `at`, a pointer into the file's text).
   [[noreturn]] void fail(const std::string& message, const char* at = nullptr);
 
@@ -55,11 +60,19 @@ struct Where {
   [[nodiscard]] std::string str() const;
 };
 
+/// ParseError naming `where` and the key when `object` holds a key twice: Python's json keeps the last
+/// value and simdjson's lookups find the first, so such a file has no one meaning. Leaves `object` reset
+/// for lookups.
+void check_unique_keys(JsonFile& file, simdjson::ondemand::object& object, const Where& where);
+
 /// A finite number (integers too); ParseError naming `where` otherwise.
 double finite_number(JsonFile& file, simdjson::ondemand::value value, const Where& where);
 
-/// Exactly N finite numbers.
-template <std::size_t N>
+/// A finite number or Python's json's NaN (the token `NaN`, which simdjson does not parse as a number).
+double finite_number_or_nan(JsonFile& file, simdjson::ondemand::value value, const Where& where);
+
+/// Exactly N finite numbers (with `allow_nan`, each may be NaN as Python's json writes it).
+template <std::size_t N, bool allow_nan = false>
 std::array<double, N> number_array(JsonFile& file, simdjson::ondemand::value value, const Where& where) {
   std::array<double, N> out{};
   std::size_t n = 0;
@@ -69,7 +82,7 @@ std::array<double, N> number_array(JsonFile& file, simdjson::ondemand::value val
     simdjson::ondemand::value v;
     if (item.get(v) != simdjson::SUCCESS) file.fail(where.str() + ": expected an array of numbers");
     if (n == N) file.fail(where.str() + ": expected " + std::to_string(N) + " numbers, got more");
-    out[n++] = finite_number(file, v, where);
+    out[n++] = allow_nan ? finite_number_or_nan(file, v, where) : finite_number(file, v, where);
   }
   if (n != N) file.fail(where.str() + ": expected " + std::to_string(N) + " numbers, got " + std::to_string(n));
   return out;

@@ -8,6 +8,7 @@
 
 #include <fmt/compile.h>
 
+#include "mot3d/io/limits.hpp"
 #include "text_reader.hpp"
 
 namespace mot3d::io {
@@ -21,7 +22,7 @@ std::vector<KittiObject> parse_kitti_tracking(std::string_view text, const std::
     KittiObject o;
     o.line = scan.line();
     const long long frame = scan.integer(0, "frame");
-    if (frame < 0 || frame > 100'000'000) scan.fail(fmt::format("frame must be in 0..100000000, got {}", frame), 0);
+    if (frame < 0 || frame > kMaxFrame) scan.fail(fmt::format("frame must be in 0..{}, got {}", kMaxFrame, frame), 0);
     o.frame = static_cast<int>(frame);
     o.track_id = scan.integer(1, "track id");
     o.type = std::string(scan.text(2));

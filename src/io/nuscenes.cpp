@@ -102,9 +102,11 @@ void for_each_record(JsonFile& file, Fn&& fn) {
       object record;
       if (element.get_object().get(record) != simdjson::SUCCESS)
         file.fail(fmt::format("record {}: expected an object", k));
+      detail::check_unique_keys(file, record, {"record", k, {}});
       fn(record, k);
       ++k;
     }
+    file.expect_end();
   } catch (const simdjson::simdjson_error& e) {
     file.fail(fmt::format("record {}: {}", k, e.what()));
   }
@@ -141,6 +143,15 @@ class TableSource {
 NuscenesDataset read_tables(const TableSource& tables, std::string_view version);
 
 }  // namespace
+
+std::vector<std::filesystem::path> nuscenes_table_paths(const std::filesystem::path& dataroot, std::string_view version) {
+  std::vector<std::filesystem::path> out;
+  for (const char* table : {"category", "attribute", "sensor", "calibrated_sensor", "instance", "ego_pose", "sample_data",
+                            "sample", "scene", "sample_annotation"}) {
+    out.push_back(dataroot / std::string(version) / fmt::format("{}.json", table));
+  }
+  return out;
+}
 
 NuscenesDataset read_nuscenes_dataset(const std::filesystem::path& dataroot, std::string_view version) {
   const std::filesystem::path dir = dataroot / std::string(version);
@@ -469,9 +480,12 @@ NuscenesBox read_box(JsonFile& file, object& r, std::size_t k, NuscenesSubmissio
   b.translation = vector3_field(file, r, k, "translation");
   b.size = size_field(file, r, k, "size");
   b.rotation = quaternion_field(file, r, k, "rotation", 1e-3);
-  const auto v = detail::number_array<2>(file, field(file, r, k, "velocity"), {"box", k, "velocity"});
-  b.velocity = {v[0], v[1]};
   const bool detection = kind == NuscenesSubmissionKind::kDetection;
+  // Tracking never uses the velocity, and a submission made from ground truth has NaN ones (Python's json
+  // writes them as NaN): a tracking submission may hold them. A detector's velocity may be tracked with.
+  const auto v = detection ? detail::number_array<2>(file, field(file, r, k, "velocity"), {"box", k, "velocity"})
+                           : detail::number_array<2, true>(file, field(file, r, k, "velocity"), {"box", k, "velocity"});
+  b.velocity = {v[0], v[1]};
   b.name = string_field(file, r, k, detection ? "detection_name" : "tracking_name");
   if (!is_one_of(detection ? nuscenes_detection_classes() : nuscenes_tracking_classes(), b.name)) {
     file.fail(fmt::format("box {}: unknown {} '{}'", k, detection ? "detection_name" : "tracking_name", b.name));
@@ -543,6 +557,9 @@ NuscenesSubmission read_submission(JsonFile& file, NuscenesSubmissionKind kind) 
     for (auto member : top) {
       const std::string_view key = member.unescaped_key();
       value v = member.value();
+      if ((key == "meta" && have_meta) || (key == "results" && have_results)) {
+        file.fail(fmt::format("key '{}' is given twice", key));
+      }
       if (key == "meta") {
         std::string_view raw;
         if (simdjson::to_json_string(v).get(raw) != simdjson::SUCCESS) file.fail("'meta' is not valid JSON");
@@ -562,6 +579,7 @@ NuscenesSubmission read_submission(JsonFile& file, NuscenesSubmissionKind kind) 
             object box;
             if (element.get_object().get(box) != simdjson::SUCCESS)
               file.fail(fmt::format("box {}: expected an object", k));
+            detail::check_unique_keys(file, box, {"box", k, {}});
             NuscenesBox b = read_box(file, box, k, kind);
             if (b.sample_token != token) {
               file.fail(fmt::format("box {}: sample_token '{}' under sample '{}'", k, b.sample_token, token));
@@ -581,6 +599,7 @@ NuscenesSubmission read_submission(JsonFile& file, NuscenesSubmissionKind kind) 
         have_results = true;
       }
     }
+    file.expect_end();
   } catch (const simdjson::simdjson_error& e) {
     file.fail(fmt::format("box {}: {}", k, e.what()));
   }

@@ -12,6 +12,8 @@
 namespace mot3d::io {
 namespace {
 
+static_assert(kRigidTolerance == 1e-3, "the messages below say 1e-3");
+
 using Matrix34 = Eigen::Matrix<double, 3, 4>;
 
 RigidTransform from_matrix(const Matrix34& m) {
@@ -37,8 +39,10 @@ std::vector<RigidTransform> parse_poses(std::string_view text, const std::string
     Matrix34 m;
     for (int k = 0; k < 12; ++k) m(k / 4, k % 4) = scan.number(static_cast<std::size_t>(k) + 1, "pose entry");
     const RigidTransform t = from_matrix(m);
-    if (!is_rigid(t, 1e-3)) scan.fail("the rotation is not orthonormal with determinant 1 (to 1e-3)", 1);
-    out.push_back(t);
+    if (!is_rigid(t, kRigidTolerance)) {
+      scan.fail("the rotation is not orthonormal with determinant 1 (to 1e-3)", 1);
+    }
+    out.push_back(orthonormalized(t));
   }
   if (out.empty()) throw ParseError(file_name, 0, 0, "no poses (the file is empty)");
   return out;
@@ -105,7 +109,11 @@ std::vector<RigidTransform> parse_oxts_poses(std::string_view text,
     if (out.empty()) first_inverse = world_from_imu.inverse();
     // The world is the first frame's camera: cam0_from_imu0 * imu0_from_imu * imu_from_cam.
     const Eigen::Matrix4d world_from_cam = cam_from_imu * first_inverse * world_from_imu * imu_from_cam;
-    out.push_back(from_matrix(world_from_cam.topRows<3>()));
+    const RigidTransform pose = from_matrix(world_from_cam.topRows<3>());
+    if (!is_rigid(pose, kRigidTolerance)) {
+      scan.fail(fmt::format("the pose from this packet and {} is not rigid (to 1e-3)", calib_file), 0);
+    }
+    out.push_back(orthonormalized(pose));
   }
   if (out.empty()) throw ParseError(file_name, 0, 0, "no oxts packets (the file is empty)");
   return out;

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "mot3d/io/limits.hpp"
 #include "text_reader.hpp"
 
 namespace mot3d::io {
@@ -18,8 +19,9 @@ std::vector<SeqmapEntry> parse_seqmap(std::string_view text, const std::string& 
     e.name = std::string(scan.text(0));
     const long long first = scan.integer(2, "first frame");
     const long long last = scan.integer(3, "last frame + 1");
-    if (first < 0 || last <= first || last > 100'000'000) {
-      scan.fail(fmt::format("frame range {}..{} is empty or negative", first, last), 2);
+    if (first < 0 || last <= first) scan.fail(fmt::format("frame range {}..{} is empty or negative", first, last), 2);
+    if (last > kMaxFrame + 1LL) {
+      scan.fail(fmt::format("frame range {}..{} goes past frame {}, the largest mot3d reads", first, last, kMaxFrame), 3);
     }
     if (!seen.insert(e.name).second) scan.fail(fmt::format("sequence {} is listed twice", e.name), 0);
     e.first_frame = static_cast<int>(first);

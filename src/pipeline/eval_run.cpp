@@ -54,6 +54,7 @@ EvalPlan plan_evaluation(const EvalRequest& r) {
     refuse_for_nuscenes(r.curves.has_value(), "--curves");
     refuse_for_nuscenes(r.plots.has_value(), "--plots");
     refuse_for_nuscenes(r.report.has_value(), "--report");
+    refuse_for_nuscenes(r.detections.has_value(), "--detections");
     refuse_for_nuscenes(r.ab3dmot_report.has_value(), "--ab3dmot-report");
     if (r.threshold) {
       if (!std::isfinite(*r.threshold) || !(*r.threshold > 0.0)) {

@@ -29,6 +29,12 @@ KittiSubset read_kitti_subset(const std::vector<std::filesystem::path>& folders,
                               int threads) {
   KittiSubset all;
   all.detections = read_detection_folders(folders, dataset, seqmap, threads);
+  // The seqmap's order, not the names': folds pick every other entry of the seqmap as the user wrote it.
+  const auto rank = [&](const SequenceDetections& s) {
+    return std::find_if(seqmap.begin(), seqmap.end(), [&](const auto& x) { return x.name == s.name; }) - seqmap.begin();
+  };
+  std::stable_sort(all.detections.begin(), all.detections.end(),
+                   [&](const SequenceDetections& a, const SequenceDetections& b) { return rank(a) < rank(b); });
   for (const SequenceDetections& s : all.detections) {
     const auto e = std::find_if(seqmap.begin(), seqmap.end(), [&](const auto& x) { return x.name == s.name; });
     eval::EvalSequence es;

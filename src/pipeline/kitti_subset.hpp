@@ -22,8 +22,8 @@ struct KittiSubset {
   [[nodiscard]] KittiSubset pick(std::size_t first, std::size_t step) const;
 };
 
-/// The seqmap's sequences: the detections of `folders` and the labels `gt_dir/<seq>.txt`, each sequence's
-/// frame count as the devkit counts it. io::ParseError for bad files.
+/// The seqmap's sequences, in its order: the detections of `folders` and the labels `gt_dir/<seq>.txt`,
+/// each sequence's frame count as the devkit counts it. io::ParseError for bad files.
 [[nodiscard]] KittiSubset read_kitti_subset(const std::vector<std::filesystem::path>& folders,
                                             const Dataset& dataset,
                                             const std::filesystem::path& gt_dir,

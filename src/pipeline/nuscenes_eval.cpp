@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -13,11 +14,22 @@ NuscenesEvalRun run_nuscenes_evaluation(const NuscenesEvalRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   const io::NuscenesDataset dataset = io::read_nuscenes_dataset(r.dataroot, r.version);
   const std::vector<const io::NuscenesScene*> scenes = io::scenes_in_split(dataset, r.split);
+  std::size_t annotations = 0;
+  for (const io::NuscenesScene* scene : scenes) {
+    for (const io::NuscenesSample& sample : scene->samples) annotations += sample.annotation_count;
+  }
+  if (annotations == 0) {
+    throw std::invalid_argument(fmt::format(
+        "{} {}: the split's {} scenes hold no annotation (sample_annotation.json has none of them): there is no "
+        "ground truth to evaluate against (the test split's annotations are not public)",
+        r.version, r.split, scenes.size()));
+  }
   const io::NuscenesSubmission tracks = io::read_nuscenes_submission(r.results, io::NuscenesSubmissionKind::kTracking);
   io::check_submission_covers(tracks, r.results, dataset, scenes);
   NuscenesEvalRun run;
   eval::NuscenesDevkitOptions options;
   options.compat_interpolation = r.compat_devkit;
+  options.classes = r.classes;
   run.result = eval::evaluate_nuscenes_tracking(dataset, scenes, tracks, options);
   run.scenes = scenes.size();
   for (const io::NuscenesScene* s : scenes) run.samples += s->samples.size();

@@ -142,12 +142,17 @@ TrackSummary run_nuscenes_tracking(const NuscenesTrackRequest& r) {
     for (ClassConfig& c : s.classes) c.config.association = *r.association;
   }
   s.threads = r.threads;
+  std::vector<std::filesystem::path> inputs = io::nuscenes_table_paths(r.dataroot, r.version);
+  inputs.push_back(r.detections);
+  if (r.config) inputs.push_back(*r.config);
+  io::refuse_overwriting_inputs("the tracking submission", r.out, inputs);
   const io::NuscenesDataset dataset = io::read_nuscenes_dataset(r.dataroot, r.version);
   const std::vector<const io::NuscenesScene*> scenes = io::scenes_in_split(dataset, r.split);
   const io::NuscenesSubmission detections =
       io::read_nuscenes_submission(r.detections, io::NuscenesSubmissionKind::kDetection);
   io::check_submission_covers(detections, r.detections, dataset, scenes);
   std::vector<SequenceDetections> sequences = nuscenes_sequences(scenes, detections, r.detections);
+  s.warnings = setting_warnings(sequences, s.classes, preset);
   TrackRunOptions options;
   options.classes = s.classes;
   options.threads = r.threads;

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "../eval/lower.hpp"
+#include "mot3d/io/atomic_file.hpp"
 #include "mot3d/io/detections.hpp"
 #include "mot3d/io/kitti_calib.hpp"
 #include "mot3d/io/kitti_tracking.hpp"
@@ -88,13 +89,25 @@ SequenceInput read_sequence(const RenderRequest& r,
   if (r.calib) {
     const fs::path file = *r.calib / (name + ".txt");
     std::error_code ec;
-    if (fs::is_regular_file(file, ec)) s.calib = io::read_kitti_calib(file.string());
+    if (fs::is_regular_file(file, ec)) {
+      s.calib = io::read_kitti_calib(file.string());
+    } else if (r.images) {
+      throw io::ParseError(file.string(), 0, 0,
+                           fmt::format("missing calibration file: sequence {}'s camera images need its P2", name));
+    }
+  }
+  if (s.last - s.first + 1 > kMaxRenderedFrames && r.max_frames == 0) {
+    throw io::ParseError(results_file.string(), 0, 0,
+                         fmt::format("sequence {} spans frames {}..{}, more than the {} frames a sequence render draws "
+                                     "(every frame of the span, empty ones too): give --max-frames or a seqmap range",
+                                     name, s.first, s.last, kMaxRenderedFrames));
   }
   s.last_seen = s.last;
   if (r.max_frames > 0) s.last = std::min(s.last, s.first + r.max_frames - 1);
   if (r.images && s.calib) {
     s.image_dir = *r.images / name;
-    // Every image to be drawn on must at least be a PNG: found now, not after half the frames are written.
+    // Every image to be drawn on is decoded now, whole, so that a truncated or corrupt one is found before
+    // any frame is written rather than half-way through.
     for (int frame = s.first; frame <= s.last; ++frame) {
       const fs::path image = s.image_dir / fmt::format("{:06d}.png", frame);
       std::error_code ec;
@@ -104,6 +117,11 @@ SequenceInput read_sequence(const RenderRequest& r,
       in.read(head, sizeof head);
       if (in.gcount() != 8 || std::string_view(head, 8) != std::string_view("\x89PNG\r\n\x1a\n", 8)) {
         throw io::ParseError(image.string(), 0, 0, "not a PNG image (the camera images must be PNG files)");
+      }
+      try {
+        (void)render::Canvas::from_png(image);
+      } catch (const std::runtime_error&) {
+        throw io::ParseError(image.string(), 0, 0, "a PNG that does not decode (truncated or corrupt)");
       }
     }
   }
@@ -172,7 +190,7 @@ RenderSummary run_render(const RenderRequest& r) {
   if (r.images) require_folder(*r.images, "camera images");
   if (r.detections) require_folder(*r.detections, "detections");
   std::set<std::string> classes;
-  for (const std::string& c : r.classes) classes.insert(lower(c));
+  for (const std::string& c : r.classes) classes.insert(eval::eval_class(c).type);  // unknown names: refused
 
   // Which sequences: the seqmap's, those asked for, or every results file.
   std::map<std::string, std::optional<io::SeqmapEntry>> wanted;
@@ -192,6 +210,15 @@ RenderSummary run_render(const RenderRequest& r) {
     wanted = std::move(only);
   }
   if (wanted.empty()) throw io::ParseError(res.string(), 0, 0, "no results files (*.txt) to draw");
+  {
+    // Each sequence's folder is emptied of an earlier run's frames before it is drawn: no input may live there.
+    std::vector<fs::path> in_files{r.results, res};
+    for (const auto& p : {r.gt, r.calib, r.images, r.detections, r.seqmap}) {
+      if (p) in_files.push_back(*p);
+    }
+    io::refuse_overwriting_inputs("--out", r.out, in_files);
+    for (const auto& [name, range] : wanted) io::refuse_overwriting_inputs("--out", r.out / name, in_files, true);
+  }
   std::vector<SequenceInput> inputs;
   for (const auto& [name, range] : wanted) {
     const fs::path file = res / (name + ".txt");
@@ -224,6 +251,9 @@ RenderSummary run_render(const RenderRequest& r) {
     return [&, canvas = render::Canvas(r.view.width, r.view.height), side](std::size_t i) mutable {
       const SequenceInput& s = inputs[i];
       const fs::path dir = r.out / s.name;
+      // Only this run's frames: what an earlier run wrote here would join the video and the folders.
+      for (const char* old : {"bev", "camera", "combined"}) fs::remove_all(dir / old);
+      fs::remove(dir / "bev.mp4");
       fs::create_directories(dir / "bev");
       render::Trails trails(r.trail);
       std::size_t cameras = 0;

@@ -1,11 +1,15 @@
 #include "mot3d/pipeline/track_run.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "mot3d/io/atomic_file.hpp"
 #include "mot3d/io/config_yaml.hpp"
 #include "mot3d/io/parse_error.hpp"
 #include "mot3d/io/poses.hpp"
@@ -82,6 +86,54 @@ std::string TrackSummary::to_json() const {
   return j.dump(2) + "\n";
 }
 
+std::vector<std::string> setting_warnings(const std::vector<SequenceDetections>& sequences,
+                                          const std::vector<ClassConfig>& classes,
+                                          const Preset& preset) {
+  std::vector<std::string> out;
+  const std::string scale = preset.score_scale.empty() ? std::string()
+                                                       : fmt::format(" ({} assumes {})", preset.name, preset.score_scale);
+  bool timestamps = false;
+  for (const SequenceDetections& s : sequences) timestamps = timestamps || !s.timestamps.empty();
+  for (const ClassConfig& c : classes) {
+    const TrackerConfig& k = c.config;
+    std::size_t n = 0, below_floor = 0, below_stage = 0, with_velocity = 0;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const SequenceDetections& s : sequences) {
+      for (const io::FrameDetection& d : s.detections) {
+        if (d.detection.class_id != c.object_class.id) continue;
+        ++n;
+        const double score = d.detection.score;
+        lo = std::min(lo, score);
+        hi = std::max(hi, score);
+        below_floor += score < k.score_floor;
+        below_stage += score < k.two_stage_score;
+        with_velocity += d.detection.velocity.has_value();
+      }
+    }
+    const std::string_view name = c.object_class.name;
+    if (n > 0 && std::isfinite(k.score_floor) && (below_floor == n || below_floor == 0)) {
+      out.push_back(fmt::format("{}: score_floor {} {} of its {} detections (scores {:.3g}..{:.3g}){}", name,
+                                k.score_floor, below_floor == n ? "drops every one" : "drops none", n, lo, hi, scale));
+    }
+    if (n > 0 && std::isfinite(k.two_stage_score) && (below_stage == n || below_stage == 0)) {
+      out.push_back(fmt::format(
+          "{}: two_stage_score {} puts every one of its {} detections (scores {:.3g}..{:.3g}) in the {} stage{}{}", name,
+          k.two_stage_score, n, lo, hi, below_stage == n ? "second" : "first",
+          below_stage == n ? ", which starts no track: no track will be reported" : "", scale));
+    }
+    if (k.time_aware && !timestamps) {
+      out.push_back(fmt::format("{}: time_aware has no timestamps to use (these files carry none): every frame is "
+                                "one step of the motion model",
+                                name));
+    }
+    if (k.detection_velocity && n > 0 && with_velocity == 0) {
+      out.push_back(fmt::format("{}: detection_velocity has no velocity to fuse: none of its {} detections has one",
+                                name, n));
+    }
+  }
+  return out;
+}
+
 void attach_poses(std::vector<SequenceDetections>& sequences, const TrackRequest& r) {
   if (r.poses && r.oxts) throw std::invalid_argument("give poses or oxts, not both");
   if (r.oxts && !r.calib) throw std::invalid_argument("oxts poses need the calibration folder (calib)");
@@ -115,10 +167,18 @@ TrackSummary run_tracking(const TrackRequest& r) {
     for (ClassConfig& c : s.classes) c.config.association = *r.association;
   }
   s.threads = r.threads;
+  {
+    std::vector<std::filesystem::path> inputs = r.detections;
+    for (const auto& p : {r.config, r.seqmap, r.poses, r.oxts, r.calib}) {
+      if (p) inputs.push_back(*p);
+    }
+    io::refuse_overwriting_inputs("the results folder", r.out / "data", inputs);
+  }
   std::optional<std::vector<io::SeqmapEntry>> seqmap;
   if (r.seqmap) seqmap = io::read_seqmap(r.seqmap->string());
   std::vector<SequenceDetections> sequences = read_detection_folders(r.detections, *preset.dataset, seqmap, r.threads);
   attach_poses(sequences, r);
+  s.warnings = setting_warnings(sequences, s.classes, preset);
   TrackRunOptions options;
   options.classes = s.classes;
   options.threads = r.threads;

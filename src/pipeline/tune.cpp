@@ -76,7 +76,6 @@ class Search {
           }
         }
         grid = std::move(next);
-        if (grid.size() > 1'000'000) throw std::invalid_argument("the grid has more than 1,000,000 configurations");
       }
       const std::vector<TuneScore> scores = evaluate(grid);
       for (std::size_t i = 0; i < grid.size(); ++i) {
@@ -187,6 +186,24 @@ void check(const TuneRequest& r) {
   if (!(r.samota_weight >= 0.0 && r.samota_weight <= 1.0)) {
     throw std::invalid_argument(fmt::format("the sAMOTA weight must be in [0, 1], got {}", r.samota_weight));
   }
+  if (r.search == TuneSearch::kGrid) {
+    // The grid's size from the value counts, before a configuration is built (saturating: 10^9 is refused
+    // at once, not after filling memory).
+    std::int64_t size = 1;
+    std::string counts;
+    for (const TuneParameter& p : r.parameters) {
+      const auto n = static_cast<std::int64_t>(p.values.size());
+      size = size > kMaxGridConfigurations * kMaxGridConfigurations ? size : size * n;
+      counts += fmt::format("{}{} ({})", counts.empty() ? "" : " x ", n, p.field);
+    }
+    if (size > kMaxGridConfigurations) {
+      throw std::invalid_argument(fmt::format(
+          "the grid has {} = {}{} configurations, more than the {} a grid search takes a class: use fewer values, "
+          "or --search coordinate",
+          counts, size > kMaxGridConfigurations * kMaxGridConfigurations ? "over " : "",
+          std::min(size, kMaxGridConfigurations * kMaxGridConfigurations), kMaxGridConfigurations));
+    }
+  }
   for (std::size_t i = 0; i < r.parameters.size(); ++i) {
     for (std::size_t k = 0; k < i; ++k) {
       if (r.parameters[k].field == r.parameters[i].field) {
@@ -232,7 +249,7 @@ std::string TuneResult::yaml(const std::string& comment) const {
     out += fmt::format("# {}\n", comment.substr(start, end - start));
     start = end + 1;
   }
-  out += "dataset: kitti\nclasses:\n";
+  out += fmt::format("dataset: {}\nclasses:\n", dataset);
   for (const TunedClass& c : classes) {
     out += fmt::format("  {}:\n", c.name);
     bool noise = false;
@@ -263,10 +280,29 @@ TuneResult run_tuning(const TuneRequest& r) {
   }
   const std::vector<io::SeqmapEntry> seqmap = io::read_seqmap(r.seqmap.string());
   if (r.folds == 2 && seqmap.size() < 2) throw std::invalid_argument("two folds need at least two sequences");
-  const KittiSubset all = detail::read_kitti_subset(r.detections, *preset.dataset, r.gt_dir, seqmap, r.threads);
+  KittiSubset all = detail::read_kitti_subset(r.detections, *preset.dataset, r.gt_dir, seqmap, r.threads);
+  {
+    TrackRequest poses;
+    poses.poses = r.poses;
+    poses.oxts = r.oxts;
+    poses.calib = r.calib;
+    attach_poses(all.detections, poses);
+  }
   TuneResult result;
+  result.dataset = preset.dataset->name;
   for (const ClassConfig& cc : classes) {
     const eval::EvalClass cls = eval::eval_class(cc.object_class.name);
+    if (r.search == TuneSearch::kGrid && r.progress) {
+      // What the search will cost, from one configuration's time, before it starts.
+      const auto t = std::chrono::steady_clock::now();
+      (void)score_of(all.truth, track_rows(cc, all), cls, options, r.samota_weight);
+      const double each = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+      std::size_t n = 1;
+      for (const TuneParameter& p : r.parameters) n *= p.values.size();
+      r.progress(fmt::format("{}: the grid's {} configurations take about {:.0f} s ({:.3f} s each, {} thread{}{})",
+                             cc.object_class.name, n, each * static_cast<double>(n) / r.threads, each, r.threads,
+                             r.threads == 1 ? "" : "s", r.folds == 2 ? ", and again for each fold" : ""));
+    }
     Search whole(r, cc, all, cls, options, fmt::format("{} all", cc.object_class.name));
     result.classes.push_back(whole.run());
     result.evaluations += whole.evaluations();

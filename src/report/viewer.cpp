@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <map>
+#include <span>
 #include <string_view>
+#include <utility>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -22,6 +24,34 @@ using eval::detail::lower;
 
 ViewerBox box_of(const io::KittiObject& o) {
   return {o.track_id, o.box.x, o.box.z, o.box.l, o.box.w, o.box.yaw, o.type};
+}
+
+/// The template with each placeholder replaced where the template has it, in one pass: what a value holds
+/// (a title or a path with "@DATA@" in it) is never taken for a placeholder.
+std::string fill_template(std::string_view page, std::span<const std::pair<std::string_view, std::string_view>> values) {
+  std::string out;
+  out.reserve(page.size() + 4096);
+  std::size_t i = 0;
+  while (i < page.size()) {
+    const std::size_t at = page.find('@', i);
+    if (at == std::string_view::npos) break;
+    bool replaced = false;
+    for (const auto& [key, value] : values) {
+      if (page.substr(at, key.size()) == key) {
+        out.append(page.substr(i, at - i));
+        out.append(value);
+        i = at + key.size();
+        replaced = true;
+        break;
+      }
+    }
+    if (!replaced) {
+      out.append(page.substr(i, at + 1 - i));
+      i = at + 1;
+    }
+  }
+  out.append(page.substr(std::min(i, page.size())));
+  return out;
 }
 
 void replace_all(std::string& s, std::string_view what, std::string_view with) {
@@ -116,12 +146,9 @@ std::string viewer_page(const SequenceView& view, const std::string& title, cons
       nlohmann::json{{"sequence", view.name}, {"has_detections", view.has_detections}, {"frames", std::move(frames)}}
           .dump();
   replace_all(data, "</", "<\\/");  // nothing in the data can close its script element
-  std::string page = detail::kViewerPage;
-  replace_all(page, "@TITLE@", escape(title));
-  replace_all(page, "@INDEX@", escape(index));
-  const std::size_t at = page.find("@DATA@");
-  page.replace(at, 6, data);
-  return page;
+  const std::string t = escape(title), i = escape(index);
+  const std::pair<std::string_view, std::string_view> values[] = {{"@TITLE@", t}, {"@INDEX@", i}, {"@DATA@", data}};
+  return fill_template(detail::kViewerPage, values);
 }
 
 std::vector<std::string> write_viewer_pages(const std::vector<SequenceView>& views,

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "mot3d/io/atomic_file.hpp"
+#include "mot3d/io/limits.hpp"
 #include "mot3d/io/poses.hpp"
 
 namespace mot3d::sim {
@@ -246,7 +247,7 @@ class Generator {
     if (!b || b->z > o_.max_range_m || b->z < 2.0) return;
     const auto proj = project(*b);
     if (!proj || proj->second > 0.8) return;
-    const double shift = tile_offset(a.id);
+    const Eigen::Vector3d shift = tile_shift(tile_offset(a.id), seq);
     io::KittiObject gt;
     gt.frame = f;
     gt.track_id = a.id;
@@ -256,8 +257,7 @@ class Generator {
     gt.occluded = 0;
     gt.alpha = wrap_angle(b->yaw - std::atan2(b->x, b->z));
     gt.bbox_2d = proj->first;
-    gt.box = *b;
-    gt.box.x += shift;
+    gt.box = shifted(*b, shift);
     seq.ground_truth.push_back(gt);
     // Detection, with noise, misses and heading flips; farther objects are detected worse.
     const double range_factor = 1.0 + b->z / 40.0;
@@ -278,7 +278,7 @@ class Generator {
     const auto dproj = project(d.box);
     d.bbox_2d = dproj ? dproj->first : proj->first;
     d.alpha = wrap_angle(d.box.yaw - std::atan2(d.box.x, d.box.z));
-    d.box.x += shift;
+    d.box = shifted(d.box, shift);
     d.velocity = detected_velocity(velocity_at(a, f));
     seq.detections.push_back(det);
   }
@@ -286,6 +286,20 @@ class Generator {
   /// Objects are dealt round the tiles by ID; tile k is the road seen from 80 k metres along x (camera
   /// quantities, 2D boxes and alpha, stay those of the tile's own view).
   [[nodiscard]] double tile_offset(int id) const noexcept { return kTileSpacing * (id % std::max(o_.tiles, 1)); }
+
+  /// A tile's offset along the world's x axis in this frame's sensor axes: the tiles are copies of the road
+  /// in the world, so with a turning ego they turn with the world, as the poses say, not with the sensor.
+  [[nodiscard]] Eigen::Vector3d tile_shift(double offset, const SimulatedSequence& seq) const {
+    if (seq.poses.empty() || offset == 0.0) return {offset, 0.0, 0.0};
+    return camera_from_world_.rotation * Eigen::Vector3d(offset, 0.0, 0.0);
+  }
+
+  static Box3D shifted(Box3D b, const Eigen::Vector3d& shift) noexcept {
+    b.x += shift.x();
+    if (shift.y() != 0.0) b.y += shift.y();
+    if (shift.z() != 0.0) b.z += shift.z();
+    return b;
+  }
 
   void emit_false_positives(int f, SimulatedSequence& seq) {
     std::poisson_distribution<int> count(o_.false_positives_per_frame);
@@ -304,8 +318,10 @@ class Generator {
       det.detection.bbox_2d = proj->first;
       det.detection.alpha = wrap_angle(b.yaw - std::atan2(b.x, b.z));
       det.detection.velocity = detected_velocity(Eigen::Vector2d::Zero());
-      if (o_.tiles > 1)
-        det.detection.box.x += kTileSpacing * static_cast<double>(rng_() % static_cast<unsigned>(o_.tiles));
+      if (o_.tiles > 1) {
+        const double offset = kTileSpacing * static_cast<double>(rng_() % static_cast<unsigned>(o_.tiles));
+        det.detection.box = shifted(det.detection.box, tile_shift(offset, seq));
+      }
       seq.detections.push_back(det);
     }
   }
@@ -326,6 +342,9 @@ void check(const ScenarioOptions& o) {
   };
   count(o.sequences, "sequences");
   count(o.frames, "frames");
+  if (o.frames > io::kMaxFrame + 1) {
+    throw std::invalid_argument(fmt::format("frames must be at most {} (the readers' limit), got {}", io::kMaxFrame + 1, o.frames));
+  }
   count(o.cars, "cars");
   count(o.pedestrians, "pedestrians");
   count(o.cyclists, "cyclists");

@@ -36,20 +36,23 @@ std::vector<Preset> make_presets() {
     out.push_back({"kitti-2020",
                    "AB3DMOT 2020 release (the paper's published numbers): iou_3d 0.01 for every class",
                    &kKitti,
-                   {entry(kKitti, "Pedestrian", c), entry(kKitti, "Car", c), entry(kKitti, "Cyclist", c)}});
+                   {entry(kKitti, "Pedestrian", c), entry(kKitti, "Car", c), entry(kKitti, "Cyclist", c)},
+                   ""});
   }
   out.push_back({"kitti-paper",
                  "AB3DMOT paper text: Car iou_3d 0.01, Pedestrian dist_3d 1 m, Cyclist dist_3d 6 m",
                  &kKitti,
                  {entry(kKitti, "Pedestrian", make(M::kDist3d, 1.0, kH, 3, 2)),
                   entry(kKitti, "Car", make(M::kIou3d, 0.01, kH, 3, 2)),
-                  entry(kKitti, "Cyclist", make(M::kDist3d, 6.0, kH, 3, 2))}});
+                  entry(kKitti, "Cyclist", make(M::kDist3d, 6.0, kH, 3, 2))},
+                 ""});
   out.push_back({"kitti-2022",
                  "AB3DMOT 2022 release: GIoU / distance per class, greedy for pedestrians",
                  &kKitti,
                  {entry(kKitti, "Pedestrian", make(M::kGiou3d, -0.4, kG, 1, 4)),
                   entry(kKitti, "Car", make(M::kGiou3d, -0.2, kH, 3, 2)),
-                  entry(kKitti, "Cyclist", make(M::kDist3d, 2.0, kH, 3, 4))}});
+                  entry(kKitti, "Cyclist", make(M::kDist3d, 2.0, kH, 3, 4))},
+                 ""});
   {
     // kitti-2022's settings with the confidence rules mot3d adds, the values from `mot3d tune` on KITTI
     // val (README: A tracker past AB3DMOT, for the commands and the out-of-fold figures).
@@ -65,7 +68,9 @@ std::vector<Preset> make_presets() {
     out.push_back({"kitti-mot3d",
                    "kitti-2022 with two-stage association and the confidence life cycle, tuned by mot3d tune",
                    &kKitti,
-                   {entry(kKitti, "Pedestrian", ped), entry(kKitti, "Car", car), entry(kKitti, "Cyclist", cyc)}});
+                   {entry(kKitti, "Pedestrian", ped), entry(kKitti, "Car", car), entry(kKitti, "Cyclist", cyc)},
+                   "PointRCNN's scores (unbounded, most in -5..10): its two_stage_score 1-2 and min_report_score 0 "
+                   "are in those units, not in [0, 1]"});
   }
   out.push_back({"nuscenes-2022",
                  "AB3DMOT 2022 release for nuScenes Megvii detections (greedy)",
@@ -76,7 +81,8 @@ std::vector<Preset> make_presets() {
                   entry(kNuscenes, "Motorcycle", make(M::kGiou3d, -0.8, kG, 3, 2)),
                   entry(kNuscenes, "Bus", make(M::kGiou3d, -0.2, kG, 1, 2)),
                   entry(kNuscenes, "Trailer", make(M::kGiou3d, -0.2, kG, 3, 2)),
-                  entry(kNuscenes, "Truck", make(M::kGiou3d, -0.2, kG, 1, 2))}});
+                  entry(kNuscenes, "Truck", make(M::kGiou3d, -0.2, kG, 1, 2))},
+                 ""});
   {
     // CenterPoint's tracker (Yin et al., CVPR 2021) matches greedily on centre distance with per-class
     // limits for a 0.5 s step, after moving each detection by its own velocity. Here the Kalman filter
@@ -97,7 +103,8 @@ std::vector<Preset> make_presets() {
                    {entry(kNuscenes, "Pedestrian", centerpoint(1.0)), entry(kNuscenes, "Car", centerpoint(4.0)),
                     entry(kNuscenes, "Bicycle", centerpoint(3.0)), entry(kNuscenes, "Motorcycle", centerpoint(13.0)),
                     entry(kNuscenes, "Bus", centerpoint(5.5)), entry(kNuscenes, "Trailer", centerpoint(3.0)),
-                    entry(kNuscenes, "Truck", centerpoint(4.0))}});
+                    entry(kNuscenes, "Truck", centerpoint(4.0))},
+                   ""});
   }
   return out;
 }

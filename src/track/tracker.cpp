@@ -1303,8 +1303,16 @@ std::span<const Track> Tracker::update(std::span<const Detection> detections, co
   if (context.timestamp && !std::isfinite(*context.timestamp)) {
     throw std::invalid_argument(fmt::format("timestamp must be finite, got {}", *context.timestamp));
   }
-  if (context.ego_motion && !is_rigid(*context.ego_motion)) {
-    throw std::invalid_argument("ego_motion must be a finite rigid transform (an orthonormal rotation, det 1)");
+  if (context.ego_motion) {
+    if (!is_rigid(*context.ego_motion, kRigidTolerance)) {
+      throw std::invalid_argument(fmt::format(
+          "ego_motion must be a finite rigid transform (an orthonormal rotation with det 1, to {})", kRigidTolerance));
+    }
+    if (!is_rigid(*context.ego_motion, 1e-12)) {
+      FrameContext exact = context;
+      exact.ego_motion = orthonormalized(*context.ego_motion);
+      return std::visit([&](auto& core) { return core.update(detections, exact); }, impl_->core);
+    }
   }
   return std::visit([&](auto& core) { return core.update(detections, context); }, impl_->core);
 }

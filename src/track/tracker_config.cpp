@@ -97,8 +97,12 @@ void validate(const TrackerConfig& c) {
   check_variance(c.noise.process_variance, "process_variance");
   check_variance(c.noise.process_velocity_variance, "process_velocity_variance");
   check_variance(c.noise.measurement_variance, "measurement_variance");
-  if (!std::isfinite(c.frame_period) || c.frame_period <= 0.0)
-    invalid(fmt::format("frame_period must be a positive number of seconds, got {}", c.frame_period));
+  // A step shorter than a microsecond turns a detector's velocity (m/s) into metres per step of 1e-300 and
+  // a frame's time into 1e300 steps: no sensor runs that fast, and such a value is a mistake.
+  if (!std::isfinite(c.frame_period) || !(c.frame_period >= kMinFramePeriod && c.frame_period <= kMaxFramePeriod)) {
+    invalid(fmt::format("frame_period must be in [{}, {}] seconds, got {}", kMinFramePeriod, kMaxFramePeriod,
+                        c.frame_period));
+  }
   if (!std::isfinite(c.velocity_variance) || c.velocity_variance <= 0.0)
     invalid(fmt::format("velocity_variance must be a positive number, got {}", c.velocity_variance));
   for (const auto& [name, v] : {std::pair{"score_floor", c.score_floor},

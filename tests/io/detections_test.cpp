@@ -151,7 +151,7 @@ TEST(Detections, NegativeAndZeroSizes) {
 TEST(Detections, UnknownClassAndNegativeFrame) {
   EXPECT_EQ(error_of(with_field(1, "9")),
             "dets/0007.txt:1:3: unknown class id 9 for dataset kitti (known: 1 Pedestrian, 2 Car, 3 Cyclist)");
-  EXPECT_EQ(error_of(with_field(0, "-1")), "dets/0007.txt:1:1: frame must be in 0..100000000, got -1");
+  EXPECT_EQ(error_of(with_field(0, "-1")), "dets/0007.txt:1:1: frame must be in 0..999999, got -1");
 }
 
 TEST(Detections, FramesOutOfOrder) {

@@ -295,6 +295,39 @@ TEST(NuscenesDataset, AMalformedTableIsReportedAtItsLineAndColumn) {
   EXPECT_NE(e.find("v1.0-mini/sample.json:2:"), std::string::npos) << e;
 }
 
+// Review 3, items 1 and 2: Python's json.load refuses a second value after the first ("Extra data") and
+// keeps the last of a duplicated key; a reader that stops at the first value or takes the first key scores
+// another file than the devkit does. Both are refused, naming the file, the place and the key.
+TEST(NuscenesDataset, RefusesContentAfterTheTableAndDuplicateKeys) {
+  {
+    MiniRoot root;
+    root.tables["sample_annotation"] += "\n[{\"token\": \"x9\"}]";  // a second table after the first
+    const std::string e = root.error();
+    EXPECT_NE(e.find("v1.0-mini/sample_annotation.json:5:"), std::string::npos) << e;
+    EXPECT_NE(e.find("unexpected content after the JSON value"), std::string::npos) << e;
+  }
+  {
+    MiniRoot root;
+    root.tables["scene"] += "{}";
+    EXPECT_NE(root.error().find("v1.0-mini/scene.json:1:"), std::string::npos) << root.error();
+  }
+  {
+    MiniRoot root;  // whitespace after the value is fine
+    root.tables["scene"] += "\n\n  \t\n";
+    EXPECT_EQ(root.error(), "");
+  }
+  {
+    MiniRoot root;
+    root.tables["sample_annotation"] =
+        R"([{"token": "x1", "sample_token": "p1", "instance_token": "i1", "attribute_tokens": [],
+            "translation": [4, 6, 0.8], "size": [1.8, 4.4, 1.5], "rotation": [1, 0, 0, 0], "num_lidar_pts": 0,
+            "num_radar_pts": 2, "translation": [40, 60, 0.8]}])";
+    const std::string e = root.error();
+    EXPECT_NE(e.find("v1.0-mini/sample_annotation.json:"), std::string::npos) << e;
+    EXPECT_NE(e.find("record 0: key 'translation' is given twice"), std::string::npos) << e;
+  }
+}
+
 /// A submission file around the given box JSON (one sample, "p1").
 std::string submission(const std::string& boxes) {
   return fmt::format(R"({{"meta": {{"use_lidar": true}}, "results": {{"p1": [{}]}}}})", boxes);
@@ -344,6 +377,58 @@ TEST(NuscenesSubmission, RefusesBadSubmissionsNamingThePlace) {
   std::string no_score = trk_box();
   no_score.replace(no_score.find("\"tracking_score\""), 16, "\"score\"");
   EXPECT_NE(error_of(submission(no_score)).find("missing field 'tracking_score'"), std::string::npos);
+}
+
+TEST(NuscenesSubmission, RefusesContentAfterTheSubmissionAndDuplicateKeys) {
+  TempDir dir;
+  const auto error_of = [&](const std::string& text) {
+    write_text(dir / "s.json", text);
+    try {
+      (void)read_nuscenes_submission(dir / "s.json", NuscenesSubmissionKind::kTracking);
+    } catch (const ParseError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_of(submission(trk_box()) + "\n"), "");
+  const std::string e = error_of(submission(trk_box()) + "\n" + submission(trk_box()));
+  EXPECT_NE(e.find("s.json:2:1: unexpected content after the JSON value"), std::string::npos) << e;
+  // A root whose brackets do not close where the file ends is refused by the parser itself.
+  for (const std::string& tail : {std::string(" [{\"token\":\"x\"}]"), std::string("]")}) {
+    EXPECT_NE(error_of(submission(trk_box()) + tail).find("s.json:"), std::string::npos) << tail;
+  }
+  std::string twice = trk_box();
+  twice.replace(twice.find("\"tracking_score\""), 0, R"("translation": [40, 60, 0.8], )");
+  EXPECT_NE(error_of(submission(twice)).find("box 0: key 'translation' is given twice"), std::string::npos)
+      << error_of(submission(twice));
+  EXPECT_NE(error_of(R"({"meta": {}, "results": {}, "meta": {}})").find("key 'meta' is given twice"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"meta": {}, "results": {}, "results": {}})").find("key 'results' is given twice"),
+            std::string::npos);
+}
+
+// Review 3, item 17: tracking never uses the velocity, and a submission made from ground truth has NaN
+// velocities (the devkit writes them as Python's json does, NaN): tracking submissions take them, detection
+// submissions (whose velocities a tracker may use) do not.
+TEST(NuscenesSubmission, TrackingSubmissionsTakeNanVelocities) {
+  TempDir dir;
+  std::string box = trk_box();
+  box.replace(box.find("[1, 0]"), 6, "[NaN, NaN]");
+  write_text(dir / "t.json", submission(box));
+  const NuscenesSubmission t = read_nuscenes_submission(dir / "t.json", NuscenesSubmissionKind::kTracking);
+  ASSERT_EQ(t.boxes.size(), 1u);
+  EXPECT_TRUE(std::isnan(t.boxes[0].velocity.x()));
+  EXPECT_TRUE(std::isnan(t.boxes[0].velocity.y()));
+  std::string det = box;
+  det.replace(det.find("\"tracking_id\": 7, "), 19, "");
+  det.replace(det.find("tracking_name"), 13, "detection_name");
+  det.replace(det.find("tracking_score"), 14, "detection_score");
+  write_text(dir / "d.json", submission(det));
+  EXPECT_THROW((void)read_nuscenes_submission(dir / "d.json", NuscenesSubmissionKind::kDetection), ParseError);
+  std::string inf = trk_box();
+  inf.replace(inf.find("[1, 0]"), 6, "[Infinity, 0]");
+  write_text(dir / "i.json", submission(inf));
+  EXPECT_THROW((void)read_nuscenes_submission(dir / "i.json", NuscenesSubmissionKind::kTracking), ParseError);
 }
 
 TEST(NuscenesSubmission, MustCoverTheSplitExactly) {

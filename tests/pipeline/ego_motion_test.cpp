@@ -4,14 +4,18 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <random>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "mot3d/io/parse_error.hpp"
 #include "mot3d/io/poses.hpp"
 #include "mot3d/pipeline/track_run.hpp"
 #include "mot3d/pipeline/track_sequences.hpp"
 #include "mot3d/sim/scenario.hpp"
+#include "mot3d/track/tracker.hpp"
 
 namespace mot3d {
 namespace {
@@ -128,6 +132,48 @@ TEST(Poses, WrittenFilesReadBackAndBadOnesNameTheirLine) {
   EXPECT_EQ(error("0 2 0 0 0 0 1 0 0 0 0 1 0\n"),
             "p.txt:1:3: the rotation is not orthonormal with determinant 1 (to 1e-3)");
   EXPECT_NE(error("0 1 0 0 nan 0 1 0 0 0 0 1 0\n").find("p.txt:1:9"), std::string::npos);
+}
+
+// Review 3, item 13: one tolerance where poses are read and where the tracker takes them. A pose written
+// with 5 decimals (off a rotation by about 1e-5) is read, made exactly rigid, and tracked with.
+TEST(Poses, FewDecimalsAreReadAsExactRotationsAndTracked) {
+  const double c = std::round(std::cos(0.3) * 1e5) / 1e5, s = std::round(std::sin(0.3) * 1e5) / 1e5;
+  const std::string text = fmt::format("0 1 0 0 0 0 1 0 0 0 0 1 0\n1 {} 0 {} 1 0 1 0 0 {} 0 {} 2\n", c, s, -s, c);
+  const std::vector<RigidTransform> poses = io::parse_poses(text, "p.txt");
+  ASSERT_EQ(poses.size(), 2u);
+  EXPECT_FALSE(is_rigid(RigidTransform{(Eigen::Matrix3d() << c, 0, s, 0, 1, 0, -s, 0, c).finished(), Eigen::Vector3d::Zero()}, 1e-6))
+      << "the file's own rotation is off by more than the old per-frame check allowed";
+  EXPECT_TRUE(is_rigid(poses[1], 1e-12));
+  EXPECT_NEAR(poses[1].rotation(0, 0), c, 1e-5);
+  EXPECT_EQ(poses[0].rotation, Eigen::Matrix3d::Identity()) << "an exact rotation is kept bit for bit";
+  // The tracker takes the same tolerance: an ego motion off by 1e-5 is used (as its nearest rotation),
+  // one off by 1e-2 is refused.
+  Tracker t{TrackerConfig{}};
+  FrameContext context;
+  context.ego_motion = RigidTransform{(Eigen::Matrix3d() << c, 0, s, 0, 1, 0, -s, 0, c).finished(), Eigen::Vector3d(1, 0, 2)};
+  Detection d;
+  d.box = Box3D{0, 1.6, 10, 0, 4, 1.8, 1.5};
+  EXPECT_NO_THROW((void)t.update(std::span<const Detection>(&d, 1), {}));
+  EXPECT_NO_THROW((void)t.update(std::span<const Detection>(&d, 1), context));
+  context.ego_motion->rotation(0, 0) += 1e-2;
+  EXPECT_THROW((void)t.update(std::span<const Detection>(&d, 1), context), std::invalid_argument);
+}
+
+TEST(Poses, OrthonormalizedIsTheNearestRotationAndLeavesRotationsAlone) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Quaterniond q = Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized();
+    RigidTransform exact{q.toRotationMatrix(), {n(rng), n(rng), n(rng)}};
+    const RigidTransform same = orthonormalized(exact);
+    EXPECT_EQ(same.rotation, exact.rotation);
+    RigidTransform noisy = exact;
+    for (int i = 0; i < 9; ++i) noisy.rotation(i / 3, i % 3) += 1e-5 * n(rng);
+    const RigidTransform fixed = orthonormalized(noisy);
+    EXPECT_TRUE(is_rigid(fixed, 1e-12));
+    EXPECT_LT((fixed.rotation - exact.rotation).cwiseAbs().maxCoeff(), 1e-4);
+    EXPECT_EQ(fixed.translation, noisy.translation);
+  }
 }
 
 TEST(Poses, OxtsPacketsBecomeCameraPosesAsKittisDevkitMakesThem) {

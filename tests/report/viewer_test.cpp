@@ -52,5 +52,17 @@ TEST(Viewer, DataCannotCloseItsScriptElement) {
   EXPECT_EQ(page.find("</script><script>alert"), std::string::npos);
 }
 
+// Review 3, item 20: a title holding a placeholder's text (a results path with @DATA@ in it) is text, not a
+// place to put the data: each placeholder of the template is filled once, where the template has it.
+TEST(Viewer, ATitleHoldingAPlaceholderStaysText) {
+  SequenceView v;
+  v.name = "0000";
+  v.frames.resize(1);
+  const std::string page = viewer_page(v, "results/@DATA@/@INDEX@", "../index.html");
+  EXPECT_NE(page.find("results/@DATA@/@INDEX@"), std::string::npos);
+  EXPECT_NE(page.find("\"sequence\":\"0000\""), std::string::npos) << "the data is in the page";
+  EXPECT_NE(page.find("../index.html"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace mot3d::report

@@ -34,9 +34,13 @@ namespace mot3d::eval {
 
 struct NuscenesDevkitOptions {
   bool compat_interpolation = false;  ///< the devkit's swapped interpolation weights (issue #1141)
-  double distance_threshold_m = 2.0;  ///< dist_th_tp
+  double distance_threshold_m = 2.0;  ///< dist_th_tp, metres; also the worst MOTP (an unreached recall point's)
   double min_recall = 0.1;
   int num_thresholds = 40;
+  /// The tracking classes to evaluate, by the devkit's names (bicycle, bus, car, motorcycle, pedestrian,
+  /// trailer, truck), reported in the devkit's order; empty: all seven, as the devkit. An unknown or
+  /// repeated name: std::invalid_argument.
+  std::vector<std::string> classes;
 };
 
 /// The figures the devkit keeps per recall point (metrics_details.json), in its order of keys.

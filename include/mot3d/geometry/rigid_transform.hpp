@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <Eigen/SVD>
 
 #include "mot3d/geometry/box3d.hpp"
 
@@ -53,6 +54,22 @@ struct RigidTransform {
   if (!t.rotation.allFinite() || !t.translation.allFinite()) return false;
   const double orth = (t.rotation.transpose() * t.rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   return orth <= tolerance && std::abs(t.rotation.determinant() - 1.0) <= tolerance;
+}
+
+/// How far from a rotation a pose's 3x3 block may be (on R^T R - I and det R - 1) where poses are read
+/// (pose files, oxts, calibration) and where Tracker::update takes an ego motion: a pose written with 5 or
+/// 6 decimals is off by about 1e-5. What passes is made exactly rigid (orthonormalized) before use.
+inline constexpr double kRigidTolerance = 1e-3;
+
+/// `t` with its rotation replaced by the nearest rotation (the orthogonal polar factor, U V^T of its SVD),
+/// so that inverse() is exact; unchanged when it is orthonormal to 1e-12 already. For a `t` that passes
+/// is_rigid(t, kRigidTolerance).
+[[nodiscard]] inline RigidTransform orthonormalized(const RigidTransform& t) {
+  if (is_rigid(t, 1e-12)) return t;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(t.rotation, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  RigidTransform out = t;
+  out.rotation = svd.matrixU() * svd.matrixV().transpose();
+  return out;
 }
 
 }  // namespace mot3d

@@ -3,6 +3,7 @@
 /// Writing files so that a failed run never leaves a half-written result that looks whole.
 
 #include <filesystem>
+#include <span>
 #include <string_view>
 
 namespace mot3d::io {
@@ -11,5 +12,21 @@ namespace mot3d::io {
 /// systems). Creates missing parent folders. Throws std::runtime_error naming the path on failure, after
 /// removing the temporary file.
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+
+/// True when `a` and `b` name the same file or folder: the same existing file (hard links and symbolic
+/// links included), or the same path once made absolute and normal.
+[[nodiscard]] bool same_path(const std::filesystem::path& a, const std::filesystem::path& b);
+
+/// True when `inner` is `folder` or lies below it (paths made absolute and normal, links resolved).
+[[nodiscard]] bool is_within(const std::filesystem::path& inner, const std::filesystem::path& folder);
+
+/// Refuses to write over a run's own input: std::invalid_argument naming both when `output` (a file, or a
+/// folder whose files the command writes) is one of `inputs` or an existing file directly inside an input
+/// folder; with `clears_folder` (a folder the command empties before writing it) also when an input lies
+/// inside `output`. `what` names the output in the message ("--out").
+void refuse_overwriting_inputs(std::string_view what,
+                               const std::filesystem::path& output,
+                               std::span<const std::filesystem::path> inputs,
+                               bool clears_folder = false);
 
 }  // namespace mot3d::io

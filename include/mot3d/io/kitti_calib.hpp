@@ -23,9 +23,12 @@ struct KittiCalib {
 };
 
 /// Parses `KEY: v1 v2 ...` lines (P0..P3 12 numbers, R0_rect or R_rect 9, Tr_* 12 (those two kept); other
-/// keys ignored).
-/// ParseError naming file, line and column for a line without a colon, a non-number, a wrong count for P2
-/// or R0_rect, a key given twice, a P2 whose last row is zero (no depth), or a missing P2 or R0_rect.
+/// keys ignored). The colon is optional: the KITTI tracking devkit's files write `R_rect`, `Tr_velo_cam`
+/// and `Tr_imu_velo` without one.
+/// ParseError naming file, line and column for a line that does not start with a key, a non-number, a
+/// wrong count for P2, R0_rect or a Tr_*, a key given twice, a P2 whose last row is zero (no depth), an
+/// R0_rect or Tr_* rotation that is not orthonormal with determinant 1 (to kRigidTolerance), or a missing
+/// P2 or R0_rect.
 [[nodiscard]] KittiCalib parse_kitti_calib(std::string_view text, const std::string& file_name);
 [[nodiscard]] KittiCalib read_kitti_calib(const std::string& path);
 

@@ -80,6 +80,12 @@ struct NuscenesDataset {
   [[nodiscard]] std::span<const NuscenesAnnotation> annotations_of(const NuscenesSample& sample) const;
 };
 
+/// The table files read_nuscenes_dataset reads (`dataroot/version/<table>.json`), so that a command can
+/// refuse to write over them.
+[[nodiscard]] std::vector<std::filesystem::path> nuscenes_table_paths(const std::filesystem::path& dataroot,
+                                                                      std::string_view version);
+
+
 /// Reads `dataroot/version/{scene,sample,sample_data,ego_pose,calibrated_sensor,sensor,sample_annotation,
 /// instance,category,attribute}.json`. ParseError naming the file (and its line and column where one
 /// applies) for a missing table, malformed JSON, a missing or mistyped field, a token that points nowhere,

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "mot3d/eval/nuscenes_devkit.hpp"
 
@@ -18,6 +19,8 @@ struct NuscenesEvalRequest {
   std::string split = "val";
   std::filesystem::path results;  ///< a tracking submission
   bool compat_devkit = false;     ///< --compat nuscenes-devkit: keep the devkit's interpolation defect
+  /// The tracking classes to evaluate (eval::NuscenesDevkitOptions::classes); empty: all seven.
+  std::vector<std::string> classes;
   /// Writes out/metrics_summary.json and out/metrics_details.json (the devkit's files) and
   /// out/metrics_hota_idf1.json (HOTA and IDF1, which the devkit does not give).
   std::optional<std::filesystem::path> out;
@@ -30,7 +33,8 @@ struct NuscenesEvalRun {
   double seconds = 0.0;  ///< reading, checking and evaluating, wall time (the summary's eval_time)
 };
 
-/// Reads, checks (every input before anything is written), evaluates and writes.
+/// Reads, checks (every input before anything is written), evaluates and writes. std::invalid_argument
+/// when the split's samples hold no annotation (a test split: the devkit refuses it too).
 [[nodiscard]] NuscenesEvalRun run_nuscenes_evaluation(const NuscenesEvalRequest& request);
 
 /// The run as `mot3d eval --format nuscenes` prints it: a headline, the devkit's figures per class and

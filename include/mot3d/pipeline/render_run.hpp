@@ -41,6 +41,10 @@ struct RenderRequest {
   std::function<void(std::size_t, std::size_t)> progress;
 };
 
+/// The most frames one sequence's render draws when no max_frames is given: it draws every frame of its
+/// span, empty ones too, so a results file with frames 0 and 10^8 would otherwise write 10^8 pictures.
+inline constexpr int kMaxRenderedFrames = 100'000;
+
 struct RenderSummary {
   std::size_t sequences = 0;
   std::size_t frames = 0;         ///< bird's-eye-view frames written

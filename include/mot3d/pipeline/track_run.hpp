@@ -48,6 +48,14 @@ struct TrackRequest {
 /// naming the file for a missing or bad file, or one with fewer poses than the sequence has frames.
 void attach_poses(std::vector<SequenceDetections>& sequences, const TrackRequest& request);
 
+/// Settings that the detections make pointless, one sentence each, for the user to see: a score rule
+/// (score_floor, two_stage_score) that puts every detection of a class on one side (a preset's score
+/// rules assume its detector's score scale: Preset::score_scale), time_aware without timestamps,
+/// detection_velocity without velocities. Empty when every setting has something to act on.
+[[nodiscard]] std::vector<std::string> setting_warnings(const std::vector<SequenceDetections>& sequences,
+                                                        const std::vector<ClassConfig>& classes,
+                                                        const Preset& preset);
+
 /// What a run did: the tracks and the figures `mot3d track --json` writes.
 struct TrackSummary {
   TrackRunResult result;
@@ -55,6 +63,7 @@ struct TrackSummary {
   std::vector<ClassConfig> classes;  ///< the classes tracked, in order
   int threads = 1;
   double total_seconds = 0.0;  ///< read, track and write, wall time
+  std::vector<std::string> warnings;  ///< setting_warnings of the run
 
   [[nodiscard]] double fps() const noexcept;     ///< frames tracked per second of tracking alone
   [[nodiscard]] std::string class_list() const;  ///< "Car,Pedestrian"

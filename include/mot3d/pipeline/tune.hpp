@@ -47,6 +47,11 @@ struct TuneRequest {
   int folds = 1;
   int threads = 1;                    ///< configurations evaluated side by side
   std::optional<std::string> compat;  ///< the evaluation's compat mode ("ab3dmot-2020"), as `mot3d eval`
+  /// Ego poses for ego-motion compensation, as TrackRequest's: a folder of pose files, or of KITTI oxts
+  /// files with `calib`, one file a sequence.
+  std::optional<std::filesystem::path> poses;
+  std::optional<std::filesystem::path> oxts;
+  std::optional<std::filesystem::path> calib;
   /// Called once for each evaluation, from the calling thread, in order (after the batch it ran in): for
   /// progress on the terminal.
   std::function<void(const std::string& line)> progress;
@@ -69,7 +74,13 @@ struct TuneFold {
   std::vector<TunedClass> classes;
 };
 
+/// The most configurations a grid search takes a class (the product of the parameters' value counts):
+/// each costs a tracking and an evaluation of the seqmap, 0.05-0.5 s on KITTI val, so 10^4 are about an
+/// hour a class. A larger grid is refused before anything is read.
+inline constexpr std::int64_t kMaxGridConfigurations = 10'000;
+
 struct TuneResult {
+  std::string dataset = "kitti";    ///< the preset's dataset, written into the config
   std::vector<TunedClass> classes;  ///< tuned on every sequence of the seqmap
   std::vector<TuneFold> folds;      ///< with folds = 2
   /// With folds = 2, per class: each half tracked with the parameters tuned on the other, the two halves
@@ -82,8 +93,9 @@ struct TuneResult {
 };
 
 /// Reads the detections and labels once, then searches. std::invalid_argument for a bad request (no
-/// parameter, folds not 1 or 2, a seqmap too short to fold, threads < 1, a weight outside [0, 1]);
-/// io::ParseError for bad files.
+/// parameter, folds not 1 or 2, a seqmap too short to fold, threads < 1, a weight outside [0, 1], a grid
+/// of more than kMaxGridConfigurations); io::ParseError for bad files. Folds split the seqmap's entries
+/// in its own order (the 1st, 3rd, ... and the 2nd, 4th, ...).
 [[nodiscard]] TuneResult run_tuning(const TuneRequest& request);
 
 }  // namespace mot3d

@@ -56,6 +56,10 @@ struct Preset {
   std::string description;
   const Dataset* dataset = nullptr;
   std::vector<ClassConfig> classes;  ///< in the dataset's class order; only the classes it tracks
+  /// The detection scores its score rules (score_floor, two_stage_score, min_report_score, ...) are set
+  /// for, e.g. "PointRCNN's scores (unbounded, most in -5..10)"; empty when it has no score rule and takes
+  /// any scale.
+  std::string score_scale;
 
   /// The settings of a class by name (case-insensitive), or nullptr when the preset does not track it.
   [[nodiscard]] const ClassConfig* find(std::string_view class_name) const noexcept;

@@ -41,6 +41,7 @@ struct FrameContext {
   /// The ego's motion since the previous frame: current_from_previous, taking points in the previous
   /// frame's sensor coordinates to this frame's (inverse(world_from_current) * world_from_previous). Each
   /// track's prediction is moved by it before association: centre, heading, velocity and covariance.
+  /// Its rotation must be orthonormal to kRigidTolerance; the tracker uses the nearest rotation to it.
   std::optional<RigidTransform> ego_motion;
 };
 
@@ -118,7 +119,7 @@ class Tracker {
   std::span<const Track> update(std::span<const Detection> detections);
   /// The same with the frame's time and the ego's motion (see FrameContext). Also std::invalid_argument,
   /// before changing any state, for a non-finite timestamp or one not after the previous frame's (with
-  /// time_aware), and an ego motion that is not a finite rigid transform.
+  /// time_aware), and an ego motion that is not a finite rigid transform to kRigidTolerance.
   std::span<const Track> update(std::span<const Detection> detections, const FrameContext& context);
 
   /// Forgets every track and the frame count; IDs restart at first_id (checked as in the constructor).

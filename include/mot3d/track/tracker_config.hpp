@@ -58,6 +58,10 @@ enum class MotionModel {
   return m == AffinityMetric::kDist3d || m == AffinityMetric::kDistBev || m == AffinityMetric::kMahalanobis;
 }
 
+/// The range TrackerConfig::frame_period must lie in, seconds: a microsecond to a day.
+inline constexpr double kMinFramePeriod = 1e-6;
+inline constexpr double kMaxFramePeriod = 86400.0;
+
 /// Settings of one tracker (one object class). Defaults are AB3DMOT's 2020 release for KITTI.
 struct TrackerConfig {
   AffinityMetric metric = AffinityMetric::kIou3d;
@@ -117,7 +121,8 @@ struct TrackerConfig {
 
 /// Throws std::invalid_argument naming the field when `config` is unusable: a non-finite threshold,
 /// an IoU threshold outside (0, 1], a GIoU threshold outside (-1, 1], a non-positive distance threshold,
-/// min_hits < 1, max_age < 1, a non-positive or non-finite variance or frame_period, a NaN score setting,
+/// min_hits < 1, max_age < 1, a non-positive or non-finite variance, a frame_period outside
+/// [kMinFramePeriod, kMaxFramePeriod], a NaN score setting,
 /// an nms_threshold outside (0, 1], or a negative or non-finite score_decay. After validate() succeeds a
 /// Tracker built from the config cannot fail on configuration.
 void validate(const TrackerConfig& config);
