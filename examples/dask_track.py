@@ -32,7 +32,7 @@ def track_one(name, dets_dirs, preset, classes):
     """Tracks one sequence; returns (name, result text, IDs it used)."""
     with tempfile.TemporaryDirectory() as tmp:
         seqmap = pathlib.Path(tmp) / "seqmap.txt"
-        seqmap.write_text(f"{name} empty 000000 099999999\n")
+        seqmap.write_text(f"{name} empty 000000 001000000\n")  # every frame mot3d reads (0..999,999)
         summary = mot3d.track_sequences(dets_dirs, pathlib.Path(tmp) / "out", preset=preset, classes=classes,
                                         seqmap=seqmap)
         text = (pathlib.Path(tmp) / "out" / "data" / f"{name}.txt").read_text()

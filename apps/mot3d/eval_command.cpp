@@ -63,9 +63,11 @@ void refuse_outputs_over_inputs(const EvalArgs& a) {
   if (!a.dataroot.empty()) {
     for (auto& t : io::nuscenes_table_paths(a.dataroot, a.version)) inputs.push_back(std::move(t));
   }
-  const std::pair<const char*, const std::string*> outputs[] = {
-      {"--json", &a.json},     {"--curves", &a.curves},   {"--plots", &a.plots},
-      {"--report", &a.report}, {"--ab3dmot-report", &a.ab3dmot_text}};
+  const std::pair<const char*, const std::string*> outputs[] = {{"--json", &a.json},
+                                                                {"--curves", &a.curves},
+                                                                {"--plots", &a.plots},
+                                                                {"--report", &a.report},
+                                                                {"--ab3dmot-report", &a.ab3dmot_text}};
   for (const auto& [name, path] : outputs) {
     if (!path->empty()) io::refuse_overwriting_inputs(name, *path, inputs);
   }

@@ -42,7 +42,8 @@ int run_render_command(const RenderArgs& a) {
     // These choose how the evaluation's errors are marked, which needs the ground truth.
     for (const char* option : {"--mode", "--threshold", "--compat", "--score-threshold", "--no-errors"}) {
       if (a.command->count(option) > 0) {
-        throw std::invalid_argument(fmt::format("{} sets how errors are marked against the ground truth: give --gt", option));
+        throw std::invalid_argument(
+            fmt::format("{} sets how errors are marked against the ground truth: give --gt", option));
       }
     }
   }

@@ -69,7 +69,8 @@ int run_nuscenes_track(const TrackArgs& a) {
   if (a.detections.size() != 1) {
     throw std::invalid_argument("--format nuscenes takes one detection submission (results_nusc.json)");
   }
-  if (!a.seqmap.empty()) throw std::invalid_argument("--seqmap is for --format kitti (--split chooses nuScenes scenes)");
+  if (!a.seqmap.empty())
+    throw std::invalid_argument("--seqmap is for --format kitti (--split chooses nuScenes scenes)");
   NuscenesTrackRequest r;
   r.dataroot = a.dataroot;
   r.version = a.version;

@@ -59,6 +59,29 @@ py::array_t<T> new_array(std::initializer_list<py::ssize_t> shape) {
   return py::reinterpret_steal<py::array_t<T>>(a);
 }
 
+/// The Python type's name, for messages.
+std::string type_name(const py::handle& v) { return py::str(py::type::of(v).attr("__name__")).cast<std::string>(); }
+
+/// An int argument that is an int (not a bool, which Python counts as one, nor a float); nullopt for None.
+std::optional<int> strict_int(const py::object& v, const char* name) {
+  if (v.is_none()) return std::nullopt;
+  if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v)) {
+    throw py::type_error(fmt::format("{} must be an int, got {}", name, type_name(v)));
+  }
+  const auto x = v.cast<long long>();
+  if (x < INT32_MIN || x > INT32_MAX) throw py::value_error(fmt::format("{} is out of range: {}", name, x));
+  return static_cast<int>(x);
+}
+
+/// A real-number argument that is an int or a float (not a bool); nullopt for None.
+std::optional<double> strict_real(const py::object& v, const char* name) {
+  if (v.is_none()) return std::nullopt;
+  if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v))) {
+    throw py::type_error(fmt::format("{} must be a number, got {}", name, type_name(v)));
+  }
+  return v.cast<double>();
+}
+
 /// The Python Tracker. Thread-safe: every method takes the tracker's lock, and waits for it with the GIL
 /// released, so one thread's update() (which releases the GIL while the C++ tracker runs) and another
 /// thread's call on the same tracker take turns instead of racing or deadlocking. Calls on one tracker
@@ -426,7 +449,8 @@ TrackerConfig make_config(const std::optional<std::string>& preset,
     const ClassConfig* cc = p->find(*category);
     if (cc == nullptr) {
       std::string known;
-      for (const ClassConfig& k : p->classes) known += fmt::format("{}{}", known.empty() ? "" : ", ", k.object_class.name);
+      for (const ClassConfig& k : p->classes)
+        known += fmt::format("{}{}", known.empty() ? "" : ", ", k.object_class.name);
       throw py::value_error(fmt::format("preset \"{}\" has no category \"{}\" (it has: {})", name, *category, known));
     }
     c = cc->config;
@@ -528,29 +552,6 @@ py::dict config_dict(const TrackerConfig& c) {
 }
 
 /// first_id as an int64 in 1..kMaxTrackId; ValueError otherwise (a Python int may be any size).
-/// The Python type's name, for messages.
-std::string type_name(const py::handle& v) { return py::str(py::type::of(v).attr("__name__")).cast<std::string>(); }
-
-/// An int argument that is an int (not a bool, which Python counts as one, nor a float); nullopt for None.
-std::optional<int> strict_int(const py::object& v, const char* name) {
-  if (v.is_none()) return std::nullopt;
-  if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v)) {
-    throw py::type_error(fmt::format("{} must be an int, got {}", name, type_name(v)));
-  }
-  const auto x = v.cast<long long>();
-  if (x < INT32_MIN || x > INT32_MAX) throw py::value_error(fmt::format("{} is out of range: {}", name, x));
-  return static_cast<int>(x);
-}
-
-/// A real-number argument that is an int or a float (not a bool); nullopt for None.
-std::optional<double> strict_real(const py::object& v, const char* name) {
-  if (v.is_none()) return std::nullopt;
-  if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v))) {
-    throw py::type_error(fmt::format("{} must be a number, got {}", name, type_name(v)));
-  }
-  return v.cast<double>();
-}
-
 std::int64_t checked_first_id(const py::int_& first_id) {
   const py::int_ lo(1), hi(kMaxTrackId);
   if (first_id < lo || first_id > hi) {

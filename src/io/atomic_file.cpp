@@ -89,9 +89,10 @@ void refuse_overwriting_inputs(std::string_view what,
           fmt::format("{} {} is one of this run's inputs: refusing to write over it", what, output.string()));
     }
     if (clears_folder && is_within(input, output)) {
-      throw std::invalid_argument(fmt::format("{} {} holds the input {}, and its old contents are removed before "
-                                              "writing: refusing to write there",
-                                              what, output.string(), input.string()));
+      throw std::invalid_argument(
+          fmt::format("{} {} holds the input {}, and its old contents are removed before "
+                      "writing: refusing to write there",
+                      what, output.string(), input.string()));
     }
   }
 }

@@ -72,7 +72,8 @@ void check_unique_keys(JsonFile& file, simdjson::ondemand::object& object, const
   std::size_t n = 0;
   for (auto field : object) {
     std::string_view key;
-    if (field.unescaped_key().get(key) != simdjson::SUCCESS) file.fail(fmt::format("{}: a key is not a string", where.str()));
+    if (field.unescaped_key().get(key) != simdjson::SUCCESS)
+      file.fail(fmt::format("{}: a key is not a string", where.str()));
     const auto same = [&](std::string_view k) { return k == key; };
     if (std::any_of(small.begin(), small.begin() + static_cast<std::ptrdiff_t>(std::min(n, small.size())), same) ||
         std::any_of(more.begin(), more.end(), same)) {

@@ -144,10 +144,11 @@ NuscenesDataset read_tables(const TableSource& tables, std::string_view version)
 
 }  // namespace
 
-std::vector<std::filesystem::path> nuscenes_table_paths(const std::filesystem::path& dataroot, std::string_view version) {
+std::vector<std::filesystem::path> nuscenes_table_paths(const std::filesystem::path& dataroot,
+                                                        std::string_view version) {
   std::vector<std::filesystem::path> out;
-  for (const char* table : {"category", "attribute", "sensor", "calibrated_sensor", "instance", "ego_pose", "sample_data",
-                            "sample", "scene", "sample_annotation"}) {
+  for (const char* table : {"category", "attribute", "sensor", "calibrated_sensor", "instance", "ego_pose",
+                            "sample_data", "sample", "scene", "sample_annotation"}) {
     out.push_back(dataroot / std::string(version) / fmt::format("{}.json", table));
   }
   return out;

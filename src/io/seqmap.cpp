@@ -21,7 +21,8 @@ std::vector<SeqmapEntry> parse_seqmap(std::string_view text, const std::string& 
     const long long last = scan.integer(3, "last frame + 1");
     if (first < 0 || last <= first) scan.fail(fmt::format("frame range {}..{} is empty or negative", first, last), 2);
     if (last > kMaxFrame + 1LL) {
-      scan.fail(fmt::format("frame range {}..{} goes past frame {}, the largest mot3d reads", first, last, kMaxFrame), 3);
+      scan.fail(fmt::format("frame range {}..{} goes past frame {}, the largest mot3d reads", first, last, kMaxFrame),
+                3);
     }
     if (!seen.insert(e.name).second) scan.fail(fmt::format("sequence {} is listed twice", e.name), 0);
     e.first_frame = static_cast<int>(first);

@@ -90,8 +90,8 @@ std::vector<std::string> setting_warnings(const std::vector<SequenceDetections>&
                                           const std::vector<ClassConfig>& classes,
                                           const Preset& preset) {
   std::vector<std::string> out;
-  const std::string scale = preset.score_scale.empty() ? std::string()
-                                                       : fmt::format(" ({} assumes {})", preset.name, preset.score_scale);
+  const std::string scale =
+      preset.score_scale.empty() ? std::string() : fmt::format(" ({} assumes {})", preset.name, preset.score_scale);
   bool timestamps = false;
   for (const SequenceDetections& s : sequences) timestamps = timestamps || !s.timestamps.empty();
   for (const ClassConfig& c : classes) {
@@ -117,18 +117,19 @@ std::vector<std::string> setting_warnings(const std::vector<SequenceDetections>&
     }
     if (n > 0 && std::isfinite(k.two_stage_score) && (below_stage == n || below_stage == 0)) {
       out.push_back(fmt::format(
-          "{}: two_stage_score {} puts every one of its {} detections (scores {:.3g}..{:.3g}) in the {} stage{}{}", name,
-          k.two_stage_score, n, lo, hi, below_stage == n ? "second" : "first",
+          "{}: two_stage_score {} puts every one of its {} detections (scores {:.3g}..{:.3g}) in the {} stage{}{}",
+          name, k.two_stage_score, n, lo, hi, below_stage == n ? "second" : "first",
           below_stage == n ? ", which starts no track: no track will be reported" : "", scale));
     }
     if (k.time_aware && !timestamps) {
-      out.push_back(fmt::format("{}: time_aware has no timestamps to use (these files carry none): every frame is "
-                                "one step of the motion model",
-                                name));
+      out.push_back(
+          fmt::format("{}: time_aware has no timestamps to use (these files carry none): every frame is "
+                      "one step of the motion model",
+                      name));
     }
     if (k.detection_velocity && n > 0 && with_velocity == 0) {
-      out.push_back(fmt::format("{}: detection_velocity has no velocity to fuse: none of its {} detections has one",
-                                name, n));
+      out.push_back(
+          fmt::format("{}: detection_velocity has no velocity to fuse: none of its {} detections has one", name, n));
     }
   }
   return out;

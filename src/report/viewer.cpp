@@ -28,7 +28,8 @@ ViewerBox box_of(const io::KittiObject& o) {
 
 /// The template with each placeholder replaced where the template has it, in one pass: what a value holds
 /// (a title or a path with "@DATA@" in it) is never taken for a placeholder.
-std::string fill_template(std::string_view page, std::span<const std::pair<std::string_view, std::string_view>> values) {
+std::string fill_template(std::string_view page,
+                          std::span<const std::pair<std::string_view, std::string_view>> values) {
   std::string out;
   out.reserve(page.size() + 4096);
   std::size_t i = 0;

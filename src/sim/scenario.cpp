@@ -343,7 +343,8 @@ void check(const ScenarioOptions& o) {
   count(o.sequences, "sequences");
   count(o.frames, "frames");
   if (o.frames > io::kMaxFrame + 1) {
-    throw std::invalid_argument(fmt::format("frames must be at most {} (the readers' limit), got {}", io::kMaxFrame + 1, o.frames));
+    throw std::invalid_argument(
+        fmt::format("frames must be at most {} (the readers' limit), got {}", io::kMaxFrame + 1, o.frames));
   }
   count(o.cars, "cars");
   count(o.pedestrians, "pedestrians");

@@ -93,8 +93,8 @@ TEST(CliReview, FarFrameNumbersAreRefusedWithFileAndLine) {
   EXPECT_NE(r.out.find("more than the 100000 frames a sequence render draws"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir / "r/0000/bev/000000.png")) << "nothing drawn";
   write_text(dir / "seqmap.txt", "0000 empty 000000 100000001\n");
-  r = run_command(kCli + " eval --gt " + (dir / "gt").string() + " --results " + (dir / "res").string() +
-                  " --seqmap " + (dir / "seqmap.txt").string());
+  r = run_command(kCli + " eval --gt " + (dir / "gt").string() + " --results " + (dir / "res").string() + " --seqmap " +
+                  (dir / "seqmap.txt").string());
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("seqmap.txt:1:"), std::string::npos) << r.out;
 }
@@ -222,8 +222,8 @@ TEST(CliReview, PoseFilesWithFewDecimalsTrack) {
   std::string poses, dets;
   for (int f = 0; f < 20; ++f) {
     // A rotation about y rounded to 5 decimals: orthonormal to about 1e-5.
-    poses += fmt::format("{} {:.5f} 0 {:.5f} 0 0 1 0 0 {:.5f} 0 {:.5f} {:.5f}\n", f, f % 2 ? c : 1.0,
-                         f % 2 ? s : 0.0, f % 2 ? -s : 0.0, f % 2 ? c : 1.0, 0.5 * f);
+    poses += fmt::format("{} {:.5f} 0 {:.5f} 0 0 1 0 0 {:.5f} 0 {:.5f} {:.5f}\n", f, f % 2 ? c : 1.0, f % 2 ? s : 0.0,
+                         f % 2 ? -s : 0.0, f % 2 ? c : 1.0, 0.5 * f);
     dets += fmt::format("{},2,100,100,200,200,0.9,1.5,1.8,4.0,0,1.6,10,0.1,0.1\n", f);
   }
   write_text(dir / "poses/0000.txt", poses);
@@ -244,16 +244,16 @@ TEST(CliReview, ScoreRulesThatPutEveryDetectionOnOneSideAreWarnedAbout) {
   std::string dets;
   for (int f = 0; f < 10; ++f) dets += fmt::format("{},2,100,100,200,200,0.9,1.5,1.8,4.0,0,1.6,10,0.1,0.1\n", f);
   write_text(dir / "dets/0000.txt", dets);
-  const auto r = run_command(kCli + " track " + (dir / "dets").string() + " --preset kitti-mot3d --classes Car -q --out " +
-                             (dir / "out").string());
+  const auto r = run_command(kCli + " track " + (dir / "dets").string() +
+                             " --preset kitti-mot3d --classes Car -q --out " + (dir / "out").string());
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("warning: Car: two_stage_score 2 puts every one of its 10 detections"), std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("PointRCNN's scores"), std::string::npos) << r.out;
   const auto p = run_command(kCli + " presets");
   EXPECT_NE(p.out.find("scores: PointRCNN's scores"), std::string::npos) << p.out;
-  const auto quiet = run_command(kCli + " track " + (dir / "dets").string() + " --classes Car -q --out " +
-                                 (dir / "out2").string());
+  const auto quiet =
+      run_command(kCli + " track " + (dir / "dets").string() + " --classes Car -q --out " + (dir / "out2").string());
   EXPECT_EQ(quiet.out, "") << "kitti-2020 has no score rule";
 }
 
@@ -267,8 +267,8 @@ TEST(CliReview, TuneRefusesAHugeGridAtOnce) {
   for (int i = 0; i < 1000; ++i) values += fmt::format("{}{}", i ? "," : "", 1 + i % 5);
   const std::string base = kCli + " tune " + (dir / "d").string() + " --gt " + (dir / "g").string() + " --seqmap " +
                            (dir / "seqmap.txt").string() + " --out " + (dir / "t.yaml").string();
-  const auto r = run_command(base + " --search grid -p min_hits=" + values + " -p max_age=" + values +
-                             " -p threshold=" + values);
+  const auto r =
+      run_command(base + " --search grid -p min_hits=" + values + " -p max_age=" + values + " -p threshold=" + values);
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("more than the 10000 a grid search takes a class"), std::string::npos) << r.out;
   // Options that the search would ignore (item 15).
@@ -287,10 +287,10 @@ TEST(CliReview, TuneWritesThePresetsDatasetAndFoldsBySeqmapOrder) {
                 .status,
             0);
   write_text(dir / "seqmap.txt", "0002 empty 000000 000020\n0000 empty 000000 000020\n0001 empty 000000 000020\n");
-  const auto r = run_command(kCli + " tune " + (dir / "sim/detection").string() + " --gt " +
-                             (dir / "sim/label_02").string() + " --seqmap " + (dir / "seqmap.txt").string() +
-                             " --preset nuscenes-2022 --classes Car -p min_hits=1,2 --folds 2 --out " +
-                             (dir / "t.yaml").string());
+  const auto r =
+      run_command(kCli + " tune " + (dir / "sim/detection").string() + " --gt " + (dir / "sim/label_02").string() +
+                  " --seqmap " + (dir / "seqmap.txt").string() +
+                  " --preset nuscenes-2022 --classes Car -p min_hits=1,2 --folds 2 --out " + (dir / "t.yaml").string());
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(read_text(dir / "t.yaml").find("dataset: nuscenes"), std::string::npos);
   EXPECT_NE(r.out.find("Car fold 1 (tuned on 2 sequences)"), std::string::npos) << r.out;
@@ -319,8 +319,8 @@ TEST(CliReview, OptionsThatWouldBeIgnoredAreRefused) {
   const auto r = run_command(render + " --calib " + (dir / "calib").string() + " --images " + (dir / "img").string());
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("missing calibration file"), std::string::npos) << r.out;
-  const auto t = run_command(kCli + " track " + (dir / "dets").string() + " --out " + (dir / "o").string() +
-                             " --split val");
+  const auto t =
+      run_command(kCli + " track " + (dir / "dets").string() + " --out " + (dir / "o").string() + " --split val");
   EXPECT_EQ(t.status, 2) << t.out;
 }
 
@@ -344,6 +344,28 @@ TEST(CliReview, TiledScenesWithATurningEgoAgreeWithTheirPoses) {
   ASSERT_EQ(e.status, 0) << e.out;
   const double samota = nlohmann::json::parse(read_text(dir / "e.json"))["classes"]["car"]["sAMOTA"].get<double>();
   EXPECT_GT(samota, 0.6) << "with the tiles shifted in sensor axes the poses moved every far tile: sAMOTA fell to 0.3";
+}
+
+// Item 16: a split without annotations (the test split) is refused, as the devkit refuses it, instead of
+// printing n/a everywhere with exit 0; item 15: --format nuscenes --classes scores only those classes.
+TEST(CliReview, NuscenesEvaluationRefusesASplitWithoutAnnotationsAndHonoursClasses) {
+  MOT3D_REQUIRE_DATA(data);
+  TempDir dir;
+  const fs::path synth = data / "reference/nuscenes_devkit_synth";
+  fs::create_directories(dir / "root");
+  fs::copy(synth / "v1.0-trainval", dir / "root/v1.0-trainval");
+  const std::string base = kCli + " eval --format nuscenes --dataroot " + (dir / "root").string() + " --results " +
+                           (synth / "results_trk.json").string();
+  const auto some = run_command(base + " --classes car,pedestrian");
+  ASSERT_EQ(some.status, 0) << some.out;
+  EXPECT_NE(some.out.find("\ncar "), std::string::npos) << some.out;
+  EXPECT_EQ(some.out.find("\nbus "), std::string::npos) << "only the classes asked for: " << some.out;
+  EXPECT_EQ(run_command(base + " --classes bogus,car").status, 2);
+  EXPECT_EQ(run_command(base + " --classes car,car").status, 2);
+  write_text(dir / "root/v1.0-trainval/sample_annotation.json", "[]");
+  const auto none = run_command(base);
+  EXPECT_EQ(none.status, 2) << none.out;
+  EXPECT_NE(none.out.find("hold no annotation"), std::string::npos) << none.out;
 }
 
 }  // namespace

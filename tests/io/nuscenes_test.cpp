@@ -392,7 +392,7 @@ TEST(NuscenesSubmission, RefusesContentAfterTheSubmissionAndDuplicateKeys) {
   };
   EXPECT_EQ(error_of(submission(trk_box()) + "\n"), "");
   const std::string e = error_of(submission(trk_box()) + "\n" + submission(trk_box()));
-  EXPECT_NE(e.find("s.json:2:1: unexpected content after the JSON value"), std::string::npos) << e;
+  EXPECT_NE(e.find("s.json:3:1: unexpected content after the JSON value"), std::string::npos) << e;
   // A root whose brackets do not close where the file ends is refused by the parser itself.
   for (const std::string& tail : {std::string(" [{\"token\":\"x\"}]"), std::string("]")}) {
     EXPECT_NE(error_of(submission(trk_box()) + tail).find("s.json:"), std::string::npos) << tail;

@@ -141,7 +141,8 @@ TEST(Poses, FewDecimalsAreReadAsExactRotationsAndTracked) {
   const std::string text = fmt::format("0 1 0 0 0 0 1 0 0 0 0 1 0\n1 {} 0 {} 1 0 1 0 0 {} 0 {} 2\n", c, s, -s, c);
   const std::vector<RigidTransform> poses = io::parse_poses(text, "p.txt");
   ASSERT_EQ(poses.size(), 2u);
-  EXPECT_FALSE(is_rigid(RigidTransform{(Eigen::Matrix3d() << c, 0, s, 0, 1, 0, -s, 0, c).finished(), Eigen::Vector3d::Zero()}, 1e-6))
+  EXPECT_FALSE(is_rigid(
+      RigidTransform{(Eigen::Matrix3d() << c, 0, s, 0, 1, 0, -s, 0, c).finished(), Eigen::Vector3d::Zero()}, 1e-6))
       << "the file's own rotation is off by more than the old per-frame check allowed";
   EXPECT_TRUE(is_rigid(poses[1], 1e-12));
   EXPECT_NEAR(poses[1].rotation(0, 0), c, 1e-5);
@@ -150,7 +151,8 @@ TEST(Poses, FewDecimalsAreReadAsExactRotationsAndTracked) {
   // one off by 1e-2 is refused.
   Tracker t{TrackerConfig{}};
   FrameContext context;
-  context.ego_motion = RigidTransform{(Eigen::Matrix3d() << c, 0, s, 0, 1, 0, -s, 0, c).finished(), Eigen::Vector3d(1, 0, 2)};
+  context.ego_motion =
+      RigidTransform{(Eigen::Matrix3d() << c, 0, s, 0, 1, 0, -s, 0, c).finished(), Eigen::Vector3d(1, 0, 2)};
   Detection d;
   d.box = Box3D{0, 1.6, 10, 0, 4, 1.8, 1.5};
   EXPECT_NO_THROW((void)t.update(std::span<const Detection>(&d, 1), {}));

@@ -47,7 +47,7 @@ TEST(Tune, TheBestConfigScoresWhatTrackThenEvalGiveAndItsYamlIsAConfig) {
   const TuneResult result = run_tuning(r);
   ASSERT_EQ(result.classes.size(), 1u);
   EXPECT_EQ(result.evaluations, 6);  // the base (min_hits 3, threshold 0.01) is one of the grid's six
-  EXPECT_EQ(lines, 7);  // each evaluation, and the grid's estimated time before it starts
+  EXPECT_EQ(lines, 7);               // each evaluation, and the grid's estimated time before it starts
   // The YAML, read back as a config, tracks to the same figures through the CLI's own path.
   const auto yaml = dir / "best.yaml";
   { std::ofstream(yaml) << result.yaml("test"); }

@@ -128,7 +128,10 @@ TEST(KittiCalib, ReadsP2AndR0AndRefusesBrokenFiles) {
   EXPECT_EQ(error(p), "c.txt: no R0_rect (the rectifying rotation)");
   EXPECT_EQ(error("P2: 1 2 3\n" + r), "c.txt:1:1: P2 needs 12 numbers (3 x 4, row by row), got 3");
   EXPECT_EQ(error(p + p + r), "c.txt:2:1: P2 is given twice");
-  EXPECT_EQ(error(p + "R0_rect 1 0 0\n"), "c.txt:2:1: expected \"KEY: numbers\" (a key ending in a colon)");
+  // A key without a colon is the KITTI devkit's spelling (R_rect): read, and held to its count.
+  EXPECT_EQ(error(p + "R0_rect 1 0 0\n"), "c.txt:2:1: R0_rect needs 9 numbers (3 x 3, row by row), got 3");
+  EXPECT_EQ(error(p + "1 0 0\n"),
+            "c.txt:2:1: expected \"KEY: numbers\" (a key such as P2: or R_rect, then its numbers)");
   EXPECT_EQ(error(p + "R0_rect: 1 0 nan 0 1 0 0 0 1\n"), "c.txt:2:14: R0_rect must be finite, got \"nan\"");
   EXPECT_EQ(error("P2: 1 0 0 0 0 1 0 0 0 0 0 1\n" + r),
             "c.txt:1:21: P2's last row gives no depth (its first three numbers are 0)");

@@ -85,7 +85,6 @@ struct NuscenesDataset {
 [[nodiscard]] std::vector<std::filesystem::path> nuscenes_table_paths(const std::filesystem::path& dataroot,
                                                                       std::string_view version);
 
-
 /// Reads `dataroot/version/{scene,sample,sample_data,ego_pose,calibrated_sensor,sensor,sample_annotation,
 /// instance,category,attribute}.json`. ParseError naming the file (and its line and column where one
 /// applies) for a missing table, malformed JSON, a missing or mistyped field, a token that points nowhere,

@@ -62,7 +62,7 @@ struct TrackSummary {
   std::string preset;                ///< the preset's name (the config's path for a config)
   std::vector<ClassConfig> classes;  ///< the classes tracked, in order
   int threads = 1;
-  double total_seconds = 0.0;  ///< read, track and write, wall time
+  double total_seconds = 0.0;         ///< read, track and write, wall time
   std::vector<std::string> warnings;  ///< setting_warnings of the run
 
   [[nodiscard]] double fps() const noexcept;     ///< frames tracked per second of tracking alone
