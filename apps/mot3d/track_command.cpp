@@ -160,17 +160,7 @@ Action add_track_command(CLI::App& app) {
                   "sparse (default): candidate pairs from a BEV grid; dense: every detection against every track "
                   "(AB3DMOT's way, for comparison). Both give the same tracks")
       ->check(CLI::IsMember({"sparse", "dense"}));
-  auto* poses = cmd->add_option("--poses", args->poses,
-                                "Ego poses for ego-motion compensation: a folder of <seq>.txt, one line a frame, "
-                                "`frame` then the 3x4 world_from_camera matrix row by row (README: Ego motion)")
-                    ->check(CLI::ExistingDirectory);
-  auto* oxts = cmd->add_option("--oxts", args->oxts, "Ego poses from KITTI oxts files (<seq>.txt); needs --calib")
-                   ->check(CLI::ExistingDirectory)
-                   ->excludes(poses);
-  cmd->add_option("--calib", args->calib, "KITTI calibration folder (<seq>.txt) for --oxts")
-      ->check(CLI::ExistingDirectory)
-      ->needs(oxts);
-  oxts->needs("--calib");
+  add_pose_options(*cmd, args->poses, args->oxts, args->calib);
   cmd->add_option("--json", args->json, "Write the run summary as JSON to this file");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing on success");
   return [args, preset] {

@@ -130,15 +130,7 @@ Action add_tune_command(CLI::App& app) {
   cmd->add_option("--compat", a->compat, "Evaluate as ab3dmot-2020 does (see mot3d eval)")
       ->check(CLI::IsMember({"ab3dmot-2020"}));
   cmd->add_option("--out,-o", a->out, "The best config, as YAML for mot3d track --config")->required();
-  auto* poses = cmd->add_option("--poses", a->poses, "Ego poses, a folder of <seq>.txt (as mot3d track --poses)")
-                    ->check(CLI::ExistingDirectory);
-  auto* oxts = cmd->add_option("--oxts", a->oxts, "Ego poses from KITTI oxts files (<seq>.txt); needs --calib")
-                   ->check(CLI::ExistingDirectory)
-                   ->excludes(poses);
-  cmd->add_option("--calib", a->calib, "KITTI calibration folder (<seq>.txt) for --oxts")
-      ->check(CLI::ExistingDirectory)
-      ->needs(oxts);
-  oxts->needs("--calib");
+  add_pose_options(*cmd, a->poses, a->oxts, a->calib);
   cmd->add_flag("--quiet,-q", a->quiet, "Print nothing on success");
   return [a] { return run_tune(*a); };
 }
