@@ -5,8 +5,6 @@
 
 #include "commands.hpp"
 
-#include "mot3d/io/atomic_file.hpp"
-#include "mot3d/io/nuscenes.hpp"
 #include "mot3d/pipeline/eval_run.hpp"
 #include "mot3d/pipeline/nuscenes_eval.hpp"
 #include "mot3d/report/eval_report.hpp"
@@ -53,32 +51,6 @@ EvalRequest request_of(const EvalArgs& a) {
   return r;
 }
 
-/// Refuses an output (--json, --curves, --plots, --report, --ab3dmot-report, --out) that is one of the inputs.
-void refuse_outputs_over_inputs(const EvalArgs& a) {
-  std::vector<std::filesystem::path> inputs;
-  for (const std::string* p : {&a.gt, &a.results, &a.seqmap, &a.detections, &a.dataroot}) {
-    if (!p->empty()) inputs.emplace_back(*p);
-  }
-  if (!a.results.empty()) inputs.push_back(std::filesystem::path(a.results) / "data");
-  if (!a.dataroot.empty()) {
-    for (auto& t : io::nuscenes_table_paths(a.dataroot, a.version)) inputs.push_back(std::move(t));
-  }
-  const std::pair<const char*, const std::string*> outputs[] = {{"--json", &a.json},
-                                                                {"--curves", &a.curves},
-                                                                {"--plots", &a.plots},
-                                                                {"--report", &a.report},
-                                                                {"--ab3dmot-report", &a.ab3dmot_text}};
-  for (const auto& [name, path] : outputs) {
-    if (!path->empty()) io::refuse_overwriting_inputs(name, *path, inputs);
-  }
-  if (!a.out.empty()) {
-    io::refuse_overwriting_inputs("--out", a.out, inputs);
-    for (const char* file : {"metrics_summary.json", "metrics_details.json", "metrics_hota_idf1.json"}) {
-      io::refuse_overwriting_inputs("--out", std::filesystem::path(a.out) / file, inputs);
-    }
-  }
-}
-
 int run_nuscenes_eval(const EvalArgs& a) {
   if (a.dataroot.empty()) throw std::invalid_argument("--format nuscenes needs --dataroot");
   if (!a.gt.empty()) throw std::invalid_argument("--format nuscenes reads the ground truth from --dataroot, not --gt");
@@ -108,7 +80,6 @@ int run_nuscenes_eval(const EvalArgs& a) {
 }
 
 int run_eval(const EvalArgs& a) {
-  refuse_outputs_over_inputs(a);
   if (a.format == "nuscenes") return run_nuscenes_eval(a);
   if (a.gt.empty()) throw std::invalid_argument("--gt is required (KITTI tracking labels)");
   for (const char* unused : {"--dataroot", "--out", "--version", "--split"}) {

@@ -481,8 +481,7 @@ TrackerConfig make_config(const std::optional<std::string>& preset,
                                                        : nullptr;
       if (f == nullptr) throw py::value_error(fmt::format("unknown noise field \"{}\"", key));
       if (!py::isinstance<py::float_>(v) && !(py::isinstance<py::int_>(v) && !py::isinstance<py::bool_>(v))) {
-        throw py::value_error(fmt::format("noise[\"{}\"] must be a number, got {}", key,
-                                          std::string(py::str(py::type::of(v).attr("__name__")))));
+        throw py::value_error(fmt::format("noise[\"{}\"] must be a number, got {}", key, type_name(v)));
       }
       *f = v.cast<double>();
     }
@@ -504,8 +503,7 @@ TrackerConfig make_config(const std::optional<std::string>& preset,
     } else if (py::isinstance<py::str>(v)) {
       text = v.cast<std::string>();
     } else {
-      throw py::value_error(
-          fmt::format("{} must be {}, got {}", key, f->type, std::string(py::str(py::type::of(v).attr("__name__")))));
+      throw py::value_error(fmt::format("{} must be {}, got {}", key, f->type, type_name(v)));
     }
     if (const std::string e = set_config_field(c, key, text); !e.empty()) throw py::value_error(e);
   }

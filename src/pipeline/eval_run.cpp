@@ -41,9 +41,27 @@ void refuse_for_nuscenes(bool given, const char* option) {
   }
 }
 
+/// No output (json, curves, plots, report, ab3dmot_report) may be one of the inputs.
+void refuse_outputs_over_inputs(const EvalRequest& r) {
+  std::vector<std::filesystem::path> inputs{r.gt_dir, r.results_dir, r.results_dir / "data"};
+  for (const auto& p : {r.seqmap, r.detections}) {
+    if (p) inputs.push_back(*p);
+  }
+  const std::pair<const char*, const std::optional<std::filesystem::path>*> outputs[] = {
+      {"--json", &r.json},
+      {"--curves", &r.curves},
+      {"--plots", &r.plots},
+      {"--report", &r.report},
+      {"--ab3dmot-report", &r.ab3dmot_report}};
+  for (const auto& [name, path] : outputs) {
+    if (*path) io::refuse_overwriting_inputs(name, **path, inputs);
+  }
+}
+
 }  // namespace
 
 EvalPlan plan_evaluation(const EvalRequest& r) {
+  refuse_outputs_over_inputs(r);
   EvalPlan plan;
   plan.protocol = r.protocol;
   plan.classes = checked_classes(r.classes);

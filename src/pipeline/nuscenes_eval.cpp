@@ -12,6 +12,15 @@ namespace mot3d {
 
 NuscenesEvalRun run_nuscenes_evaluation(const NuscenesEvalRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (r.out) {
+    std::vector<std::filesystem::path> inputs = io::nuscenes_table_paths(r.dataroot, r.version);
+    inputs.push_back(r.dataroot);
+    inputs.push_back(r.results);
+    io::refuse_overwriting_inputs("--out", *r.out, inputs);
+    for (const char* file : {"metrics_summary.json", "metrics_details.json", "metrics_hota_idf1.json"}) {
+      io::refuse_overwriting_inputs("--out", *r.out / file, inputs);
+    }
+  }
   const io::NuscenesDataset dataset = io::read_nuscenes_dataset(r.dataroot, r.version);
   const std::vector<const io::NuscenesScene*> scenes = io::scenes_in_split(dataset, r.split);
   std::size_t annotations = 0;

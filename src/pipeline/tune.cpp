@@ -63,8 +63,18 @@ class Search {
 
   TunedClass run() {
     TrackerConfig best = base_.config;
+    const auto t0 = std::chrono::steady_clock::now();
     TuneScore best_score = evaluate({best})[0];
     if (r_.search == TuneSearch::kGrid) {
+      if (r_.progress) {
+        // What the search will cost, from the base configuration's time, before the grid starts.
+        const double each = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::size_t n = 1;
+        for (const TuneParameter& p : r_.parameters) n *= p.values.size();
+        r_.progress(fmt::format("{}: the grid's {} configurations take about {:.0f} s ({:.3f} s each, {} thread{})",
+                                label_, n, each * static_cast<double>(n) / r_.threads, each, r_.threads,
+                                r_.threads == 1 ? "" : "s"));
+      }
       std::vector<TrackerConfig> grid{base_.config};
       for (const TuneParameter& p : r_.parameters) {
         std::vector<TrackerConfig> next;
@@ -292,17 +302,6 @@ TuneResult run_tuning(const TuneRequest& r) {
   result.dataset = preset.dataset->name;
   for (const ClassConfig& cc : classes) {
     const eval::EvalClass cls = eval::eval_class(cc.object_class.name);
-    if (r.search == TuneSearch::kGrid && r.progress) {
-      // What the search will cost, from one configuration's time, before it starts.
-      const auto t = std::chrono::steady_clock::now();
-      (void)score_of(all.truth, track_rows(cc, all), cls, options, r.samota_weight);
-      const double each = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-      std::size_t n = 1;
-      for (const TuneParameter& p : r.parameters) n *= p.values.size();
-      r.progress(fmt::format("{}: the grid's {} configurations take about {:.0f} s ({:.3f} s each, {} thread{}{})",
-                             cc.object_class.name, n, each * static_cast<double>(n) / r.threads, each, r.threads,
-                             r.threads == 1 ? "" : "s", r.folds == 2 ? ", and again for each fold" : ""));
-    }
     Search whole(r, cc, all, cls, options, fmt::format("{} all", cc.object_class.name));
     result.classes.push_back(whole.run());
     result.evaluations += whole.evaluations();

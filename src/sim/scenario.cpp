@@ -294,6 +294,8 @@ class Generator {
     return camera_from_world_.rotation * Eigen::Vector3d(offset, 0.0, 0.0);
   }
 
+  /// `b` moved by `shift`; an axis the shift leaves alone is not touched (adding 0.0 would turn a -0.0 into
+  /// 0.0, and the files of scenes without a turning ego stay the same to the byte).
   static Box3D shifted(Box3D b, const Eigen::Vector3d& shift) noexcept {
     b.x += shift.x();
     if (shift.y() != 0.0) b.y += shift.y();

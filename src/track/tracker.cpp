@@ -1304,11 +1304,12 @@ std::span<const Track> Tracker::update(std::span<const Detection> detections, co
     throw std::invalid_argument(fmt::format("timestamp must be finite, got {}", *context.timestamp));
   }
   if (context.ego_motion) {
-    if (!is_rigid(*context.ego_motion, kRigidTolerance)) {
+    const double error = rigidity_error(*context.ego_motion);
+    if (!(error <= kRigidTolerance)) {
       throw std::invalid_argument(fmt::format(
           "ego_motion must be a finite rigid transform (an orthonormal rotation with det 1, to {})", kRigidTolerance));
     }
-    if (!is_rigid(*context.ego_motion, 1e-12)) {
+    if (error > kExactRigidity) {
       FrameContext exact = context;
       exact.ego_motion = orthonormalized(*context.ego_motion);
       return std::visit([&](auto& core) { return core.update(detections, exact); }, impl_->core);

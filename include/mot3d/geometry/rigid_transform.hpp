@@ -2,7 +2,9 @@
 /// \file
 /// RigidTransform: a rotation and a translation between two sensor frames (the ego's motion between frames).
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -48,24 +50,32 @@ struct RigidTransform {
   return Box3D{p.x(), p.y(), p.z(), rotate_yaw(t.rotation, box.yaw), box.l, box.w, box.h};
 }
 
+/// How far `t` is from rigid: the largest of |R^T R - I| (entrywise) and |det R - 1|; +inf when an entry
+/// is not finite.
+[[nodiscard]] inline double rigidity_error(const RigidTransform& t) {
+  if (!t.rotation.allFinite() || !t.translation.allFinite()) return std::numeric_limits<double>::infinity();
+  const double orth = (t.rotation.transpose() * t.rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  return std::max(orth, std::abs(t.rotation.determinant() - 1.0));
+}
+
 /// False when `t` has a non-finite entry or a rotation that is not orthonormal with determinant 1 (to
 /// `tolerance` on R^T R - I and on det R - 1).
 [[nodiscard]] inline bool is_rigid(const RigidTransform& t, double tolerance = 1e-6) {
-  if (!t.rotation.allFinite() || !t.translation.allFinite()) return false;
-  const double orth = (t.rotation.transpose() * t.rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  return orth <= tolerance && std::abs(t.rotation.determinant() - 1.0) <= tolerance;
+  return rigidity_error(t) <= tolerance;
 }
 
 /// How far from a rotation a pose's 3x3 block may be (on R^T R - I and det R - 1) where poses are read
 /// (pose files, oxts, calibration) and where Tracker::update takes an ego motion: a pose written with 5 or
 /// 6 decimals is off by about 1e-5. What passes is made exactly rigid (orthonormalized) before use.
 inline constexpr double kRigidTolerance = 1e-3;
+/// A rotation this close to orthonormal is kept as it is: rounding, not an error in the data.
+inline constexpr double kExactRigidity = 1e-12;
 
 /// `t` with its rotation replaced by the nearest rotation (the orthogonal polar factor, U V^T of its SVD),
-/// so that inverse() is exact; unchanged when it is orthonormal to 1e-12 already. For a `t` that passes
+/// so that inverse() is exact; unchanged when it is orthonormal to kExactRigidity already. For a `t` that passes
 /// is_rigid(t, kRigidTolerance).
 [[nodiscard]] inline RigidTransform orthonormalized(const RigidTransform& t) {
-  if (is_rigid(t, 1e-12)) return t;
+  if (rigidity_error(t) <= kExactRigidity) return t;
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(t.rotation, Eigen::ComputeFullU | Eigen::ComputeFullV);
   RigidTransform out = t;
   out.rotation = svd.matrixU() * svd.matrixV().transpose();

@@ -49,7 +49,8 @@ struct EvalPlan {
 /// Checks a request before any file is read. Throws std::invalid_argument naming what is wrong: an
 /// unknown or repeated class (case-insensitive), no class, an unknown mode or compat, a threshold that
 /// the mode cannot use (not finite, not positive, above 1 for IoU), or an option the protocol does not
-/// support (nuScenes: mode, compat, per_sequence, curves, plots, report, ab3dmot_report).
+/// support (nuScenes: mode, compat, per_sequence, curves, plots, report, ab3dmot_report, detections), or an
+/// output that is one of the inputs (io::refuse_overwriting_inputs).
 [[nodiscard]] EvalPlan plan_evaluation(const EvalRequest& request);
 
 /// The figures of a run: `kitti` or `nuscenes` is filled, by the protocol.
