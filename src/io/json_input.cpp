@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -70,10 +71,17 @@ void check_unique_keys(JsonFile& file, simdjson::ondemand::object& object, const
   std::array<std::string_view, 24> small{};
   std::vector<std::string_view> more;
   std::size_t n = 0;
-  for (auto field : object) {
-    std::string_view key;
-    if (field.unescaped_key().get(key) != simdjson::SUCCESS)
+  for (auto f : object) {
+    simdjson::ondemand::field field;
+    if (std::move(f).get(field) != simdjson::SUCCESS) file.fail(fmt::format("{}: a key is not a string", where.str()));
+    // The key's bytes as the file has them (no copy): a key with an escape is compared unescaped.
+    const char* raw = field.key().raw();
+    std::size_t len = 0;
+    while (raw[len] != '"' && raw[len] != '\\') ++len;
+    std::string_view key(raw, len);
+    if (raw[len] == '\\' && field.unescaped_key().get(key) != simdjson::SUCCESS) {
       file.fail(fmt::format("{}: a key is not a string", where.str()));
+    }
     const auto same = [&](std::string_view k) { return k == key; };
     if (std::any_of(small.begin(), small.begin() + static_cast<std::ptrdiff_t>(std::min(n, small.size())), same) ||
         std::any_of(more.begin(), more.end(), same)) {

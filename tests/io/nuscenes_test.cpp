@@ -401,6 +401,10 @@ TEST(NuscenesSubmission, RefusesContentAfterTheSubmissionAndDuplicateKeys) {
   twice.replace(twice.find("\"tracking_score\""), 0, R"("translation": [40, 60, 0.8], )");
   EXPECT_NE(error_of(submission(twice)).find("box 0: key 'translation' is given twice"), std::string::npos)
       << error_of(submission(twice));
+  std::string escaped = trk_box();  // the same key spelled with an escape is the same key
+  escaped.replace(escaped.find("\"tracking_score\""), 0, R"("\u0074ranslation": [40, 60, 0.8], )");
+  EXPECT_NE(error_of(submission(escaped)).find("key 'translation' is given twice"), std::string::npos)
+      << error_of(submission(escaped));
   EXPECT_NE(error_of(R"({"meta": {}, "results": {}, "meta": {}})").find("key 'meta' is given twice"),
             std::string::npos);
   EXPECT_NE(error_of(R"({"meta": {}, "results": {}, "results": {}})").find("key 'results' is given twice"),
