@@ -56,6 +56,12 @@ add_library(mot3d
   src/track/tracker_config.cpp
   src/track/config_fields.cpp
   src/track/presets.cpp
+  src/track/prefilter.cpp
+  src/track/motion.cpp
+  src/track/affinity.cpp
+  src/track/far_affinities.cpp
+  src/track/association.cpp
+  src/track/life_cycle.cpp
   src/track/tracker.cpp
   src/io/parse_error.cpp
   src/io/poses.cpp

@@ -1,0 +1,113 @@
+#pragma once
+// The tracker's affinity stage: how alike a detection and a track are, and which pairs can match at all
+// (internal).
+
+#include <array>
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "affinity_bounds.hpp"
+#include "mot3d/geometry/bev_grid.hpp"
+#include "mot3d/geometry/overlap.hpp"
+#include "mot3d/track/tracker.hpp"
+#include "motion.hpp"
+
+namespace mot3d::track_detail {
+
+/// Candidate pairs, one row a detection: row d's track indices cols[begin[d] .. begin[d + 1]) and their
+/// affinities.
+struct CandidateRows {
+  std::vector<int> begin, cols;
+  std::vector<double> values;
+};
+
+/// The affinity matrix of a frame (detections x tracks, higher is better) under TrackerConfig's metric,
+/// entry by entry, and its candidate pairs. prepare() readies a frame; every other call reads the boxes it
+/// was given. A new affinity is a case of affinity() with, for sparse association, its reach in
+/// candidates().
+class Affinities {
+ public:
+  explicit Affinities(const TrackerConfig& config) noexcept;
+
+  /// Whether prepare() needs each track's MeasurementPrediction (the Mahalanobis distance).
+  [[nodiscard]] bool needs_predictions() const noexcept { return metric_ == AffinityMetric::kMahalanobis; }
+
+  /// Readies the frame's detections and predicted tracks (and, when needs_predictions(), the tracks'
+  /// predictions, one a track). The spans must outlive every later call until the next prepare().
+  void prepare(std::span<const Detection> detections,
+               std::span<const Track> tracks,
+               std::span<const MeasurementPrediction> predictions);
+
+  /// The affinity of detection d and track t.
+  [[nodiscard]] double affinity(std::size_t d, std::size_t t) const noexcept;
+  /// The matrix entry (d, t): affinity(d, t), with IoU exactly 0 for pairs whose footprints cannot touch
+  /// (the polygon work skipped).
+  [[nodiscard]] double entry(std::size_t d, std::size_t t) const noexcept {
+    return (is_iou() && !may_overlap_bev(box(0, d), box(1, t))) ? 0.0 : affinity(d, t);
+  }
+  /// The rows 0..rows of the matrix, row-major.
+  void fill_rows(std::size_t rows, std::vector<double>& out) const;
+  /// The block of the given detections and tracks, row-major.
+  void fill_block(std::span<const int> detections, std::span<const int> tracks, std::vector<double>& out) const;
+  /// The candidate pairs of detections 0..rows: every pair that can reach the threshold (for Hungarian on
+  /// IoU every pair of non-zero IoU, for Hungarian on a signed metric every pair in its gate), each tested
+  /// exactly, found from a grid over the track centres.
+  void candidates(std::size_t rows, CandidateRows& out);
+
+  /// The smallest affinity a match may have: the threshold, or minus it for a distance.
+  [[nodiscard]] double min_affinity() const noexcept { return is_distance(metric_) ? -threshold_ : threshold_; }
+  [[nodiscard]] bool is_iou() const noexcept {
+    return metric_ == AffinityMetric::kIou3d || metric_ == AffinityMetric::kIouBev;
+  }
+  [[nodiscard]] bool is_giou() const noexcept {
+    return metric_ == AffinityMetric::kGiou3d || metric_ == AffinityMetric::kGiouBev;
+  }
+  [[nodiscard]] AffinityMetric metric() const noexcept { return metric_; }
+  [[nodiscard]] double threshold() const noexcept { return threshold_; }
+  [[nodiscard]] std::size_t detection_count() const noexcept { return dets_.size(); }
+  [[nodiscard]] std::size_t track_count() const noexcept { return tracks_.size(); }
+  /// The box of detection `index` (side 0) or track `index` (side 1).
+  [[nodiscard]] const Box3D& box(int side, std::size_t index) const noexcept {
+    return side == 0 ? dets_[index].box : tracks_[index].box;
+  }
+
+  // What FarAffinities bounds far pairs with, valid after candidates().
+  /// The largest standard deviation of track t's innovation in the ground plane (Mahalanobis).
+  [[nodiscard]] double sigma(std::size_t t) const noexcept { return sigma_[t]; }
+  [[nodiscard]] std::span<const double> sigmas() const noexcept { return sigma_; }
+  /// The grid over the track centres.
+  [[nodiscard]] const BevGrid& track_grid() const noexcept { return grid_; }
+  /// A grid over detections 0..rows, as fine as track_grid(), built anew on each call.
+  [[nodiscard]] const BevGrid& detection_grid(std::size_t rows) const;
+  /// giou_pair_floor of detection d and track t.
+  [[nodiscard]] double giou_floor(std::size_t d, std::size_t t) const noexcept {
+    return giou_pair_floor(far_terms_[0][d], far_terms_[1][t], metric_ == AffinityMetric::kGiouBev);
+  }
+
+ private:
+  [[nodiscard]] bool uses_corners() const noexcept { return is_iou() || is_giou(); }
+  void prepare_corners();
+  void prepare_box_terms(std::size_t rows);
+  [[nodiscard]] double mahalanobis_sigma(std::size_t t) const noexcept;
+
+  AffinityMetric metric_;
+  double threshold_;
+  bool hungarian_;
+  std::span<const Detection> dets_;
+  std::span<const Track> tracks_;
+  std::span<const MeasurementPrediction> predictions_;
+  // This frame's, reused from frame to frame.
+  std::vector<BevRect> det_rects_, trk_rects_;  // for the overlap metrics
+  std::vector<BevFootprint> det_shapes_, trk_shapes_;
+  std::vector<Eigen::LDLT<Eigen::Matrix<double, 7, 7>>> innovation_;  // Mahalanobis: S of each track, factored
+  std::array<std::vector<BoxTerms>, 2> far_terms_;                    // GIoU: detections, tracks
+  BevGrid grid_;
+  std::vector<double> tx_, tz_, reach_, sigma_;
+  mutable BevGrid det_grid_;
+  mutable std::vector<double> det_x_, det_z_;
+};
+
+}  // namespace mot3d::track_detail

@@ -1,0 +1,182 @@
+#include "association.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+#include "far_affinities.hpp"
+
+namespace mot3d::track_detail {
+
+Associator::Associator(const TrackerConfig& config) noexcept
+    : hungarian_(config.algorithm == MatchAlgorithm::kHungarian),
+      sparse_(config.association == mot3d::Association::kSparse) {}
+
+void Associator::match(Affinities& a, std::size_t first_stage) {
+  const std::size_t nt = a.track_count();
+  det_to_trk_.assign(first_stage, kUnassigned);
+  trk_matched_.assign(nt, 0);
+  if (first_stage > 0 && nt > 0) {
+    if (sparse_) {
+      match_sparse(a, first_stage);
+    } else {
+      match_dense(a, first_stage);
+    }
+  }
+  if (first_stage < a.detection_count()) match_second_stage(a, first_stage);
+  list_births(first_stage);
+}
+
+/// The matching over the view by the configured algorithm, maximising.
+void Associator::assign(const MatrixView& view, std::span<int> picks) {
+  if (hungarian_) {
+    solver_.solve(view, /*maximize=*/true, picks);
+  } else {
+    greedy_assignment(view, /*maximize=*/true, picks, greedy_scratch_);
+  }
+}
+
+void Associator::match_dense(const Affinities& a, std::size_t nd) {
+  a.fill_rows(nd, matrix_);
+  const MatrixView view{matrix_.data(), static_cast<int>(nd), static_cast<int>(a.track_count())};
+  assign(view, det_to_trk_);
+  for (std::size_t d = 0; d < nd; ++d) {
+    const int t = det_to_trk_[d];
+    if (t >= 0) settle(d, t, view(static_cast<int>(d), t), a.min_affinity());
+  }
+}
+
+/// Detection d assigned to track t with affinity `value`: a match, or rejected below the threshold.
+void Associator::settle(std::size_t d, int t, double value, double min_affinity) {
+  if (value < min_affinity) {
+    det_to_trk_[d] = kRejected;
+  } else {
+    det_to_trk_[d] = t;
+    trk_matched_[static_cast<std::size_t>(t)] = 1;
+  }
+}
+
+/// The sparse path gives match_dense()'s result exactly for every metric and algorithm: greedy on the
+/// candidates (greedy_sparse), Hungarian on IoU on the candidates (every other entry is 0), and Hungarian
+/// on a signed metric on the candidates plus the far pairs its search cannot rule out by distance
+/// (FarAffinities): every track of the smaller side is paired, through pairs far below the threshold
+/// whose values decide the outcome.
+void Associator::match_sparse(Affinities& a, std::size_t nd) {
+  a.candidates(nd, candidates_);
+  if (!hungarian_) {
+    greedy_sparse(a, nd);
+    return;
+  }
+  const int rows = static_cast<int>(nd), cols = static_cast<int>(a.track_count());
+  const CandidateRows& c = candidates_;
+  if (!a.is_iou()) {
+    // The dense solver minimises -1 * affinity: the same values, negated exactly.
+    costs_.resize(c.values.size());
+    for (std::size_t k = 0; k < c.values.size(); ++k) costs_[k] = -c.values[k];
+    const FarAffinities far(a, nd);
+    gated_solver_.solve({rows, cols, c.begin, c.cols, costs_}, far, det_to_trk_);
+  } else {
+    sparse_solver_.solve({rows, cols, c.begin, c.cols, c.values}, /*maximize=*/true, det_to_trk_);
+  }
+  const double min_affinity = a.min_affinity();
+  for (std::size_t d = 0; d < nd; ++d) {
+    const int t = det_to_trk_[d];
+    if (t < 0) continue;
+    // Off the candidates the entry is 0 for IoU; a pair outside a signed metric's gate is scored.
+    bool found = false;
+    double value = 0.0;
+    for (int k = c.begin[d]; k < c.begin[d + 1]; ++k) {
+      if (c.cols[static_cast<std::size_t>(k)] == t) {
+        value = c.values[static_cast<std::size_t>(k)];
+        found = true;
+      }
+    }
+    if (!found && !a.is_iou()) value = a.entry(d, static_cast<std::size_t>(t));
+    settle(d, t, value, min_affinity);
+  }
+}
+
+/// greedy_assignment over the full matrix takes pairs best first (ties in row-major order) until the
+/// smaller side is used up. Every pair at or above the threshold comes before every pair below it, so the
+/// matches are the greedy matching of the candidates alone; what follows pairs the left-over detections
+/// with left-over tracks below the threshold (rejected), which only decides which detections are left
+/// out when they outnumber the tracks: then the left-over block is scored and run greedily as well.
+void Associator::greedy_sparse(const Affinities& a, std::size_t nd) {
+  const std::size_t nt = a.track_count();
+  const CandidateRows& c = candidates_;
+  const std::size_t n = c.cols.size();
+  order_.resize(n);
+  cand_row_.resize(n);
+  for (std::size_t d = 0; d < nd; ++d) {
+    for (int k = c.begin[d]; k < c.begin[d + 1]; ++k) cand_row_[static_cast<std::size_t>(k)] = static_cast<int>(d);
+  }
+  std::iota(order_.begin(), order_.end(), 0);
+  std::sort(order_.begin(), order_.end(), [&](int p, int q) {
+    const auto i = static_cast<std::size_t>(p), j = static_cast<std::size_t>(q);
+    const double vi = c.values[i], vj = c.values[j];
+    if (vi != vj) return vi > vj;
+    return cand_row_[i] != cand_row_[j] ? cand_row_[i] < cand_row_[j] : c.cols[i] < c.cols[j];
+  });
+  for (const int k : order_) {
+    const auto d = static_cast<std::size_t>(cand_row_[static_cast<std::size_t>(k)]);
+    const int t = c.cols[static_cast<std::size_t>(k)];
+    if (det_to_trk_[d] != kUnassigned || trk_matched_[static_cast<std::size_t>(t)]) continue;
+    det_to_trk_[d] = t;
+    trk_matched_[static_cast<std::size_t>(t)] = 1;
+  }
+  free_dets_.clear();
+  free_trks_.clear();
+  for (std::size_t d = 0; d < nd; ++d) {
+    if (det_to_trk_[d] == kUnassigned) free_dets_.push_back(static_cast<int>(d));
+  }
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (!trk_matched_[t]) free_trks_.push_back(static_cast<int>(t));
+  }
+  if (free_trks_.empty()) return;
+  if (free_dets_.size() <= free_trks_.size()) {
+    for (const int d : free_dets_) det_to_trk_[static_cast<std::size_t>(d)] = kRejected;
+    return;
+  }
+  // More left-over detections than tracks: greedy on the left-over block decides which are paired.
+  a.fill_block(free_dets_, free_trks_, block_);
+  const std::size_t fd = free_dets_.size();
+  block_pick_.resize(fd);
+  greedy_assignment({block_.data(), static_cast<int>(fd), static_cast<int>(free_trks_.size())}, /*maximize=*/true,
+                    block_pick_, greedy_scratch_);
+  for (std::size_t i = 0; i < fd; ++i) {
+    if (block_pick_[i] >= 0) det_to_trk_[static_cast<std::size_t>(free_dets_[i])] = kRejected;
+  }
+}
+
+/// The second stage: the low-score detections (those after first_stage) against the tracks the first
+/// stage left unmatched, on the full block between them, with the same metric, algorithm and threshold.
+void Associator::match_second_stage(const Affinities& a, std::size_t n1) {
+  const std::size_t n2 = a.detection_count() - n1;
+  det_to_trk_.resize(a.detection_count(), kUnassigned);
+  free_trks_.clear();
+  for (std::size_t t = 0; t < a.track_count(); ++t) {
+    if (!trk_matched_[t]) free_trks_.push_back(static_cast<int>(t));
+  }
+  const std::size_t ft = free_trks_.size();
+  if (ft == 0) return;
+  rows_.resize(n2);
+  std::iota(rows_.begin(), rows_.end(), static_cast<int>(n1));
+  a.fill_block(rows_, free_trks_, block_);
+  const MatrixView view{block_.data(), static_cast<int>(n2), static_cast<int>(ft)};
+  block_pick_.assign(n2, kUnassigned);
+  assign(view, block_pick_);
+  for (std::size_t i = 0; i < n2; ++i) {
+    const int j = block_pick_[i];
+    if (j >= 0) settle(n1 + i, free_trks_[static_cast<std::size_t>(j)], view(static_cast<int>(i), j), a.min_affinity());
+  }
+}
+
+void Associator::list_births(std::size_t first_stage) {
+  births_.clear();
+  for (const int group : {kUnassigned, kRejected}) {
+    for (std::size_t d = 0; d < first_stage; ++d) {
+      if (det_to_trk_[d] == group) births_.push_back(static_cast<int>(d));
+    }
+  }
+}
+
+}  // namespace mot3d::track_detail

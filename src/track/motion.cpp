@@ -1,0 +1,249 @@
+#include "motion.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace mot3d::track_detail {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+/// Wraps the yaw state into [-pi, pi) after predict and update. For a yaw less than a turn out of range
+/// this is AB3DMOT's single 2*pi step, bit for bit; a yaw further out (a detection of 19.35 rad, say) is
+/// reduced by whole turns, where the single step would leave it out of range for frames on end.
+void wrap_yaw(double& yaw) noexcept { yaw = wrap_angle(yaw); }
+
+/// The yaw a track starts with: the detection's as given when the single 2*pi step would bring it into
+/// range (AB3DMOT starts there, and its output keeps yaws such as 3.1517 in a track's first frame), else
+/// reduced by whole turns, so a yaw many turns out never reaches the output.
+double birth_yaw(double yaw) noexcept { return std::abs(yaw) < 3.0 * kPi ? yaw : wrap_angle(yaw); }
+
+/// Brings the track's yaw next to the measured yaw before a Kalman update (AB3DMOT 2020, `update`).
+/// `measured` is wrapped into range in place. With `flip`, a difference of more than 90 degrees is taken
+/// for a box seen back to front and the track turned by pi; with `unwrap`, a difference of 270 degrees or
+/// more is then closed by a 2*pi step, so the filter never averages angles across the wrap.
+/// Returns whether the track was turned by pi.
+bool correct_orientation(double& track_yaw, double& measured, bool flip, bool unwrap) noexcept {
+  wrap_yaw(track_yaw);
+  wrap_yaw(measured);
+  bool flipped = false;
+  if (flip) {
+    const double diff = std::abs(measured - track_yaw);
+    if (diff > kPi / 2.0 && diff < kPi * 3.0 / 2.0) {
+      track_yaw += kPi;
+      if (track_yaw > kPi) track_yaw -= 2.0 * kPi;
+      if (track_yaw < -kPi) track_yaw += 2.0 * kPi;
+      flipped = true;
+    }
+  }
+  if (unwrap && std::abs(measured - track_yaw) >= kPi * 3.0 / 2.0) {
+    track_yaw += measured > 0.0 ? 2.0 * kPi : -2.0 * kPi;
+  }
+  return flipped;
+}
+
+/// A CTRV track turned by pi keeps moving the same way: its speed along the heading changes sign (and
+/// with it every covariance with the speed).
+template <typename Filter>
+void reverse_speed(Filter& kf) {
+  typename Filter::State x = kf.x();
+  typename Filter::StateCov p = kf.p();
+  x(7) = -x(7);
+  p.row(7) = -p.row(7);
+  p.col(7) = -p.col(7);
+  kf = Filter(x, p);
+}
+
+template <int N>
+typename KalmanFilter<N, 2>::Observation velocity_observation() {
+  typename KalmanFilter<N, 2>::Observation h = KalmanFilter<N, 2>::Observation::Zero();
+  h(0, 7) = 1.0;  // vx
+  h(1, 9) = 1.0;  // vz: the ground plane is x-z
+  return h;
+}
+
+}  // namespace
+
+template <int N>
+Motion<N>::Motion(const TrackerConfig& config)
+    : ctrv_(config.motion_model == MotionModel::kConstantTurnRate),
+      time_aware_(config.time_aware),
+      detection_velocity_(config.detection_velocity),
+      orientation_correction_(config.orientation_correction),
+      yaw_unwrap_(config.yaw_unwrap),
+      frame_period_(config.frame_period),
+      velocity_variance_(config.velocity_variance),
+      model_(config.noise),
+      transition_(model_.f, model_.q),
+      sensor_(model_.h, model_.r),
+      velocity_sensor_(velocity_observation<N>(), Eigen::Matrix2d::Identity() * config.velocity_variance) {}
+
+template <int N>
+double Motion<N>::steps_since_last(const FrameContext& context) const {
+  if (!time_aware_ || !context.timestamp || !last_timestamp_) return 1.0;
+  const double dt = *context.timestamp - *last_timestamp_;
+  if (!(dt > 0.0)) {
+    throw std::invalid_argument(
+        fmt::format("timestamp {} is not after the previous frame's, {}", *context.timestamp, *last_timestamp_));
+  }
+  return dt / frame_period_;
+}
+
+template <int N>
+void Motion<N>::finish_frame(const FrameContext& context) noexcept {
+  if (context.timestamp) last_timestamp_ = *context.timestamp;
+}
+
+/// The transition over `step` steps: position += step * velocity, Q scaled by step (the model's noise is
+/// a random walk per step). One step is the model's own transition, untouched.
+template <int N>
+const typename Motion<N>::Filter::Transition& Motion<N>::transition_for(double step) {
+  if (step == 1.0) return transition_;
+  if (!stepped_ || stepped_step_ != step) {
+    typename Filter::StateCov f = model_.f;
+    for (int i = 0; i < 3; ++i) f(i, 7 + i) = step;
+    if constexpr (N == 11) f(3, 10) = step;
+    stepped_.emplace(f, model_.q * step);
+    stepped_step_ = step;
+  }
+  return *stepped_;
+}
+
+/// The CTRV prediction of filter `kf` over `s` steps: the box moves along the arc of its heading at its
+/// speed and yaw rate, and P <- F P F^T + s Q with F the motion's Jacobian (an extended Kalman filter).
+template <int N>
+void Motion<N>::predict_ctrv(Filter& kf, double s) const {
+  typename Filter::State x = kf.x();
+  const double th = x(3), v = x(7), w = x(9);
+  const double c = std::cos(th), sn = std::sin(th);
+  double dx, dz, dx_dth, dz_dth, dx_dv, dz_dv, dx_dw, dz_dw;
+  if (std::abs(w * s) < 1e-6) {  // a straight step: the arc's limit, to first order in the turn
+    dx = v * c * s;
+    dz = -v * sn * s;
+    dx_dth = -v * sn * s;
+    dz_dth = -v * c * s;
+    dx_dv = c * s;
+    dz_dv = -sn * s;
+    dx_dw = -0.5 * v * sn * s * s;
+    dz_dw = -0.5 * v * c * s * s;
+  } else {
+    const double th1 = th + w * s;
+    const double c1 = std::cos(th1), s1 = std::sin(th1);
+    dx = v / w * (s1 - sn);
+    dz = v / w * (c1 - c);
+    dx_dth = v / w * (c1 - c);
+    dz_dth = -v / w * (s1 - sn);
+    dx_dv = (s1 - sn) / w;
+    dz_dv = (c1 - c) / w;
+    dx_dw = v * s * c1 / w - v * (s1 - sn) / (w * w);
+    dz_dw = -v * s * s1 / w - v * (c1 - c) / (w * w);
+  }
+  typename Filter::StateCov f = Filter::StateCov::Identity();
+  f(0, 3) = dx_dth;
+  f(0, 7) = dx_dv;
+  f(0, 9) = dx_dw;
+  f(2, 3) = dz_dth;
+  f(2, 7) = dz_dv;
+  f(2, 9) = dz_dw;
+  f(1, 8) = s;
+  f(3, 9) = s;
+  x(0) += dx;
+  x(2) += dz;
+  x(1) += x(8) * s;
+  x(3) += w * s;
+  kf = Filter(x, f * kf.p() * f.transpose() + model_.q * s);
+}
+
+template <int N>
+void Motion<N>::predict(TrackSet<N>& set, double step) {
+  const typename Filter::Transition& transition = transition_for(step);
+  for (std::size_t t = 0; t < set.size();) {
+    Filter& kf = set.filters[t];
+    if (ctrv_) {
+      predict_ctrv(kf, step);
+    } else {
+      kf.predict(transition);
+    }
+    wrap_yaw(kf.x()(3));
+    if (!kf.x().allFinite()) {
+      set.erase(t);
+      continue;
+    }
+    set.sync(t);
+    ++t;
+  }
+}
+
+/// x' = J x with the rotation acting on the centre and the velocity (the track's velocity is over the
+/// ground, which the ego's motion does not change, expressed in the new axes), the heading turned by
+/// rotate_yaw and the centre translated; P' = J P J^T.
+template <int N>
+void Motion<N>::change_frame(TrackSet<N>& set, const RigidTransform& m) const {
+  // No motion: nothing to do (and a heading through rotate_yaw's atan2 could come back a bit apart).
+  if (m.rotation == Eigen::Matrix3d::Identity() && m.translation.isZero(0.0)) return;
+  typename Filter::StateCov j = Filter::StateCov::Identity();
+  j.template block<3, 3>(0, 0) = m.rotation;
+  if (!ctrv_) j.template block<3, 3>(7, 7) = m.rotation;  // CTRV's speed, climb and turn rate are the box's own
+  for (std::size_t t = 0; t < set.size(); ++t) {
+    const Filter& kf = set.filters[t];
+    typename Filter::State x = kf.x();
+    x.template head<3>() = m.apply(x.template head<3>());
+    x(3) = rotate_yaw(m.rotation, x(3));
+    wrap_yaw(x(3));
+    if (!ctrv_) x.template segment<3>(7) = m.rotation * x.template segment<3>(7);
+    const typename Filter::StateCov p = j * kf.p() * j.transpose();
+    set.filters[t] = Filter(x, p);
+    set.sync(t);
+  }
+}
+
+/// Fuses a detector velocity (metres per step) into filter `kf`: a second, independent measurement after
+/// the box's, so the joint update it equals needs no 9-D sensor.
+template <int N>
+void Motion<N>::fuse_velocity(Filter& kf, const Eigen::Vector2d& v) {
+  KalmanFilter<N, 2> vf(kf.x(), kf.p());
+  if (vf.update(v, velocity_sensor_)) kf = Filter(vf.x(), vf.p());
+}
+
+template <int N>
+void Motion<N>::correct(TrackSet<N>& set, std::size_t t, const Detection& det) {
+  Filter& kf = set.filters[t];
+  BoxMeasurement z = to_measurement(det.box);
+  const bool flipped = correct_orientation(kf.x()(3), z(3), orientation_correction_, yaw_unwrap_);
+  if (ctrv_ && flipped) reverse_speed(kf);
+  // kf.update(z, sensor_) with the gain looked up by covariance (GainMemo): the same bits. S = HPH^T + R is
+  // positive definite (R is), so the gain exists.
+  if (const typename Filter::Gain* g = gains_.find(kf.p(), sensor_)) kf.apply(z, sensor_, *g);
+  wrap_yaw(kf.x()(3));
+  if (detection_velocity_ && det.velocity) fuse_velocity(kf, velocity_per_step(*det.velocity));
+  set.sync(t);
+}
+
+template <int N>
+typename Motion<N>::Filter Motion<N>::start(const Detection& det) const {
+  typename Filter::State x0 = Filter::State::Zero();
+  x0.template head<7>() = to_measurement(det.box);  // AB3DMOT starts at the detection as given
+  x0(3) = birth_yaw(x0(3));
+  if (detection_velocity_ && det.velocity) {
+    const Eigen::Vector2d v = velocity_per_step(*det.velocity);
+    typename Filter::StateCov p0 = model_.p0;
+    x0(7) = v.x();
+    x0(9) = v.y();
+    p0(7, 7) = p0(9, 9) = velocity_variance_;
+    return Filter(x0, p0);
+  }
+  return Filter(x0, model_.p0);
+}
+
+template <int N>
+MeasurementPrediction Motion<N>::measurement_prediction(const Filter& kf) const {
+  return {model_.h * kf.x(), kf.innovation_covariance(sensor_)};
+}
+
+template class Motion<10>;
+template class Motion<11>;
+
+}  // namespace mot3d::track_detail

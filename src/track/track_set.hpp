@@ -1,0 +1,72 @@
+#pragma once
+// The live tracks and their Kalman filters, side by side: what the tracker's stages share (internal).
+
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "mot3d/filter/kalman_filter.hpp"
+#include "mot3d/filter/motion_model.hpp"
+#include "mot3d/track/tracker.hpp"
+
+namespace mot3d::track_detail {
+
+/// tracks[i] is reported from filters[i]; both stay oldest first. The state holds the box (x, y, z, yaw, l,
+/// w, h) and then either the constant-velocity model's velocity (vx, vy, vz and, with N = 11, the yaw rate)
+/// or, with `ctrv`, the constant-turn-rate model's speed along the heading, climb and turn rate.
+template <int N>
+struct TrackSet {
+  using Filter = KalmanFilter<N, 7>;
+
+  std::vector<Track> tracks;
+  std::vector<Filter> filters;
+  bool ctrv = false;
+
+  [[nodiscard]] std::size_t size() const noexcept { return tracks.size(); }
+
+  /// Writes track t's box and velocity from its filter's state.
+  void sync(std::size_t t) noexcept {
+    const typename Filter::State& x = filters[t].x();
+    tracks[t].box = box_from_state(x);
+    if (ctrv) {  // speed along the heading (cos yaw, -sin yaw) in the x-z plane, and the vertical velocity
+      tracks[t].velocity = Eigen::Vector3d(x(7) * std::cos(x(3)), x(8), -x(7) * std::sin(x(3)));
+    } else {
+      tracks[t].velocity = x.template segment<3>(7);
+    }
+  }
+
+  void add(const Track& track, const Filter& filter) {
+    filters.push_back(filter);
+    tracks.push_back(track);
+    sync(tracks.size() - 1);
+  }
+
+  void erase(std::size_t t) {
+    tracks.erase(tracks.begin() + static_cast<std::ptrdiff_t>(t));
+    filters.erase(filters.begin() + static_cast<std::ptrdiff_t>(t));
+  }
+
+  /// Drops the tracks for which dead(track) holds, in one ordered pass (erasing each in place moved every
+  /// later track: quadratic in a dense scene).
+  template <typename Dead>
+  void remove_if(Dead&& dead) {
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < tracks.size(); ++k) {
+      if (dead(tracks[k])) continue;
+      if (kept != k) {
+        tracks[kept] = std::move(tracks[k]);
+        filters[kept] = std::move(filters[k]);
+      }
+      ++kept;
+    }
+    tracks.resize(kept);
+    filters.resize(kept);
+  }
+
+  void clear() noexcept {
+    tracks.clear();
+    filters.clear();
+  }
+};
+
+}  // namespace mot3d::track_detail
