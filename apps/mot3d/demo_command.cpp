@@ -126,6 +126,8 @@ int run_demo(DemoArgs a) {
   eval.curves = fs::path(a.out) / "curves.csv";
   eval.report = fs::path(a.out) / "report";
   eval.detections = fs::path(a.out) / "detection";  // a layer of the report's frame viewer
+  eval.title = fmt::format("mot3d demo: {} synthetic sequence{} (seed {}), tracked with {}", seqs.size(),
+                           seqs.size() == 1 ? "" : "s", a.scenario.seed, preset.name);
   const EvalRun run = run_evaluation(eval);
   write_eval_outputs(eval, run);
   fmt::print(

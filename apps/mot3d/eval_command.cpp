@@ -18,7 +18,7 @@ struct EvalArgs {
   std::string mode = "3d";
   double threshold = 0.0;
   std::string compat, protocol = "kitti";
-  std::string json, curves, plots, ab3dmot_text, report, detections;
+  std::string json, curves, plots, ab3dmot_text, report, detections, title;
   bool verbose = false, per_sequence = false, quiet = false;
   std::string format = "kitti", dataroot, version = "v1.0-trainval", split = "val", out;
   // The options whose presence matters (given at all, whatever the value).
@@ -48,6 +48,7 @@ EvalRequest request_of(const EvalArgs& a) {
   r.report = path_if(a.report);
   r.detections = path_if(a.detections);
   r.ab3dmot_report = path_if(a.ab3dmot_text);
+  if (!a.title.empty()) r.title = a.title;
   return r;
 }
 
@@ -58,7 +59,7 @@ int run_nuscenes_eval(const EvalArgs& a) {
     throw std::invalid_argument("--format nuscenes takes --compat nuscenes-devkit only");
   }
   for (const char* unused : {"--seqmap", "--mode", "--threshold", "--json", "--curves", "--plots", "--ab3dmot-report",
-                             "--report", "--detections", "--per-sequence", "--protocol", "--verbose"}) {
+                             "--report", "--detections", "--title", "--per-sequence", "--protocol", "--verbose"}) {
     if (a.command->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is for --format kitti", unused));
   }
   // --classes picks the devkit's tracking classes to score (and to average); without it, all seven.
@@ -160,6 +161,7 @@ Action add_eval_command(CLI::App& app) {
   cmd->add_option("--detections", a->detections,
                   "With --report: AB3DMOT detection files <seq>.txt, a layer of the frame viewer (not evaluated)")
       ->check(CLI::ExistingDirectory);
+  cmd->add_option("--title", a->title, "With --report: the report's title (default: \"mot3d evaluation: RESULTS\")");
   cmd->add_flag("--per-sequence", a->per_sequence, "Break every metric down per sequence, in the table and the JSON");
   cmd->add_option("--protocol", a->protocol,
                   "kitti (the paper's sAMOTA/AMOTA/AMOTP, HOTA, IDF1) or nuscenes (nuScenes-style AMOTA/AMOTP: "

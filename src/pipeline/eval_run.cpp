@@ -73,6 +73,7 @@ EvalPlan plan_evaluation(const EvalRequest& r) {
     refuse_for_nuscenes(r.plots.has_value(), "--plots");
     refuse_for_nuscenes(r.report.has_value(), "--report");
     refuse_for_nuscenes(r.detections.has_value(), "--detections");
+    refuse_for_nuscenes(r.title.has_value(), "--title");
     refuse_for_nuscenes(r.ab3dmot_report.has_value(), "--ab3dmot-report");
     if (r.threshold) {
       if (!std::isfinite(*r.threshold) || !(*r.threshold > 0.0)) {
@@ -85,6 +86,7 @@ EvalPlan plan_evaluation(const EvalRequest& r) {
   }
   if (r.detections && !r.report)
     throw std::invalid_argument("--detections is a layer of the report's viewer: give --report too");
+  if (r.title && !r.report) throw std::invalid_argument("--title names the report: give --report too");
   plan.kitti.mode = parse_mode(r.mode.value_or("3d"));
   plan.kitti.threshold = r.threshold.value_or(eval::default_threshold(plan.kitti.mode));
   if (r.compat) {
@@ -139,7 +141,7 @@ void write_eval_outputs(const EvalRequest& r, const EvalRun& run) {
   if (r.curves) io::write_file_atomic(*r.curves, report::curves_csv(run.kitti));
   if (r.plots) report::plot_curves(run.kitti, *r.plots);
   if (r.report) {
-    const std::string title = "mot3d evaluation: " + r.results_dir.string();
+    const std::string title = r.title ? *r.title : "mot3d evaluation: " + r.results_dir.string();
     const std::vector<std::string> pages = report::write_viewer_pages(run.views, *r.report, title);
     report::html_report(run.kitti, run.plan.kitti, *r.report, title, pages);
   }

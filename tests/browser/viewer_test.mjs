@@ -52,6 +52,9 @@ try {
   const frame = async () => Number(await bev.getAttribute("data-frame"));
   const shown = async key => Number(await bev.getAttribute(`data-${key}`));
 
+  const heading = await page.locator("h1").textContent();
+  check(/^mot3d demo: \d+ synthetic sequences \(seed \d+\), tracked with kitti-2022: sequence 0000$/.test(heading) &&
+          !heading.includes(dir), `the title names the demo's results, not the folder it ran in ("${heading}")`);
   check((await frame()) === 0, "opens on the first frame");
   check(/frame 0 \(1 of \d+\)/.test(await page.locator("#frame-label").textContent()), "the label names the frame");
   await page.keyboard.press("ArrowRight");

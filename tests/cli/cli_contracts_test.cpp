@@ -81,6 +81,29 @@ TEST(CliContracts, NuscenesProtocolRefusesWhatItCannotDo) {
   EXPECT_EQ(run_command(base + " --json " + (dir / "n.json").string()).status, 0);
 }
 
+TEST(CliContracts, TheReportIsTitledByTheResultsAsGivenOrByTitle) {
+  TempDir dir;
+  write_text(dir / "gt/0000.txt", "0 0 Car 0 0 0 100 100 200 200 1.5 1.8 4 0 1.6 10 0\n");
+  write_text(dir / "res/0000.txt", "0 1 Car 0 0 0 100 100 200 200 1.5 1.8 4 0 1.6 10 0 0.9\n");
+  const std::string in_dir = "cd " + dir.path().string() + " && " + kCli + " eval --gt gt --results res --classes car";
+  ASSERT_EQ(run_command(in_dir + " --report r").status, 0);
+  EXPECT_NE(read_text(dir / "r/index.html").find("<title>mot3d evaluation: res</title>"), std::string::npos)
+      << "the results folder as the user typed it, not made absolute";
+  EXPECT_NE(read_text(dir / "r/sequences/0000.html").find("<h1>mot3d evaluation: res: sequence 0000</h1>"),
+            std::string::npos);
+  ASSERT_EQ(run_command(in_dir + " --report t --title 'Run 7 & co'").status, 0);
+  EXPECT_NE(read_text(dir / "t/index.html").find("<title>Run 7 &amp; co</title>"), std::string::npos);
+  const auto no_report = run_command(in_dir + " --title x");
+  EXPECT_EQ(no_report.status, 2);
+  EXPECT_NE(no_report.out.find("--title names the report: give --report too"), std::string::npos) << no_report.out;
+  // The demo's report names the demo, not the folder it was written to.
+  ASSERT_EQ(run_command(kCli + " demo --out " + (dir / "demo").string() + " --sequences 1 --frames 20").status, 0);
+  const std::string page = read_text(dir / "demo/report/index.html");
+  EXPECT_NE(page.find("<title>mot3d demo: 1 synthetic sequence (seed 2020), tracked with kitti-2022</title>"),
+            std::string::npos);
+  EXPECT_EQ(page.find(dir.path().string()), std::string::npos);
+}
+
 TEST(CliContracts, ClassesWithoutMatchesCountEveryMissAndUndefinedFiguresSayNA) {
   TempDir dir;
   // Car: tracked; Pedestrian: ground truth, no tracks; Cyclist: neither.

@@ -36,6 +36,8 @@ struct EvalRequest {
   std::optional<std::filesystem::path> json, curves, plots, report, ab3dmot_report;
   /// AB3DMOT detection files <seq>.txt: a layer of the report's frame viewer (needs report; not evaluated).
   std::optional<std::filesystem::path> detections;
+  /// The report's title; unset: "mot3d evaluation: " and results_dir as given (never made absolute).
+  std::optional<std::string> title;
 };
 
 /// The checked settings of a request.
@@ -49,7 +51,8 @@ struct EvalPlan {
 /// Checks a request before any file is read. Throws std::invalid_argument naming what is wrong: an
 /// unknown or repeated class (case-insensitive), no class, an unknown mode or compat, a threshold that
 /// the mode cannot use (not finite, not positive, above 1 for IoU), or an option the protocol does not
-/// support (nuScenes: mode, compat, per_sequence, curves, plots, report, ab3dmot_report, detections), or an
+/// support (nuScenes: mode, compat, per_sequence, curves, plots, report, ab3dmot_report, detections, title; a
+/// title or detections without a report), or an
 /// output that is one of the inputs (io::refuse_overwriting_inputs).
 [[nodiscard]] EvalPlan plan_evaluation(const EvalRequest& request);
 
