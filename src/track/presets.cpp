@@ -55,7 +55,7 @@ std::vector<Preset> make_presets() {
                  ""});
   {
     // kitti-2022's settings with the confidence rules mot3d adds, the values from `mot3d tune` on KITTI
-    // val (README: A tracker past AB3DMOT, for the commands and the out-of-fold figures).
+    // val (docs/presets-and-tuning.md: A tracker past AB3DMOT, for the commands and the out-of-fold figures).
     TrackerConfig ped = make(M::kGiou3d, -0.4, kG, 1, 4);
     ped.score_decay = 2.0;
     ped.min_report_score = 0.0;

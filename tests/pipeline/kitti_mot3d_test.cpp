@@ -1,6 +1,6 @@
 // The kitti-mot3d preset's goal on KITTI val (PointRCNN, 3D IoU 0.25, the default evaluation): better than
 // kitti-2020 and kitti-2022 on every class in sAMOTA and HOTA, and `mot3d tune` reproducing a class's
-// parameters out of fold from the command in the README.
+// parameters out of fold from the command in docs/presets-and-tuning.md.
 
 #include <gtest/gtest.h>
 
@@ -48,7 +48,7 @@ TEST(KittiMot3d, BeatsKitti2020AndKitti2022OnEveryClassInSamotaAndHota) {
     EXPECT_GT(m.samota[c], std::max(a.samota[c], b.samota[c]));
     EXPECT_GT(m.hota[c], std::max(a.hota[c], b.hota[c]));
   }
-  // The README's figures.
+  // The figures of docs/presets-and-tuning.md.
   EXPECT_NEAR(m.samota[0], 93.52, 0.005);
   EXPECT_NEAR(m.hota[1], 46.41, 0.005);
   EXPECT_NEAR(m.samota[2], 95.69, 0.005);

@@ -36,7 +36,7 @@ enum class Association {
   /// the assignment solved on those pairs: cost grows with the detections, tracks and candidate pairs.
   /// Hungarian matching on a signed metric (GIoU, distances, Mahalanobis) depends on pairs that cannot
   /// match as well; its search scores those only where a bound from the centre distance cannot rule them
-  /// out (GatedAssignmentSolver; see the README's scale section).
+  /// out (GatedAssignmentSolver; see docs/speed-and-scale.md, Scale).
   kSparse,
   /// Every detection scored against every track and the assignment solved on the full matrix, as AB3DMOT
   /// does: cost grows with their product. Kept as the reference the sparse path is tested against.
