@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <stdexcept>
+#include <string_view>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -192,19 +194,46 @@ struct Counts {
   std::vector<ObjectEvents> objects;
 };
 
-/// py-motmetrics' MOTAccumulator over one scene (update() frame after frame).
+/// Each box's ID of one class as a small integer, scene by scene: `frames[k][i]` for box i of frame k (-1
+/// for a box of another class), equal IDs of a scene having equal keys, `count` keys in all. The accumulator
+/// indexes and compares these where motmetrics hashes the ID strings: the same events, without a string
+/// copied or hashed per box and threshold.
+struct SceneKeys {
+  std::vector<std::vector<int>> frames;
+  int count = 0;
+};
+
+std::vector<SceneKeys> intern_ids(const std::vector<Scene>& scenes, int cls) {
+  std::vector<SceneKeys> out(scenes.size());
+  std::unordered_map<std::string_view, int> keys;
+  for (std::size_t s = 0; s < scenes.size(); ++s) {
+    keys.clear();
+    out[s].frames.resize(scenes[s].frames.size());
+    for (std::size_t k = 0; k < scenes[s].frames.size(); ++k) {
+      for (const FrameBox& b : scenes[s].frames[k]) {
+        const int key = b.cls == cls ? keys.try_emplace(b.id, static_cast<int>(keys.size())).first->second : -1;
+        out[s].frames[k].push_back(key);
+      }
+    }
+    out[s].count = static_cast<int>(keys.size());
+  }
+  return out;
+}
+
+/// py-motmetrics' MOTAccumulator over one scene (update() frame after frame), on interned IDs.
 class Accumulator {
  public:
-  explicit Accumulator(Counts& counts) : counts_(counts) {}
+  Accumulator(Counts& counts, int object_keys) : counts_(counts), last_(object_keys, -1), object_(object_keys, -1) {}
 
-  /// `d` is gt x pred, NaN for no pair. Returns the predictions' ids matched (MATCH events).
-  void update(const std::vector<std::string>& oids,
-              const std::vector<std::string>& hids,
-              std::vector<double> d,
+  /// `d` is gt x pred, NaN for no pair (overwritten). Appends the predictions' keys matched (MATCH events).
+  void update(std::span<const int> oids,
+              std::span<const int> hids,
+              std::span<double> d,
               std::int64_t frame,
-              std::vector<std::string>* match_hids) {
+              std::vector<int>* match_hids) {
     const std::size_t no = oids.size(), nh = hids.size();
-    std::vector<char> om(no, 0), hm(nh, 0);
+    om_.assign(no, 0);
+    hm_.assign(nh, 0);
     const auto event = [&](std::size_t i, bool match, double dist) {
       ObjectEvents& e = object(oids[i]);
       e.frames.push_back(frame);
@@ -219,24 +248,21 @@ class Accumulator {
     if (no * nh > 0) {
       // 1. Last pairs that are still valid.
       for (std::size_t i = 0; i < no; ++i) {
-        const auto it = m_.find(oids[i]);
-        if (it == m_.end()) continue;
+        int& last = last_[static_cast<std::size_t>(oids[i])];
+        if (last < 0) continue;
         std::size_t j = 0;
-        while (j < nh && (hm[j] || hids[j] != it->second)) ++j;
+        while (j < nh && (hm_[j] || hids[j] != last)) ++j;
         if (j == nh) continue;
         if (std::isfinite(d[i * nh + j])) {
-          om[i] = hm[j] = 1;
-          it->second = hids[j];
+          om_[i] = hm_[j] = 1;
           event(i, true, d[i * nh + j]);
           if (match_hids != nullptr) match_hids->push_back(hids[j]);
-          last_match_.insert(oids[i]);
-          hyp_history_.insert(hids[j]);
         }
       }
       // 2. The rest by scipy's assignment, unassignable pairs as motmetrics' expensive edges.
       for (std::size_t i = 0; i < no; ++i) {
         for (std::size_t j = 0; j < nh; ++j) {
-          if (om[i] || hm[j]) d[i * nh + j] = kNaN;
+          if (om_[i] || hm_[j]) d[i * nh + j] = kNaN;
         }
       }
       double c = 0.0;
@@ -250,57 +276,58 @@ class Accumulator {
         }
       }
       if (any) {
-        std::vector<double> costs(d);
+        costs_.assign(d.begin(), d.end());
         if (!all) {
           const double large = 2.0 * static_cast<double>(std::min(no, nh)) * (c + 1.0) + 1.0;
-          for (double& v : costs) {
+          for (double& v : costs_) {
             if (!std::isfinite(v)) v = large;
           }
         }
-        std::vector<int> row_to_col(no, -1);
-        solver_.solve({costs.data(), static_cast<int>(no), static_cast<int>(nh)}, false, row_to_col);
+        row_to_col_.assign(no, -1);
+        solver_.solve({costs_.data(), static_cast<int>(no), static_cast<int>(nh)}, false, row_to_col_);
         for (std::size_t i = 0; i < no; ++i) {
-          if (row_to_col[i] < 0) continue;
-          const auto j = static_cast<std::size_t>(row_to_col[i]);
+          if (row_to_col_[i] < 0) continue;
+          const auto j = static_cast<std::size_t>(row_to_col_[i]);
           const double dist = d[i * nh + j];
           if (!std::isfinite(dist)) continue;
-          const std::string& o = oids[i];
-          const std::string& h = hids[j];
-          const auto prev = m_.find(o);
-          const bool is_switch = prev != m_.end() && prev->second != h;
-          hyp_history_.insert(h);
-          last_match_.insert(o);
+          int& last = last_[static_cast<std::size_t>(oids[i])];
+          const bool is_switch = last >= 0 && last != hids[j];
           event(i, !is_switch, dist);
-          if (!is_switch && match_hids != nullptr) match_hids->push_back(h);
-          om[i] = hm[j] = 1;
-          m_[o] = h;
+          if (!is_switch && match_hids != nullptr) match_hids->push_back(hids[j]);
+          om_[i] = hm_[j] = 1;
+          last = hids[j];
         }
       }
     }
     // 3. Misses, 4. false positives.
     for (std::size_t i = 0; i < no; ++i) {
-      if (om[i]) continue;
+      if (om_[i]) continue;
       ObjectEvents& e = object(oids[i]);
       e.frames.push_back(frame);
       e.matched.push_back(0);
       ++counts_.misses;
     }
     for (std::size_t j = 0; j < nh; ++j) {
-      if (!hm[j]) ++counts_.fp;
+      if (!hm_[j]) ++counts_.fp;
     }
   }
 
  private:
-  ObjectEvents& object(const std::string& oid) {
-    const auto [it, added] = objects_.emplace(oid, counts_.objects.size());
-    if (added) counts_.objects.emplace_back();
-    return counts_.objects[it->second];
+  ObjectEvents& object(int oid) {
+    int& index = object_[static_cast<std::size_t>(oid)];
+    if (index < 0) {
+      index = static_cast<int>(counts_.objects.size());
+      counts_.objects.emplace_back();
+    }
+    return counts_.objects[static_cast<std::size_t>(index)];
   }
 
   Counts& counts_;
-  std::unordered_map<std::string, std::string> m_;
-  std::unordered_set<std::string> last_match_, hyp_history_;
-  std::unordered_map<std::string, std::size_t> objects_;
+  std::vector<int> last_;    // by object key: the prediction key it was last matched to, or -1
+  std::vector<int> object_;  // by object key: its index in counts_.objects, or -1
+  std::vector<char> om_, hm_;
+  std::vector<double> costs_;
+  std::vector<int> row_to_col_;
   LinearAssignmentSolver solver_;
 };
 
@@ -318,34 +345,44 @@ struct ClassData {
   std::vector<Scene> const* gt = nullptr;
   std::vector<Scene> const* pred = nullptr;
   int cls = 0;
+  // The class's interned IDs (intern_ids), set by evaluate_class for accumulate.
+  std::vector<SceneKeys> const* gt_keys = nullptr;
+  std::vector<SceneKeys> const* pred_keys = nullptr;
 };
 
 /// accumulate_threshold: every scene; with `scores`, the scores of the predictions matched (threshold none).
 Counts accumulate(
     const ClassData& c, double threshold, bool all, const NuscenesDevkitOptions& o, std::vector<double>* scores) {
   Counts counts;
+  std::vector<const FrameBox*> gt, pred;
+  std::vector<int> oids, hids, matched;
+  std::vector<double> d;
   for (std::size_t s = 0; s < c.gt->size(); ++s) {
-    Accumulator acc(counts);
     const Scene& g = (*c.gt)[s];
     const Scene& p = (*c.pred)[s];
+    const SceneKeys& gk = (*c.gt_keys)[s];
+    const SceneKeys& pk = (*c.pred_keys)[s];
+    Accumulator acc(counts, gk.count);
     std::int64_t frame = 0;
-    std::vector<const FrameBox*> gt, pred;
-    std::vector<std::string> oids, hids, matched;
     for (std::size_t k = 0; k < g.frames.size(); ++k) {
       gt.clear();
       pred.clear();
-      for (const FrameBox& b : g.frames[k]) {
-        if (b.cls == c.cls) gt.push_back(&b);
-      }
-      for (const FrameBox& b : p.frames[k]) {
-        if (b.cls == c.cls && (all || b.score >= threshold)) pred.push_back(&b);
-      }
-      if (gt.empty() && pred.empty()) continue;
       oids.clear();
       hids.clear();
-      for (const FrameBox* b : gt) oids.push_back(b->id);
-      for (const FrameBox* b : pred) hids.push_back(b->id);
-      std::vector<double> d(gt.size() * pred.size());
+      for (std::size_t i = 0; i < g.frames[k].size(); ++i) {
+        const FrameBox& b = g.frames[k][i];
+        if (b.cls != c.cls) continue;
+        gt.push_back(&b);
+        oids.push_back(gk.frames[k][i]);
+      }
+      for (std::size_t i = 0; i < p.frames[k].size(); ++i) {
+        const FrameBox& b = p.frames[k][i];
+        if (b.cls != c.cls || !(all || b.score >= threshold)) continue;
+        pred.push_back(&b);
+        hids.push_back(pk.frames[k][i]);
+      }
+      if (gt.empty() && pred.empty()) continue;
+      d.resize(gt.size() * pred.size());
       for (std::size_t i = 0; i < gt.size(); ++i) {
         for (std::size_t j = 0; j < pred.size(); ++j) {
           const double v = sklearn_distance(gt[i]->translation, pred[j]->translation);
@@ -353,10 +390,10 @@ Counts accumulate(
         }
       }
       matched.clear();
-      acc.update(oids, hids, std::move(d), counts.frames + frame, scores != nullptr ? &matched : nullptr);
+      acc.update(oids, hids, d, counts.frames + frame, scores != nullptr ? &matched : nullptr);
       if (scores != nullptr) {
-        for (const FrameBox* b : pred) {
-          if (std::find(matched.begin(), matched.end(), b->id) != matched.end()) scores->push_back(b->score);
+        for (std::size_t j = 0; j < pred.size(); ++j) {
+          if (std::find(matched.begin(), matched.end(), hids[j]) != matched.end()) scores->push_back(pred[j]->score);
         }
       }
       ++frame;
@@ -507,7 +544,7 @@ void add_hota_idf1(const ClassData& c, const NuscenesDevkitOptions& o, NuscenesC
   r.IDP = i.IDP;
 }
 
-NuscenesClassResult evaluate_class(const ClassData& c, std::string name, const NuscenesDevkitOptions& o) {
+NuscenesClassResult evaluate_class(ClassData c, std::string name, const NuscenesDevkitOptions& o) {
   NuscenesClassResult r;
   r.HOTA = r.DetA = r.AssA = r.LocA = r.IDF1 = r.IDR = r.IDP = kNaN;
   r.name = std::move(name);
@@ -526,6 +563,9 @@ NuscenesClassResult evaluate_class(const ClassData& c, std::string name, const N
     }
   }
   if (gt_boxes == 0) return r;  // every figure NaN
+  const std::vector<SceneKeys> gt_keys = intern_ids(*c.gt, c.cls), pred_keys = intern_ids(*c.pred, c.cls);
+  c.gt_keys = &gt_keys;
+  c.pred_keys = &pred_keys;
   add_hota_idf1(c, o, r);
   // compute_thresholds
   std::vector<double> scores;

@@ -6,6 +6,7 @@
 #include <bit>
 #include <charconv>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #include <fmt/format.h>
@@ -14,7 +15,16 @@ namespace mot3d::io::detail {
 
 __extension__ using Uint128 = unsigned __int128;  // GCC and Clang; __extension__ keeps -Wpedantic quiet
 
-/// Writes v as "%f" would into buf (at least 400 bytes) and returns the end.
+/// "00", "01", ..., "99": two digits a lookup.
+inline constexpr char kDigitPairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+/// The most write_fixed6 writes: the longest finite double in fixed notation with 6 decimals, and a sign.
+inline constexpr std::size_t kMaxFixed6 = 400;
+
+/// Writes v as "%f" would into buf (at least kMaxFixed6 bytes) and returns the end.
 inline char* write_fixed6(char* buf, double v) noexcept {
   const auto bits = std::bit_cast<std::uint64_t>(v);
   const auto biased = static_cast<int>((bits >> 52) & 0x7FF);
@@ -44,16 +54,29 @@ inline char* write_fixed6(char* buf, double v) noexcept {
     const auto [end, ec] = std::to_chars(buf, buf + 400, v, std::chars_format::fixed, 6);
     return end;
   }
-  auto n = static_cast<std::uint64_t>(r);
+  const auto n = static_cast<std::uint64_t>(r);
   char* p = buf;
   if ((bits >> 63) != 0) *p++ = '-';  // "%f" keeps the sign of -0.0 and of what rounds to it
-  const fmt::format_int whole(n / 1000000);
-  for (const char c : std::string_view(whole.data(), whole.size())) *p++ = c;
+  std::uint64_t whole = n / 1000000;
+  auto frac = static_cast<std::uint32_t>(n % 1000000);
+  if (whole < 100) {  // most of a result file: a digit or two
+    if (whole >= 10) *p++ = kDigitPairs[2 * whole];
+    *p++ = kDigitPairs[2 * whole + 1];
+  } else {
+    char digits[20];
+    char* q = digits + sizeof digits;
+    do {
+      *--q = static_cast<char>('0' + whole % 10);
+      whole /= 10;
+    } while (whole != 0);
+    for (; q != digits + sizeof digits; ++q) *p++ = *q;
+  }
   *p++ = '.';
-  std::uint64_t frac = n % 1000000;
-  for (int k = 5; k >= 0; --k) {
-    p[k] = static_cast<char>('0' + frac % 10);
-    frac /= 10;
+  for (int k = 4; k >= 0; k -= 2) {  // three digit pairs, last first
+    const std::uint32_t pair = frac % 100;
+    frac /= 100;
+    p[k] = kDigitPairs[2 * pair];
+    p[k + 1] = kDigitPairs[2 * pair + 1];
   }
   return p + 6;
 }

@@ -47,27 +47,24 @@ std::vector<KittiObject> read_kitti_tracking(const std::string& path) {
   return parse_kitti_tracking(detail::read_file(path), path);
 }
 
-namespace {
-
-/// Appends v as printf's "%f" (and fmt's "{:f}") writes it: fixed, 6 decimals, correctly rounded.
-void append_fixed(fmt::memory_buffer& out, double v) {
-  char buf[400];  // the longest finite double in fixed notation with 6 decimals, and a sign
-  out.append(buf, detail::write_fixed6(buf, v));
-}
-
-}  // namespace
-
 void append_kitti_result(
     fmt::memory_buffer& out, int frame, std::int64_t id, std::string_view type, const Track& track) {
   const Detection& d = track.detection;
   const Box3D& b = track.box;
   fmt::format_to(std::back_inserter(out), FMT_COMPILE("{} {} {} 0 0"), frame, id, type);
-  for (const double v : {d.alpha, d.bbox_2d[0], d.bbox_2d[1], d.bbox_2d[2], d.bbox_2d[3], b.h, b.w, b.l, b.x, b.y, b.z,
-                         b.yaw, track.score}) {
-    out.push_back(' ');
-    append_fixed(out, v);
+  // The numbers are written straight into the buffer, sized first for the longest they can be.
+  const double values[] = {d.alpha, d.bbox_2d[0], d.bbox_2d[1], d.bbox_2d[2], d.bbox_2d[3], b.h,        b.w,
+                           b.l,     b.x,          b.y,          b.z,          b.yaw,        track.score};
+  const std::size_t start = out.size();
+  out.resize(start + std::size(values) * (1 + detail::kMaxFixed6) + 1);
+  char* const begin = out.data() + start;
+  char* p = begin;
+  for (const double v : values) {
+    *p++ = ' ';
+    p = detail::write_fixed6(p, v);
   }
-  out.push_back('\n');
+  *p++ = '\n';
+  out.resize(start + static_cast<std::size_t>(p - begin));
 }
 
 }  // namespace mot3d::io
