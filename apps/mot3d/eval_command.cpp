@@ -20,6 +20,7 @@ struct EvalArgs {
   std::string compat, protocol = "kitti";
   std::string json, curves, plots, ab3dmot_text, report, detections, title;
   bool verbose = false, per_sequence = false, quiet = false;
+  int threads = 1;
   std::string format = "kitti", dataroot, version = "v1.0-trainval", split = "val", out;
   // The options whose presence matters (given at all, whatever the value).
   CLI::Option *mode_opt = nullptr, *threshold_opt = nullptr, *compat_opt = nullptr;
@@ -71,6 +72,7 @@ int run_nuscenes_eval(const EvalArgs& a) {
   r.compat_devkit = a.compat == "nuscenes-devkit";
   if (a.command->count("--classes") > 0) r.classes = a.classes;
   if (!a.out.empty()) r.out = a.out;
+  r.threads = a.threads;
   const NuscenesEvalRun run = run_nuscenes_evaluation(r);
   if (a.quiet) return 0;
   fmt::print("{}", nuscenes_eval_table(r, run));
@@ -83,7 +85,7 @@ int run_nuscenes_eval(const EvalArgs& a) {
 int run_eval(const EvalArgs& a) {
   if (a.format == "nuscenes") return run_nuscenes_eval(a);
   if (a.gt.empty()) throw std::invalid_argument("--gt is required (KITTI tracking labels)");
-  for (const char* unused : {"--dataroot", "--out", "--version", "--split"}) {
+  for (const char* unused : {"--dataroot", "--out", "--version", "--split", "--threads"}) {
     if (a.command->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is for --format nuscenes", unused));
   }
   const EvalRequest request = request_of(a);
@@ -131,6 +133,11 @@ Action add_eval_command(CLI::App& app) {
       ->check(CLI::IsMember({"kitti", "nuscenes"}))
       ->capture_default_str();
   cmd->add_option("--dataroot", a->dataroot, "nuscenes: the dataset root (holding VERSION/*.json)");
+  cmd->add_option("--threads,-j", a->threads,
+                  "nuscenes: worker threads (the submission read beside the tables, classes side by side); the "
+                  "figures do not depend on it")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   cmd->add_option("--version", a->version, "nuscenes: the dataset version")->capture_default_str();
   cmd->add_option("--split", a->split, "nuscenes: the split to evaluate")->capture_default_str();
   cmd->add_option("--out", a->out, "nuscenes: write OUT/metrics_summary.json and OUT/metrics_details.json");

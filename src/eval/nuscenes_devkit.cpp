@@ -1,11 +1,15 @@
 #include "mot3d/eval/nuscenes_devkit.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <numeric>
 #include <span>
 #include <stdexcept>
 #include <string_view>
+#include <thread>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -799,25 +803,64 @@ NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dat
   }
   NuscenesTrackingResult result;
   result.meta_json = tracks.meta_json;
+  std::vector<std::size_t> selected;
   for (std::size_t c = 0; c < kClasses.size(); ++c) {
-    if (!o.classes.empty() && std::find(o.classes.begin(), o.classes.end(), kClasses[c]) == o.classes.end()) continue;
-    // The class's boxes alone, so that the 40 passes over them do not walk the other classes' too.
-    const auto of_class = [&](const std::vector<Scene>& all) {
-      std::vector<Scene> out(all.size());
-      for (std::size_t s = 0; s < all.size(); ++s) {
-        out[s].timestamps = all[s].timestamps;
-        out[s].frames.resize(all[s].frames.size());
-        for (std::size_t k = 0; k < all[s].frames.size(); ++k) {
-          for (const FrameBox& b : all[s].frames[k]) {
-            if (b.cls == static_cast<int>(c)) out[s].frames[k].push_back(b);
-          }
+    if (o.classes.empty() || std::find(o.classes.begin(), o.classes.end(), kClasses[c]) != o.classes.end()) {
+      selected.push_back(c);
+    }
+  }
+  // The class's boxes alone, so that the 40 passes over them do not walk the other classes' too.
+  const auto of_class = [](const std::vector<Scene>& all, std::size_t c) {
+    std::vector<Scene> out(all.size());
+    for (std::size_t s = 0; s < all.size(); ++s) {
+      out[s].timestamps = all[s].timestamps;
+      out[s].frames.resize(all[s].frames.size());
+      for (std::size_t k = 0; k < all[s].frames.size(); ++k) {
+        for (const FrameBox& b : all[s].frames[k]) {
+          if (b.cls == static_cast<int>(c)) out[s].frames[k].push_back(b);
         }
       }
-      return out;
-    };
-    const std::vector<Scene> gt_c = of_class(gt), pred_c = of_class(pred);
-    result.classes.push_back(evaluate_class({&gt_c, &pred_c, static_cast<int>(c)}, std::string(kClasses[c]), o));
+    }
+    return out;
+  };
+  // Classes are independent: `threads` workers take them largest first (by boxes); each result lands at
+  // its class's place, so the output does not depend on the thread count.
+  std::vector<std::size_t> boxes(kClasses.size(), 0);
+  for (const std::vector<Scene>* side : {&gt, &pred}) {
+    for (const Scene& sc : *side) {
+      for (const Frame& f : sc.frames) {
+        for (const FrameBox& b : f) ++boxes[static_cast<std::size_t>(b.cls)];
+      }
+    }
   }
+  std::vector<std::size_t> order(selected.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t x, std::size_t y) { return boxes[selected[x]] > boxes[selected[y]]; });
+  std::vector<NuscenesClassResult> classes(selected.size());
+  std::vector<std::exception_ptr> errors(selected.size());
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t k = next++; k < order.size(); k = next++) {
+      const std::size_t i = order[k], c = selected[i];
+      try {
+        const std::vector<Scene> gt_c = of_class(gt, c), pred_c = of_class(pred, c);
+        classes[i] = evaluate_class({&gt_c, &pred_c, static_cast<int>(c)}, std::string(kClasses[c]), o);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  {
+    std::vector<std::jthread> helpers;
+    const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(std::max(o.threads, 1)), order.size());
+    for (std::size_t t = 1; t < n; ++t) helpers.emplace_back(work);
+    work();
+  }  // joined here
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  result.classes = std::move(classes);
   return result;
 }
 

@@ -2,7 +2,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <optional>
 #include <stdexcept>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -21,6 +24,21 @@ NuscenesEvalRun run_nuscenes_evaluation(const NuscenesEvalRequest& r) {
       io::refuse_overwriting_inputs("--out", *r.out / file, inputs);
     }
   }
+  if (r.threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", r.threads));
+  // With a second thread the submission is read while the tables are; its error, if any, is reported only
+  // after the dataset's and the split's, as a one-thread run would.
+  std::optional<io::NuscenesSubmission> early;
+  std::exception_ptr early_error;
+  std::jthread reader;
+  if (r.threads > 1) {
+    reader = std::jthread([&] {
+      try {
+        early = io::read_nuscenes_submission(r.results, io::NuscenesSubmissionKind::kTracking);
+      } catch (...) {
+        early_error = std::current_exception();
+      }
+    });
+  }
   const io::NuscenesDataset dataset = io::read_nuscenes_dataset(r.dataroot, r.version);
   const std::vector<const io::NuscenesScene*> scenes = io::scenes_in_split(dataset, r.split);
   std::size_t annotations = 0;
@@ -33,12 +51,16 @@ NuscenesEvalRun run_nuscenes_evaluation(const NuscenesEvalRequest& r) {
         "ground truth to evaluate against (the test split's annotations are not public)",
         r.version, r.split, scenes.size()));
   }
-  const io::NuscenesSubmission tracks = io::read_nuscenes_submission(r.results, io::NuscenesSubmissionKind::kTracking);
+  if (reader.joinable()) reader.join();
+  if (early_error) std::rethrow_exception(early_error);
+  const io::NuscenesSubmission tracks =
+      early ? std::move(*early) : io::read_nuscenes_submission(r.results, io::NuscenesSubmissionKind::kTracking);
   io::check_submission_covers(tracks, r.results, dataset, scenes);
   NuscenesEvalRun run;
   eval::NuscenesDevkitOptions options;
   options.compat_interpolation = r.compat_devkit;
   options.classes = r.classes;
+  options.threads = r.threads;
   run.result = eval::evaluate_nuscenes_tracking(dataset, scenes, tracks, options);
   run.scenes = scenes.size();
   for (const io::NuscenesScene* s : scenes) run.samples += s->samples.size();

@@ -49,13 +49,14 @@ struct DevkitRun {
   NuscenesTrackingResult result;
 };
 
-DevkitRun evaluate(const std::filesystem::path& root, const std::string& results, bool compat) {
+DevkitRun evaluate(const std::filesystem::path& root, const std::string& results, bool compat, int threads = 1) {
   DevkitRun r{io::read_nuscenes_dataset(root, "v1.0-trainval"), {}};
   const auto scenes = io::scenes_in_split(r.dataset, "val");
   const auto tracks = io::read_nuscenes_submission(root / results, io::NuscenesSubmissionKind::kTracking);
   io::check_submission_covers(tracks, root / results, r.dataset, scenes);
   NuscenesDevkitOptions o;
   o.compat_interpolation = compat;
+  o.threads = threads;
   r.result = evaluate_nuscenes_tracking(r.dataset, scenes, tracks, o);
   return r;
 }
@@ -85,6 +86,21 @@ TEST(NuscenesDevkit, ReproducesTheDevkitsSummaryAndDetailsOnTheSyntheticRoot) {
       for (std::size_t k = 0; k < values.size(); ++k) {
         expect_figure(details[c.name][m][k], values[k], m, c.name + " " + m + "[" + std::to_string(k) + "]");
       }
+    }
+  }
+}
+
+// Classes evaluated side by side: the same figures, the same files, in the devkit's class order.
+TEST(NuscenesDevkit, ThreadsChangeNoFigure) {
+  MOT3D_REQUIRE_DATA(data);
+  const auto root = data / "reference/nuscenes_devkit_synth";
+  for (const bool compat : {true, false}) {
+    const DevkitRun one = evaluate(root, "results_trk.json", compat, 1);
+    for (const int threads : {2, 3, 16}) {
+      const DevkitRun many = evaluate(root, "results_trk.json", compat, threads);
+      EXPECT_EQ(many.result.details_json(), one.result.details_json()) << threads << " threads";
+      EXPECT_EQ(many.result.summary_json(0.0), one.result.summary_json(0.0)) << threads << " threads";
+      EXPECT_EQ(many.result.hota_idf1_json(), one.result.hota_idf1_json()) << threads << " threads";
     }
   }
 }

@@ -41,6 +41,9 @@ struct NuscenesDevkitOptions {
   /// trailer, truck), reported in the devkit's order; empty: all seven, as the devkit. An unknown or
   /// repeated name: std::invalid_argument.
   std::vector<std::string> classes;
+  /// Worker threads evaluating classes side by side (>= 1; 0 or less counts as 1); the figures do not
+  /// depend on it.
+  int threads = 1;
 };
 
 /// The figures the devkit keeps per recall point (metrics_details.json), in its order of keys.

@@ -24,6 +24,9 @@ struct NuscenesEvalRequest {
   /// Writes out/metrics_summary.json and out/metrics_details.json (the devkit's files) and
   /// out/metrics_hota_idf1.json (HOTA and IDF1, which the devkit does not give).
   std::optional<std::filesystem::path> out;
+  /// Worker threads (>= 1): with two or more the submission is read beside the dataset's tables and the
+  /// classes are evaluated side by side. The figures, the files and the error reported do not depend on it.
+  int threads = 1;
 };
 
 struct NuscenesEvalRun {
