@@ -192,6 +192,7 @@ def evaluate_nuscenes(
     split: str = "val",
     compat: Optional[str] = None,
     out: Optional[PathLike] = None,
+    threads: int = 1,
 ) -> dict:
     """Evaluates a nuScenes tracking submission as the official devkit does, as
     ``mot3d eval --format nuscenes`` does, and returns its ``metrics_summary.json`` as a dict
@@ -200,6 +201,8 @@ def evaluate_nuscenes(
     ``hota_idf1`` adds HOTA, DetA, AssA, LocA, IDF1, IDR and IDP per class (TrackEval's definitions with
     the similarity 1 - d / 2 m), which the devkit does not give. With out, writes
     ``out/metrics_summary.json``, ``out/metrics_details.json`` and ``out/metrics_hota_idf1.json``.
+    threads (>= 1): the submission read beside the tables, classes evaluated side by side; the figures
+    do not depend on it.
     """
     summary, extra = _mot3d._evaluate_nuscenes(
         _os.fspath(dataroot),
@@ -208,6 +211,7 @@ def evaluate_nuscenes(
         str(split),
         compat,
         None if out is None else _os.fspath(out),
+        int(threads),
     )
     result = _json.loads(summary)
     result["hota_idf1"] = _json.loads(extra)

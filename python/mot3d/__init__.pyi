@@ -124,4 +124,5 @@ def evaluate_nuscenes(
     split: str = ...,
     compat: Optional[str] = ...,
     out: Optional[PathLike] = ...,
+    threads: int = ...,
 ) -> dict: ...

@@ -43,7 +43,8 @@ void bind_eval(py::module_& m) {
       "_evaluate_nuscenes",
       [](const std::filesystem::path& dataroot, const std::filesystem::path& results, const std::string& version,
          const std::string& split, const std::optional<std::string>& compat,
-         const std::optional<std::filesystem::path>& out) {
+         const std::optional<std::filesystem::path>& out, int threads) {
+        if (threads < 1) throw py::value_error("threads must be at least 1, got " + std::to_string(threads));
         NuscenesEvalRequest r;
         r.dataroot = dataroot;
         r.results = results;
@@ -54,11 +55,13 @@ void bind_eval(py::module_& m) {
         }
         r.compat_devkit = compat.has_value();
         r.out = out;
+        r.threads = threads;
         py::gil_scoped_release release;
         const NuscenesEvalRun run = run_nuscenes_evaluation(r);
         return std::pair{run.result.summary_json(run.seconds), run.result.hota_idf1_json()};
       },
-      py::arg("dataroot"), py::arg("results"), py::arg("version"), py::arg("split"), py::arg("compat"), py::arg("out"));
+      py::arg("dataroot"), py::arg("results"), py::arg("version"), py::arg("split"), py::arg("compat"), py::arg("out"),
+      py::arg("threads"));
 }
 
 }  // namespace mot3d::python

@@ -27,6 +27,17 @@ def test_track_then_evaluate_the_synthetic_root_as_the_cli_does(data_dir, cli, t
     assert json.loads((tmp_path / "metrics/metrics_hota_idf1.json").read_text()) == got["hota_idf1"]
 
 
+def test_threads_change_no_figure(data_dir):
+    root = data_dir / "reference/nuscenes_devkit_synth"
+    one = mot3d.evaluate_nuscenes(root, root / "results_trk.json", compat="nuscenes-devkit")
+    two = mot3d.evaluate_nuscenes(root, root / "results_trk.json", compat="nuscenes-devkit", threads=2)
+    for result in (one, two):
+        result.pop("eval_time")
+    assert json.dumps(one, sort_keys=True) == json.dumps(two, sort_keys=True)
+    with pytest.raises(ValueError, match="threads must be at least 1"):
+        mot3d.evaluate_nuscenes(root, root / "results_trk.json", threads=0)
+
+
 def test_compat_mode_gives_the_devkits_figures(data_dir):
     root = data_dir / "reference/nuscenes_devkit_synth"
     ref = json.loads((root / "metrics_summary.json").read_text())
