@@ -351,9 +351,7 @@ TEST(CliReview, TiledScenesWithATurningEgoAgreeWithTheirPoses) {
 TEST(CliReview, NuscenesEvaluationRefusesASplitWithoutAnnotationsAndHonoursClasses) {
   MOT3D_REQUIRE_DATA(data);
   TempDir dir;
-  const fs::path synth = data / "reference/nuscenes_devkit_synth";
-  fs::create_directories(dir / "root");
-  fs::copy(synth / "v1.0-trainval", dir / "root/v1.0-trainval");
+  const fs::path synth = testing::copy_synthetic_nuscenes_tables(data, dir / "root");
   const std::string base = kCli + " eval --format nuscenes --dataroot " + (dir / "root").string() + " --results " +
                            (synth / "results_trk.json").string();
   const auto some = run_command(base + " --classes car,pedestrian");

@@ -51,6 +51,13 @@ std::string read_text(const fs::path& p) {
   return s.str();
 }
 
+fs::path copy_synthetic_nuscenes_tables(const fs::path& data, const fs::path& root) {
+  const fs::path synth = data / "reference/nuscenes_devkit_synth";
+  fs::create_directories(root);
+  fs::copy(synth / "v1.0-trainval", root / "v1.0-trainval");
+  return synth;
+}
+
 CommandResult run_command(const std::string& command_line) {
   CommandResult r;
   const std::string cmd = command_line + " 2>&1";

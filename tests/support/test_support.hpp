@@ -41,6 +41,11 @@ std::string read_text(const std::filesystem::path& p);
 /// caller.
 std::map<std::string, std::string> nuscenes_scene_tables(int key_frames, const std::string& scene_name);
 
+/// Copies the tables of the shared data's synthetic nuScenes root (reference/nuscenes_devkit_synth) to
+/// `root`/v1.0-trainval, for a test that changes them; returns the original root.
+std::filesystem::path copy_synthetic_nuscenes_tables(const std::filesystem::path& data,
+                                                     const std::filesystem::path& root);
+
 /// Result of running a command: exit status and what it printed.
 struct CommandResult {
   int status = -1;
