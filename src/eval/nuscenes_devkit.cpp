@@ -1,21 +1,19 @@
 #include "mot3d/eval/nuscenes_devkit.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
+#include <cstdint>
 #include <limits>
-#include <numeric>
 #include <span>
 #include <stdexcept>
 #include <string_view>
-#include <thread>
 #include <unordered_map>
 #include <unordered_set>
 
 #include <fmt/format.h>
 
 #include "mot3d/assign/linear_assignment.hpp"
+#include "mot3d/detail/parallel_for.hpp"
 #include "mot3d/eval/hota.hpp"
 #include "mot3d/eval/identity.hpp"
 #include "mot3d/eval/matched_sequence.hpp"
@@ -825,41 +823,25 @@ NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dat
   };
   // Classes are independent: `threads` workers take them largest first (by boxes); each result lands at
   // its class's place, so the output does not depend on the thread count.
-  std::vector<std::size_t> boxes(kClasses.size(), 0);
+  std::vector<std::uintmax_t> boxes(selected.size(), 0);
   for (const std::vector<Scene>* side : {&gt, &pred}) {
     for (const Scene& sc : *side) {
       for (const Frame& f : sc.frames) {
-        for (const FrameBox& b : f) ++boxes[static_cast<std::size_t>(b.cls)];
+        for (const FrameBox& b : f) {
+          const auto at = std::find(selected.begin(), selected.end(), static_cast<std::size_t>(b.cls));
+          if (at != selected.end()) ++boxes[static_cast<std::size_t>(at - selected.begin())];
+        }
       }
     }
   }
-  std::vector<std::size_t> order(selected.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t x, std::size_t y) { return boxes[selected[x]] > boxes[selected[y]]; });
   std::vector<NuscenesClassResult> classes(selected.size());
-  std::vector<std::exception_ptr> errors(selected.size());
-  std::atomic<std::size_t> next{0};
-  const auto work = [&] {
-    for (std::size_t k = next++; k < order.size(); k = next++) {
-      const std::size_t i = order[k], c = selected[i];
-      try {
-        const std::vector<Scene> gt_c = of_class(gt, c), pred_c = of_class(pred, c);
-        classes[i] = evaluate_class({&gt_c, &pred_c, static_cast<int>(c)}, std::string(kClasses[c]), o);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-  };
-  {
-    std::vector<std::jthread> helpers;
-    const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(std::max(o.threads, 1)), order.size());
-    for (std::size_t t = 1; t < n; ++t) helpers.emplace_back(work);
-    work();
-  }  // joined here
-  for (const std::exception_ptr& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
+  detail::parallel_for(detail::largest_first(boxes), o.threads, [&] {
+    return [&](std::size_t i) {
+      const std::size_t c = selected[i];
+      const std::vector<Scene> gt_c = of_class(gt, c), pred_c = of_class(pred, c);
+      classes[i] = evaluate_class({&gt_c, &pred_c, static_cast<int>(c)}, std::string(kClasses[c]), o);
+    };
+  });
   result.classes = std::move(classes);
   return result;
 }

@@ -1,4 +1,4 @@
-#include "mot3d/pipeline/detail/parallel_for.hpp"
+#include "mot3d/detail/parallel_for.hpp"
 
 #include <atomic>
 #include <memory>

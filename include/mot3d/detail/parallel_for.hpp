@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// The pipeline's one worker pool: tasks claimed in a given order by up to `threads` threads, each thread
-/// with state of its own, and errors reported as a serial run in index order would report them.
+/// The project's one worker pool (the pipeline's runs, the nuScenes evaluation's classes): tasks claimed
+/// in a given order by up to `threads` threads, each thread with state of its own, and errors reported as a
+/// serial run in index order would report them.
 
 #include <algorithm>
 #include <atomic>
