@@ -11,9 +11,9 @@
 #include <fmt/format.h>
 
 #include "kitti_subset.hpp"
+#include "mot3d/detail/parallel_for.hpp"
 #include "mot3d/eval/evaluation.hpp"
 #include "mot3d/io/seqmap.hpp"
-#include "mot3d/detail/parallel_for.hpp"
 #include "mot3d/track/config_fields.hpp"
 #include "mot3d/track/presets.hpp"
 

@@ -12,13 +12,13 @@
 #include <fmt/format.h>
 
 #include "../eval/lower.hpp"
+#include "mot3d/detail/parallel_for.hpp"
 #include "mot3d/io/atomic_file.hpp"
 #include "mot3d/io/detections.hpp"
 #include "mot3d/io/kitti_calib.hpp"
 #include "mot3d/io/kitti_tracking.hpp"
 #include "mot3d/io/parse_error.hpp"
 #include "mot3d/io/seqmap.hpp"
-#include "mot3d/detail/parallel_for.hpp"
 #include "mot3d/pipeline/evaluate_folders.hpp"
 #include "mot3d/render/draw.hpp"
 #include "mot3d/render/video.hpp"

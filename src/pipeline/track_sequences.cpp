@@ -9,10 +9,10 @@
 
 #include <fmt/format.h>
 
+#include "mot3d/detail/parallel_for.hpp"
 #include "mot3d/io/atomic_file.hpp"
 #include "mot3d/io/kitti_tracking.hpp"
 #include "mot3d/io/parse_error.hpp"
-#include "mot3d/detail/parallel_for.hpp"
 
 namespace mot3d {
 namespace fs = std::filesystem;

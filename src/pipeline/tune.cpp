@@ -10,10 +10,10 @@
 #include <fmt/format.h>
 
 #include "kitti_subset.hpp"
+#include "mot3d/detail/parallel_for.hpp"
 #include "mot3d/eval/evaluation.hpp"
 #include "mot3d/io/kitti_tracking.hpp"
 #include "mot3d/io/seqmap.hpp"
-#include "mot3d/detail/parallel_for.hpp"
 #include "mot3d/pipeline/track_run.hpp"
 #include "mot3d/pipeline/track_sequences.hpp"
 #include "mot3d/track/config_fields.hpp"
