@@ -19,6 +19,14 @@ fs::path data_dir() {
   return (env != nullptr && *env != '\0') ? fs::path(env) : fs::path(MOT3D_DEFAULT_DATA_DIR);
 }
 
+/// A sequence of the given detections and nothing else.
+mot3d::SequenceDetections sequence_of(std::string name, std::vector<mot3d::io::FrameDetection> detections) {
+  mot3d::SequenceDetections s;
+  s.name = std::move(name);
+  s.detections = std::move(detections);
+  return s;
+}
+
 /// Frames of detections for one class, ready to feed to a Tracker.
 std::vector<std::vector<mot3d::Detection>> frames_of(const mot3d::SequenceDetections& s, int class_id) {
   std::vector<std::vector<mot3d::Detection>> frames;
@@ -80,7 +88,7 @@ void BM_TrackerDenseSynthetic(benchmark::State& state) {
   o.cars = 120;
   o.false_positives_per_frame = 5;
   const auto sim = mot3d::sim::simulate(o);
-  mot3d::SequenceDetections s{"dense", sim[0].detections, {}, {}};
+  const mot3d::SequenceDetections s = sequence_of("dense", sim[0].detections);
   run_frames(state, {frames_of(s, 2)}, mot3d::find_preset("kitti-2020")->find("Car")->config);
 }
 BENCHMARK(BM_TrackerDenseSynthetic)->Unit(benchmark::kMillisecond);
@@ -105,10 +113,7 @@ void BM_TrackerDenseScene(benchmark::State& state) {
     o.cyclists = 0;
     o.false_positives_per_frame = 5;
     const auto sim = mot3d::sim::simulate(o);
-    it = cache
-             .emplace(std::pair{cars, tiled},
-                      frames_of(mot3d::SequenceDetections{"dense", sim[0].detections, {}, {}}, 2))
-             .first;
+    it = cache.emplace(std::pair{cars, tiled}, frames_of(sequence_of("dense", sim[0].detections), 2)).first;
   }
   mot3d::TrackerConfig config =
       mot3d::find_preset(state.range(1) == 0 ? "kitti-2020" : "kitti-2022")->find("Car")->config;

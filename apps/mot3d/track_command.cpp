@@ -29,7 +29,7 @@ struct TrackArgs {
   std::string version = "v1.0-trainval";
   std::string split = "val";
   bool preset_given = false;
-  std::string poses, oxts, calib;
+  std::string poses, oxts, calib, compat;
   CLI::App* command = nullptr;
 };
 
@@ -71,6 +71,7 @@ int run_nuscenes_track(const TrackArgs& a) {
   }
   if (!a.seqmap.empty())
     throw std::invalid_argument("--seqmap is for --format kitti (--split chooses nuScenes scenes)");
+  if (!a.compat.empty()) throw std::invalid_argument("--compat ab3dmot-2022 is for --format kitti");
   NuscenesTrackRequest r;
   r.dataroot = a.dataroot;
   r.version = a.version;
@@ -113,6 +114,7 @@ int run_track(const TrackArgs& a) {
   if (!a.poses.empty()) r.poses = a.poses;
   if (!a.oxts.empty()) r.oxts = a.oxts;
   if (!a.calib.empty()) r.calib = a.calib;
+  if (!a.compat.empty()) r.compat = a.compat;
   const TrackSummary s = run_tracking(r);
   print_warnings(s);
   if (!a.quiet) print_summary(s, (std::filesystem::path(a.out) / "data").string());
@@ -161,6 +163,11 @@ Action add_track_command(CLI::App& app) {
                   "(AB3DMOT's way, for comparison). Both give the same tracks")
       ->check(CLI::IsMember({"sparse", "dense"}));
   add_pose_options(*cmd, args->poses, args->oxts, args->calib);
+  cmd->add_option("--compat", args->compat,
+                  "ab3dmot-2022: the AB3DMOT 2022 release's frame range (every frame of the sequence), ID order "
+                  "(class by class) and, with --oxts, its ego compensation (centre only, not rigid); "
+                  "see docs/reproducing-ab3dmot.md")
+      ->check(CLI::IsMember({"ab3dmot-2022"}));
   cmd->add_option("--json", args->json, "Write the run summary as JSON to this file");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing on success");
   return [args, preset] {

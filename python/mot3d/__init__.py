@@ -67,6 +67,7 @@ def track_sequences(
     poses: Optional[PathLike] = None,
     oxts: Optional[PathLike] = None,
     calib: Optional[PathLike] = None,
+    compat: Optional[str] = None,
 ) -> dict:
     """Tracks folders of AB3DMOT detection files, as ``mot3d track`` does.
 
@@ -78,8 +79,10 @@ def track_sequences(
     ``frames`` and ``ids_used``, the IDs it allocated: what a caller needs to renumber sequences tracked
     apart as if tracked in one run). Output is identical for any ``threads``. poses (a folder of pose
     files ``<seq>.txt``) or oxts with calib (folders of KITTI oxts and calibration files) give the ego's
-    poses for ego-motion compensation, as ``--poses`` / ``--oxts --calib``. Raises ParseError (a
-    ValueError) naming file and line for bad input, ValueError for bad arguments.
+    poses for ego-motion compensation, as ``--poses`` / ``--oxts --calib``. compat "ab3dmot-2022" is
+    ``--compat ab3dmot-2022``: the AB3DMOT 2022 release's frame range, ID order and (with oxts) ego
+    compensation. Raises ParseError (a ValueError) naming file and line for bad input, ValueError for bad
+    arguments.
     """
     dirs = [dets_dir] if isinstance(dets_dir, (str, _os.PathLike)) else list(dets_dir)
     return _mot3d._track_sequences(
@@ -93,6 +96,7 @@ def track_sequences(
         None if poses is None else _os.fspath(poses),
         None if oxts is None else _os.fspath(oxts),
         None if calib is None else _os.fspath(calib),
+        compat,
     )
 
 

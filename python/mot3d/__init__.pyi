@@ -93,6 +93,7 @@ def track_sequences(
     poses: Optional[PathLike] = None,
     oxts: Optional[PathLike] = None,
     calib: Optional[PathLike] = None,
+    compat: Optional[str] = None,
 ) -> Dict[str, Any]: ...
 def evaluate(
     gt_dir: PathLike,

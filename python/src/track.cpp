@@ -666,7 +666,7 @@ Boxes are in the KITTI camera frame (x right, y down, z forward; (x, y, z) the b
          const std::optional<std::string>& preset, const std::optional<std::filesystem::path>& config,
          const std::vector<std::string>& classes, int threads, const std::optional<std::filesystem::path>& seqmap,
          const std::optional<std::filesystem::path>& poses, const std::optional<std::filesystem::path>& oxts,
-         const std::optional<std::filesystem::path>& calib) {
+         const std::optional<std::filesystem::path>& calib, const std::optional<std::string>& compat) {
         TrackRequest r;
         r.detections = dets;
         r.out = out;
@@ -678,6 +678,7 @@ Boxes are in the KITTI camera frame (x right, y down, z forward; (x, y, z) the b
         r.poses = poses;
         r.oxts = oxts;
         r.calib = calib;
+        r.compat = compat;
         std::optional<TrackSummary> s;
         {
           py::gil_scoped_release release;
@@ -696,7 +697,7 @@ Boxes are in the KITTI camera frame (x right, y down, z forward; (x, y, z) the b
         return d;
       },
       py::arg("dets"), py::arg("out"), py::arg("preset"), py::arg("config"), py::arg("classes"), py::arg("threads"),
-      py::arg("seqmap"), py::arg("poses"), py::arg("oxts"), py::arg("calib"));
+      py::arg("seqmap"), py::arg("poses"), py::arg("oxts"), py::arg("calib"), py::arg("compat"));
   m.def(
       "_track_nuscenes",
       [](const std::filesystem::path& dataroot, const std::filesystem::path& detections,

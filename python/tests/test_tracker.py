@@ -308,3 +308,20 @@ def test_track_sequences_takes_poses(tmp_path):
         mot3d.track_sequences(tmp_path / "detection", tmp_path / "c", classes="Car", poses=tmp_path / "empty")
     with pytest.raises(ValueError, match="expected 13 fields, got 17"):  # a label file is no pose file
         mot3d.track_sequences(tmp_path / "detection", tmp_path / "d", classes="Car", poses=tmp_path / "label_02")
+
+
+def test_track_sequences_reproduces_the_2022_release_with_compat(data_dir, tmp_path):
+    # compat="ab3dmot-2022" without ego motion: the AB3DMOT 2022 release's Car val tracks, file for file.
+    kitti = data_dir / "kitti"
+    mot3d.track_sequences(kitti / "detection/pointrcnn_Car_val", tmp_path, preset="kitti-2022",
+                          seqmap=kitti / "seqmap_val.txt", compat="ab3dmot-2022")
+    ref = data_dir / "reference/ab3dmot_2022_car_val_noego/data"
+    names = sorted(p.name for p in ref.iterdir())
+    assert names == sorted(p.name for p in (tmp_path / "data").iterdir())
+    for name in names:
+        assert (tmp_path / "data" / name).read_bytes() == (ref / name).read_bytes(), name
+    with pytest.raises(ValueError, match="unknown compat mode"):
+        mot3d.track_sequences(kitti / "detection/pointrcnn_Car_val", tmp_path / "b", compat="ab3dmot-2020")
+    with pytest.raises(ValueError, match="not pose files"):
+        mot3d.track_sequences(kitti / "detection/pointrcnn_Car_val", tmp_path / "c", compat="ab3dmot-2022",
+                              poses=tmp_path)

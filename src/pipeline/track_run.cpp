@@ -139,6 +139,12 @@ void attach_poses(std::vector<SequenceDetections>& sequences, const TrackRequest
   if (r.poses && r.oxts) throw std::invalid_argument("give poses or oxts, not both");
   if (r.oxts && !r.calib) throw std::invalid_argument("oxts poses need the calibration folder (calib)");
   if (r.calib && !r.oxts) throw std::invalid_argument("a calibration folder is only used with oxts");
+  const bool release_2022 = r.compat == "ab3dmot-2022";
+  if (release_2022 && r.poses) {
+    throw std::invalid_argument(
+        "compat ab3dmot-2022 compensates the ego's motion the release's way, from oxts: give oxts and calib, not "
+        "pose files");
+  }
   if (!r.poses && !r.oxts) return;
   for (SequenceDetections& seq : sequences) {
     const std::filesystem::path file = (r.poses ? *r.poses : *r.oxts) / (seq.name + ".txt");
@@ -146,13 +152,31 @@ void attach_poses(std::vector<SequenceDetections>& sequences, const TrackRequest
     if (!std::filesystem::is_regular_file(file, ec)) {
       throw io::ParseError(file.string(), 0, 0, fmt::format("missing: no pose file for sequence {}", seq.name));
     }
-    seq.poses = r.poses ? io::read_poses(file.string())
-                        : io::read_oxts_poses(file.string(), (*r.calib / (seq.name + ".txt")).string());
-    const std::size_t needed = seq.detections.empty() ? 0 : static_cast<std::size_t>(seq.detections.back().frame) + 1;
-    if (seq.poses.size() < needed) {
-      throw io::ParseError(file.string(), 0, 0,
-                           fmt::format("{} poses, but sequence {} has detections up to frame {}", seq.poses.size(),
-                                       seq.name, needed - 1));
+    std::size_t count = 0;
+    if (r.poses) {
+      seq.poses = io::read_poses(file.string());
+      count = seq.poses.size();
+    } else if (release_2022) {
+      seq.centre_motion = io::read_ab3dmot_2022_centre_motion(file.string(), (*r.calib / (seq.name + ".txt")).string());
+      count = seq.centre_motion.size();
+    } else {
+      seq.poses = io::read_oxts_poses(file.string(), (*r.calib / (seq.name + ".txt")).string());
+      count = seq.poses.size();
+    }
+    const std::size_t needed =
+        std::max(seq.detections.empty() ? 0 : static_cast<std::size_t>(seq.detections.back().frame) + 1,
+                 static_cast<std::size_t>(std::max(seq.end_frame, 0)));
+    if (count < needed) {
+      throw io::ParseError(
+          file.string(), 0, 0,
+          fmt::format(
+              "{} poses, but sequence {} {} up to frame {}", count, seq.name,
+              seq.end_frame > 0 && static_cast<std::size_t>(seq.end_frame) == needed ? "has frames" : "has detections",
+              needed - 1));
+    }
+    if (seq.end_frame <= seq.first_frame) {
+      seq.first_frame = 0;
+      seq.end_frame = static_cast<int>(count);
     }
   }
 }
@@ -160,6 +184,10 @@ void attach_poses(std::vector<SequenceDetections>& sequences, const TrackRequest
 TrackSummary run_tracking(const TrackRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   if (r.threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", r.threads));
+  if (r.compat &&
+      std::find(std::begin(kTrackCompatModes), std::end(kTrackCompatModes), *r.compat) == std::end(kTrackCompatModes)) {
+    throw std::invalid_argument(fmt::format("unknown compat mode \"{}\" (known: ab3dmot-2022)", *r.compat));
+  }
   const Preset preset = resolve_preset(r.preset, r.config);
   TrackSummary s;
   s.preset = preset.name;
@@ -183,6 +211,10 @@ TrackSummary run_tracking(const TrackRequest& r) {
   TrackRunOptions options;
   options.classes = s.classes;
   options.threads = r.threads;
+  if (r.compat == "ab3dmot-2022") {
+    options.frame_range = FrameRange::kSequence;
+    options.id_order = IdOrder::kClassMajor;
+  }
   s.result = track_sequences(sequences, options);
   std::vector<SequenceDetections>().swap(sequences);  // the detections are done with: not held while writing
   write_kitti_results(s.result, s.classes, r.out, r.threads);

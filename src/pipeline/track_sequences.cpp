@@ -24,7 +24,12 @@ SequenceDetections read_sequence(const std::string& name,
                                  const std::vector<fs::path>& paths,
                                  const Dataset& dataset,
                                  const io::SeqmapEntry* range) {
-  SequenceDetections seq{name, {}, {}, {}};
+  SequenceDetections seq;
+  seq.name = name;
+  if (range != nullptr) {
+    seq.first_frame = range->first_frame;
+    seq.end_frame = range->last_frame_plus_one;
+  }
   for (const fs::path& p : paths) {
     std::vector<io::FrameDetection> dets = io::read_ab3dmot_detections(p.string(), dataset);
     if (range != nullptr) {
@@ -121,27 +126,46 @@ struct ClassCounts {
 };
 
 ClassCounts track_one(const SequenceDetections& in,
-                      const std::vector<ClassConfig>& classes,
+                      const TrackRunOptions& options,
                       std::vector<Tracker>& trackers,
                       SequenceTracks& out) {
+  const std::vector<ClassConfig>& classes = options.classes;
   out.name = in.name;
   for (Tracker& t : trackers) t.reset(1);
-  const auto frames_needed = in.detections.empty() ? 0 : static_cast<std::size_t>(in.detections.back().frame) + 1;
-  for (const auto& [what, size] : {std::pair{"timestamps", in.timestamps.size()}, {"poses", in.poses.size()}}) {
-    if (size != 0 && size < frames_needed) {
-      throw std::invalid_argument(fmt::format("sequence {}: {} for {} frames, but it has detections up to frame {}",
-                                              in.name, what, size, frames_needed - 1));
+  ClassCounts counts{std::vector<std::int64_t>(classes.size(), 0), std::vector<std::int64_t>(classes.size(), 0)};
+  if (!in.poses.empty() && !in.centre_motion.empty()) {
+    throw std::invalid_argument(fmt::format("sequence {}: poses and centre motions, give one", in.name));
+  }
+  const bool whole_sequence = options.frame_range == FrameRange::kSequence;
+  if (whole_sequence) {
+    if (in.end_frame <= in.first_frame) {
+      throw std::invalid_argument(fmt::format(
+          "sequence {}: tracking every frame of the sequence needs its frame range (a seqmap, or poses)", in.name));
+    }
+    if (!in.detections.empty() &&
+        (in.detections.front().frame < in.first_frame || in.detections.back().frame >= in.end_frame)) {
+      throw std::invalid_argument(fmt::format("sequence {}: detections from frame {} to {}, outside its frames {}..{}",
+                                              in.name, in.detections.front().frame, in.detections.back().frame,
+                                              in.first_frame, in.end_frame - 1));
     }
   }
-  ClassCounts counts{std::vector<std::int64_t>(classes.size(), 0), std::vector<std::int64_t>(classes.size(), 0)};
   if (in.detections.empty()) return counts;
-  const int first = in.detections.front().frame;
-  const int last = in.detections.back().frame;
+  const int first = whole_sequence ? in.first_frame : in.detections.front().frame;
+  const int last = whole_sequence ? in.end_frame - 1 : in.detections.back().frame;
+  const auto frames_needed = static_cast<std::size_t>(last) + 1;
+  for (const auto& [what, size] : {std::pair{"timestamps", in.timestamps.size()},
+                                   {"poses", in.poses.size()},
+                                   {"centre motions", in.centre_motion.size()}}) {
+    if (size != 0 && size < frames_needed) {
+      throw std::invalid_argument(
+          fmt::format("sequence {}: {} for {} frames, but it is tracked up to frame {}", in.name, what, size, last));
+    }
+  }
   out.first_frame = first;
   out.frames = last - first + 1;
-  // Each class's tracker runs from that class's first to its last detection frame, as a run of that class
-  // alone would (AB3DMOT tracks one class per run): its frame count, and so its warm-up output rule, must
-  // not depend on which other classes share the run.
+  // Each class's tracker runs from that class's first to its last detection frame (or over the whole
+  // sequence), as a run of that class alone would (AB3DMOT tracks one class per run): its frame count, and so
+  // its warm-up output rule, must not depend on which other classes share the run.
   constexpr int kNone = std::numeric_limits<int>::max();
   std::vector<int> class_first(classes.size(), kNone), class_last(classes.size(), -1);
   for (const io::FrameDetection& fd : in.detections) {
@@ -149,6 +173,13 @@ ClassCounts track_one(const SequenceDetections& in,
       if (classes[c].object_class.id != fd.detection.class_id) continue;
       class_first[c] = std::min(class_first[c], fd.frame);
       class_last[c] = std::max(class_last[c], fd.frame);
+    }
+  }
+  if (whole_sequence) {
+    for (std::size_t c = 0; c < classes.size(); ++c) {
+      if (class_last[c] < 0) continue;  // no detection: the release skips the file, so no tracker runs
+      class_first[c] = first;
+      class_last[c] = last;
     }
   }
   std::vector<std::vector<Detection>> per_class(classes.size());
@@ -170,9 +201,11 @@ ClassCounts track_one(const SequenceDetections& in,
       if (frame < class_first[c] || frame > class_last[c]) continue;
       // The ego's motion since the tracker's previous frame (none on its first: it has no tracks yet).
       context.ego_motion.reset();
-      if (!in.poses.empty() && frame > class_first[c]) {
+      context.centre_motion.reset();
+      if (frame > class_first[c]) {
         const auto f = static_cast<std::size_t>(frame);
-        context.ego_motion = in.poses[f].inverse() * in.poses[f - 1];
+        if (!in.poses.empty()) context.ego_motion = in.poses[f].inverse() * in.poses[f - 1];
+        if (!in.centre_motion.empty()) context.centre_motion = in.centre_motion[f];
       }
       for (const Track& t : trackers[c].update(per_class[c], context)) {
         out.objects.push_back(TrackedObject{frame, t.id, static_cast<int>(c), t});
@@ -218,25 +251,32 @@ TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences,
       // Built apart and moved in: neighbouring results share cache lines, and a worker appending to its
       // vector would keep stealing them from the other workers.
       SequenceTracks tracks;
-      counts[i] = track_one(sequences[i], options.classes, trackers, tracks);
+      counts[i] = track_one(sequences[i], options, trackers, tracks);
       result.sequences[i] = std::move(tracks);
     };
   });
   result.tracking_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  // Run-wide IDs: offset each (sequence, class) block by the tracks started before it. The blocks' IDs are
-  // disjoint, so the distinct tracks of the run are the sum of each block's.
+  // Run-wide IDs: offset each (sequence, class) block by the tracks started before it in options.id_order.
+  // The blocks' IDs are disjoint, so the distinct tracks of the run are the sum of each block's.
   std::int64_t offset = 0;
   std::vector<std::vector<std::int64_t>> base(sequences.size(), std::vector<std::int64_t>(options.classes.size()));
-  for (std::size_t i = 0; i < sequences.size(); ++i) {
+  const auto number = [&](std::size_t i, std::size_t c) {
+    base[i][c] = offset;
+    offset += counts[i].started[c];
+    result.sequences[i].ids_used += counts[i].started[c];
+    result.tracks += counts[i].reported[c];
+  };
+  if (options.id_order == IdOrder::kClassMajor) {
     for (std::size_t c = 0; c < options.classes.size(); ++c) {
-      base[i][c] = offset;
-      offset += counts[i].started[c];
-      result.sequences[i].ids_used += counts[i].started[c];
-      result.tracks += counts[i].reported[c];
+      for (std::size_t i = 0; i < sequences.size(); ++i) number(i, c);
     }
-    result.frames += result.sequences[i].frames;
+  } else {
+    for (std::size_t i = 0; i < sequences.size(); ++i) {
+      for (std::size_t c = 0; c < options.classes.size(); ++c) number(i, c);
+    }
   }
+  for (const SequenceTracks& s : result.sequences) result.frames += s.frames;
   detail::parallel_for(order, options.threads, [&] {
     return [&](std::size_t i) {
       for (TrackedObject& o : result.sequences[i].objects) {

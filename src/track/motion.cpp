@@ -200,6 +200,17 @@ void Motion<N>::change_frame(TrackSet<N>& set, const RigidTransform& m) const {
   }
 }
 
+/// The centre alone, as AB3DMOT 2022's ego_motion_compensation writes kf.x[:3]: the heading, the velocity
+/// and the covariance stay in the previous frame's axes.
+template <int N>
+void Motion<N>::move_centres(TrackSet<N>& set, const AffineTransform& m) const {
+  for (std::size_t t = 0; t < set.size(); ++t) {
+    auto& x = set.filters[t].x();
+    x.template head<3>() = m.apply(x.template head<3>());
+    set.sync(t);
+  }
+}
+
 /// Fuses a detector velocity (metres per step) into filter `kf`: a second, independent measurement after
 /// the box's, so the joint update it equals needs no 9-D sensor.
 template <int N>

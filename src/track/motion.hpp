@@ -45,6 +45,8 @@ class Motion {
   void predict(TrackSet<N>& set, double step);
   /// Moves every track into this frame's sensor coordinates (FrameContext::ego_motion).
   void change_frame(TrackSet<N>& set, const RigidTransform& current_from_previous) const;
+  /// Moves every track's centre by `m` and nothing else (FrameContext::centre_motion: AB3DMOT 2022).
+  void move_centres(TrackSet<N>& set, const AffineTransform& m) const;
   /// Updates track t by its matched detection.
   void correct(TrackSet<N>& set, std::size_t t, const Detection& det);
   /// The filter a track born of `det` starts with.

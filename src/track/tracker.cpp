@@ -63,6 +63,7 @@ class Core {
     motion_.predict(set_, step);
     for (Track& track : set_.tracks) LifeCycle::age(track);
     if (context.ego_motion) motion_.change_frame(set_, *context.ego_motion);
+    if (context.centre_motion) motion_.move_centres(set_, *context.centre_motion);
 
     const Prefilter::Selection selection = prefilter_.select(in);
     const std::span<const Detection> dets = selection.detections;
@@ -192,6 +193,12 @@ std::span<const Track> Tracker::update(std::span<const Detection> detections, co
   check_detections(detections);
   if (context.timestamp && !std::isfinite(*context.timestamp)) {
     throw std::invalid_argument(fmt::format("timestamp must be finite, got {}", *context.timestamp));
+  }
+  if (context.centre_motion) {
+    if (context.ego_motion) throw std::invalid_argument("give ego_motion or centre_motion, not both");
+    if (!context.centre_motion->linear.allFinite() || !context.centre_motion->translation.allFinite()) {
+      throw std::invalid_argument("centre_motion must be finite");
+    }
   }
   if (context.ego_motion) {
     const double error = rigidity_error(*context.ego_motion);

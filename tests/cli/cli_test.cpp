@@ -439,6 +439,31 @@ TEST(Cli, TracksATurningEgoWithItsPosesAndRefusesBadOnes) {
   EXPECT_EQ(run_command(kCli + " track " + d + "/detection --out " + d + "/x --oxts " + d + "/bad").status, 2);
 }
 
+TEST(Cli, TrackCompatAb3dmot2022TracksEveryFrameAndRefusesWhatItCannotHonour) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  ASSERT_EQ(run_command(kCli + " simulate --out " + d + " --sequences 1 --frames 30").status, 0);
+  // Without a seqmap or oxts the sequence's length is unknown: refused, nothing written.
+  const auto unknown = run_command(kCli + " track " + d + "/detection --out " + d + "/a --compat ab3dmot-2022");
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_NE(unknown.out.find("needs its frame range"), std::string::npos) << unknown.out;
+  EXPECT_FALSE(fs::exists(dir / "a/data"));
+  const auto ok = run_command(kCli + " track " + d + "/detection --out " + d + "/b --seqmap " + d +
+                              "/seqmap.txt --compat ab3dmot-2022 --json " + d + "/b.json");
+  ASSERT_EQ(ok.status, 0) << ok.out;
+  EXPECT_EQ(nlohmann::json::parse(read_text(dir / "b.json"))["frames"].get<int>(), 30);
+  // The release's compensation is defined on oxts, not on pose files; other formats have no such mode.
+  const auto poses = run_command(kCli + " track " + d + "/detection --out " + d + "/c --seqmap " + d +
+                                 "/seqmap.txt --compat ab3dmot-2022 --poses " + d + "/detection");
+  EXPECT_EQ(poses.status, 2);
+  EXPECT_NE(poses.out.find("not pose files"), std::string::npos) << poses.out;
+  EXPECT_EQ(run_command(kCli + " track " + d + "/detection --out " + d + "/c --compat ab3dmot-2020").status, 2);
+  EXPECT_EQ(run_command(kCli + " track x.json --format nuscenes --dataroot " + d + " --out " + d +
+                        "/c.json --compat ab3dmot-2022")
+                .status,
+            2);
+}
+
 TEST(Cli, TuneWritesAConfigThatTracks) {
   TempDir dir;
   const std::string d = dir.path().string();

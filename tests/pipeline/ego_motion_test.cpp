@@ -57,6 +57,16 @@ int id_switches(const sim::SimulatedSequence& seq, const SequenceTracks& tracks)
   return switches;
 }
 
+SequenceDetections sequence(std::string name,
+                            std::vector<io::FrameDetection> detections,
+                            std::vector<RigidTransform> poses = {}) {
+  SequenceDetections s;
+  s.name = std::move(name);
+  s.detections = std::move(detections);
+  s.poses = std::move(poses);
+  return s;
+}
+
 TEST(EgoMotion, PosesRemoveTheIdSwitchesATurningEgoCausesOnStandingCars) {
   const std::vector<sim::SimulatedSequence> sim = sim::simulate(turning_past_parked_cars());
   TrackRunOptions options;
@@ -64,8 +74,8 @@ TEST(EgoMotion, PosesRemoveTheIdSwitchesATurningEgoCausesOnStandingCars) {
   int with = 0, without = 0;
   for (const sim::SimulatedSequence& s : sim) {
     ASSERT_EQ(s.poses.size(), 120u);
-    SequenceDetections plain{s.name, s.detections, {}, {}};
-    SequenceDetections posed{s.name, s.detections, {}, s.poses};
+    SequenceDetections plain = sequence(s.name, s.detections);
+    SequenceDetections posed = sequence(s.name, s.detections, s.poses);
     without += id_switches(s, track_sequences({plain}, options).sequences[0]);
     with += id_switches(s, track_sequences({posed}, options).sequences[0]);
   }
@@ -82,8 +92,8 @@ TEST(EgoMotion, WithoutPosesNothingChanges) {
   EXPECT_TRUE(sim[0].poses.empty());
   TrackRunOptions options;
   options.classes = {*find_preset("kitti-2020")->find("Car")};
-  SequenceDetections plain{sim[0].name, sim[0].detections, {}, {}};
-  SequenceDetections posed{sim[0].name, sim[0].detections, {}, std::vector<RigidTransform>(120)};
+  SequenceDetections plain = sequence(sim[0].name, sim[0].detections);
+  SequenceDetections posed = sequence(sim[0].name, sim[0].detections, std::vector<RigidTransform>(120));
   const auto a = track_sequences({plain}, options).sequences[0].objects;
   const auto b = track_sequences({posed}, options).sequences[0].objects;
   ASSERT_EQ(a.size(), b.size());
@@ -94,7 +104,7 @@ TEST(EgoMotion, WithoutPosesNothingChanges) {
 }
 
 TEST(EgoMotion, TooFewPosesAreRefused) {
-  SequenceDetections s{"0000", {}, {}, std::vector<RigidTransform>(3)};
+  SequenceDetections s = sequence("0000", {}, std::vector<RigidTransform>(3));
   io::FrameDetection fd;
   fd.frame = 5;
   fd.detection.box = Box3D{0, 1.6, 20, 0, 4, 1.8, 1.5};

@@ -353,6 +353,44 @@ TEST(EgoMotion, ANonRigidMotionIsRefused) {
   EXPECT_EQ(t.frame_count(), 0);
 }
 
+TEST(CentreMotion, MovesTheCentreAloneAsTheAb3dmot2022ReleaseDoes) {
+  // Two trackers fed the same frames, one with a centre motion on the third: its tracks' centres are the
+  // other's moved by the map (which need not be rigid), and the heading, the velocity and the covariance
+  // are the other's, bit for bit.
+  Tracker moved_one(reporting_at_once()), still(reporting_at_once());
+  for (double z : {20.0, 21.0}) {
+    const std::vector<Detection> dets{car_at(2.0, z, 0.9, 0.3)};
+    (void)moved_one.update(dets);
+    (void)still.update(dets);
+  }
+  FrameContext c;
+  c.centre_motion = AffineTransform{};
+  c.centre_motion->linear = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()).toRotationMatrix() * 1.001;
+  c.centre_motion->translation = Eigen::Vector3d(0.5, 0.0, -1.0);
+  (void)moved_one.update({}, c);
+  (void)still.update({});
+  ASSERT_EQ(moved_one.live_tracks().size(), 1u);
+  const Eigen::VectorXd a = moved_one.state(0), b = still.state(0);
+  EXPECT_TRUE(a.head<3>().isApprox(c.centre_motion->apply(b.head<3>()), 1e-15));
+  EXPECT_EQ(a.tail(a.size() - 3), b.tail(b.size() - 3));
+  EXPECT_EQ(moved_one.covariance(0), still.covariance(0));
+  EXPECT_EQ(moved_one.live_tracks()[0].box.yaw, still.live_tracks()[0].box.yaw);
+  EXPECT_DOUBLE_EQ(moved_one.live_tracks()[0].box.x, a(0));
+}
+
+TEST(CentreMotion, ANonFiniteOneOrOneWithAnEgoMotionIsRefused) {
+  Tracker t(reporting_at_once());
+  (void)t.update(std::vector<Detection>{car_at(0, 20)});
+  FrameContext c;
+  c.centre_motion = AffineTransform{};
+  c.centre_motion->translation.x() = std::nan("");
+  EXPECT_THROW((void)t.update({}, c), std::invalid_argument);
+  c.centre_motion->translation.x() = 0.0;
+  c.ego_motion = RigidTransform{};
+  EXPECT_THROW((void)t.update({}, c), std::invalid_argument);
+  EXPECT_EQ(t.frame_count(), 1);  // refused before anything changed
+}
+
 TEST(YawUnwrap, WithoutItTheFilterAveragesAcrossTheWrap) {
   // A track heading at 3.1 rad and a detection at -3.1 rad: 0.08 rad apart across the wrap.
   const std::vector<Detection> first{car_at(0, 20, 0.9, 3.1)};

@@ -36,6 +36,16 @@ struct RigidTransform {
   }
 };
 
+/// p_to = linear * p_from + translation, with any linear part: a map of points that need not be rigid.
+/// Only AB3DMOT 2022's ego compensation uses one (FrameContext::centre_motion), whose map is not a rigid
+/// change of frame.
+struct AffineTransform {
+  Eigen::Matrix3d linear = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+
+  [[nodiscard]] Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return linear * p + translation; }
+};
+
 /// The yaw (KITTI rot_y, about the camera y axis) of a heading after `rotation`: the box's length axis,
 /// (cos yaw, 0, -sin yaw), is rotated and its direction in the x-z plane taken. Exact for rotations about
 /// y; for a small pitch or roll, the heading of the rotated axis's ground projection. In [-pi, pi].

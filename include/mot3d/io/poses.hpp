@@ -38,4 +38,20 @@ void write_poses(const std::filesystem::path& path, const std::vector<RigidTrans
                                                            const std::string& calib_file);
 [[nodiscard]] std::vector<RigidTransform> read_oxts_poses(const std::string& oxts_path, const std::string& calib_path);
 
+/// AB3DMOT 2022's ego compensation from the same oxts and calibration, quirks included (for
+/// FrameContext::centre_motion, `--compat ab3dmot-2022`): entry f moves a point of frame f-1's rectified
+/// camera coordinates the way the release moves a track's centre into frame f (entry 0, for a frame with
+/// no previous one, is the identity). kitti_oxts.py takes the IMU poses with absolute east-north-up
+/// rotations R_f and composes the rotation as R_{f-1} R_f^-1 in world axes, which the rigid change of frame
+/// would take as R_f^-1 R_{f-1}; the translation R_f^-1 (t_{f-1} - t_f) is the rigid one. Points pass from
+/// the rectified camera to the IMU through inverse_rigid_trans (the transposed rotation) of Tr_velo_to_cam
+/// and Tr_imu_to_velo and the inverse of R0_rect, and back through the matrices as given. The same errors
+/// as parse_oxts_poses.
+[[nodiscard]] std::vector<AffineTransform> parse_ab3dmot_2022_centre_motion(std::string_view text,
+                                                                            const std::string& file_name,
+                                                                            const KittiCalib& calib,
+                                                                            const std::string& calib_file);
+[[nodiscard]] std::vector<AffineTransform> read_ab3dmot_2022_centre_motion(const std::string& oxts_path,
+                                                                           const std::string& calib_path);
+
 }  // namespace mot3d::io

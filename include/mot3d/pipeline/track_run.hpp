@@ -42,10 +42,22 @@ struct TrackRequest {
   std::optional<std::filesystem::path> poses;
   std::optional<std::filesystem::path> oxts;
   std::optional<std::filesystem::path> calib;
+  /// A reference's behaviour where it differs from mot3d's (kTrackCompatModes); none: mot3d's own.
+  /// "ab3dmot-2022", the AB3DMOT 2022 release (xinshuoweng/AB3DMOT 61f3bd7, main.py): every frame of
+  /// each sequence (FrameRange::kSequence: the seqmap's range, else the oxts'), IDs class by class
+  /// (IdOrder::kClassMajor), and with oxts the release's ego compensation, which moves each track's centre
+  /// alone by a map that is not rigid (io::read_ab3dmot_2022_centre_motion). Pose files are refused with it:
+  /// the release's compensation is defined on oxts.
+  std::optional<std::string> compat;
 };
 
-/// Reads the ego poses of every sequence (`request`'s poses or oxts with calib) into them. ParseError
-/// naming the file for a missing or bad file, or one with fewer poses than the sequence has frames.
+/// The values TrackRequest::compat takes.
+inline constexpr std::string_view kTrackCompatModes[] = {"ab3dmot-2022"};
+
+/// Reads the ego poses of every sequence (`request`'s poses or oxts with calib) into them: rigid poses, or
+/// with compat ab3dmot-2022 the release's centre motions; a sequence whose frame range is unknown (no
+/// seqmap) gets 0..poses-1. ParseError naming the file for a missing or bad file, or one with fewer poses
+/// than the sequence has frames.
 void attach_poses(std::vector<SequenceDetections>& sequences, const TrackRequest& request);
 
 /// Settings that the detections make pointless, one sentence each, for the user to see: a score rule

@@ -26,6 +26,13 @@ struct SequenceDetections {
   /// Empty, or world_from_sensor of every frame 0..last: the trackers get the ego's motion between
   /// consecutive frames from it (FrameContext::ego_motion), and keep reporting in each frame's sensor frame.
   std::vector<RigidTransform> poses;
+  /// Empty, or AB3DMOT 2022's ego compensation of every frame 0..last (io::read_ab3dmot_2022_centre_motion):
+  /// handed to the trackers as FrameContext::centre_motion. At most one of poses and centre_motion.
+  std::vector<AffineTransform> centre_motion;
+  /// The sequence's frames, first..end-1, when known (the seqmap's range; else, once poses are attached,
+  /// 0..poses-1): what FrameRange::kSequence tracks. end 0: unknown.
+  int first_frame = 0;
+  int end_frame = 0;
 };
 
 /// Reads the detection files of one or more folders (`<sequence>.txt` each). Files of the same sequence in
@@ -57,9 +64,29 @@ struct SequenceTracks {
   std::vector<TrackedObject> objects;
 };
 
+/// Which frames a class's tracker runs over in a sequence.
+enum class FrameRange {
+  /// From the class's first to its last detection in the sequence (frames without detections between
+  /// included): a class's tracks do not depend on the sequence's length or its other classes, as in the
+  /// AB3DMOT 2020 release. The default.
+  kDetections,
+  /// Every frame of the sequence (SequenceDetections::first_frame..end_frame-1), the warm-up counted from
+  /// its first, and tracks coasting past the last detection reported: the AB3DMOT 2022 release's range.
+  /// A class without detections in the sequence is not run.
+  kSequence,
+};
+
+/// How a run's IDs follow one another.
+enum class IdOrder {
+  kSequenceMajor,  ///< sequence by sequence, the classes in order within each (one run of all classes)
+  kClassMajor,     ///< class by class, the sequences in order within each (the 2022 release: a class a pass)
+};
+
 struct TrackRunOptions {
   std::vector<ClassConfig> classes;  ///< classes to track, in this order; detections of others are ignored
   int threads = 1;                   ///< worker threads (>= 1); results do not depend on it
+  FrameRange frame_range = FrameRange::kDetections;
+  IdOrder id_order = IdOrder::kSequenceMajor;
 };
 
 struct TrackRunResult {
@@ -69,11 +96,13 @@ struct TrackRunResult {
   double tracking_seconds = 0.0;  ///< wall time of the tracking alone (no file I/O)
 };
 
-/// Tracks every sequence with one Tracker per class, each from its class's first to its last detection frame
-/// in the sequence (frames without detections included), so a class's tracks are the same whether it runs
-/// alone or with others, as in AB3DMOT, which tracks one class per run. IDs are unique over the whole run and numbered
-/// as if the sequences ran one after another in the given order, classes in `options.classes` order within a sequence
-/// (so a run equals AB3DMOT's, whose ID counter spans sequences), whatever the thread count.
+/// Tracks every sequence with one Tracker per class over options.frame_range (by default from the class's
+/// first to its last detection frame), so a class's tracks are the same whether it runs alone or with
+/// others, as in AB3DMOT, which tracks one class per run. IDs are unique over the whole run and numbered as
+/// if the sequences and classes ran one after another in options.id_order (so a run equals AB3DMOT's, whose
+/// ID counter spans sequences), whatever the thread count. std::invalid_argument for kSequence on a
+/// sequence whose range is unknown or does not hold its detections, and for poses or centre motions that
+/// do not cover the frames tracked.
 [[nodiscard]] TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences,
                                              const TrackRunOptions& options);
 

@@ -43,6 +43,11 @@ struct FrameContext {
   /// track's prediction is moved by it before association: centre, heading, velocity and covariance.
   /// Its rotation must be orthonormal to kRigidTolerance; the tracker uses the nearest rotation to it.
   std::optional<RigidTransform> ego_motion;
+  /// AB3DMOT 2022's ego compensation (`mot3d track --compat ab3dmot-2022`), exclusive with ego_motion: each
+  /// track's predicted centre is moved by this map and nothing else is (heading, velocity and covariance
+  /// stay as predicted), as the release does. Its map need not be rigid; the release's is not
+  /// (io::read_ab3dmot_2022_centre_motion). Every entry must be finite.
+  std::optional<AffineTransform> centre_motion;
 };
 
 /// What makes `d` unusable by the tracker, or an empty string when it is fine: the rule of Tracker::update
@@ -119,7 +124,8 @@ class Tracker {
   std::span<const Track> update(std::span<const Detection> detections);
   /// The same with the frame's time and the ego's motion (see FrameContext). Also std::invalid_argument,
   /// before changing any state, for a non-finite timestamp or one not after the previous frame's (with
-  /// time_aware), and an ego motion that is not a finite rigid transform to kRigidTolerance.
+  /// time_aware), an ego motion that is not a finite rigid transform to kRigidTolerance, a centre motion
+  /// with a non-finite entry, and both an ego motion and a centre motion.
   std::span<const Track> update(std::span<const Detection> detections, const FrameContext& context);
 
   /// Forgets every track and the frame count; IDs restart at first_id (checked as in the constructor).
