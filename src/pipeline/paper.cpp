@@ -22,6 +22,8 @@ namespace {
 
 constexpr std::size_t kColumns = 9;  // sAMOTA AMOTA AMOTP MOTA MOTP IDS FRAG FP FN
 constexpr std::size_t kFirstCount = 5;
+enum Column : unsigned { kSAMOTA, kAMOTA, kAMOTP, kMOTA, kMOTP, kIDS, kFRAG, kFP, kFN };
+constexpr unsigned bit(Column c) { return 1u << c; }
 
 /// One row to run and the paper's figures for it.
 struct RowSpec {
@@ -29,41 +31,43 @@ struct RowSpec {
   const char* class_name;
   double threshold;     ///< the evaluation's 3D IoU
   const char* changes;  ///< config fields changed from kitti-paper: "field=value,field=value"
-  /// The paper's figures in column order, "-" where mot3d does not hold one.
+  /// The paper's figures in its table's column order (PAPER_FIGURES.md), "-" for a column it does not print.
   const char* paper;
-  int paper_differs_column = -1;  ///< the paper's figure that its code does not give (see PaperCell)
+  /// Columns where the paper prints a figure its own code does not give (see PaperCell), as bit(Column).
+  unsigned paper_differs = 0;
 };
 
-// The paper's figures. Table I and II: the paper's tables (Car at 0.25 is also the 2020 README's); every
-// cell of Table I, Table II at 0.25 and Cyclist at 0.5 equals what the reference implementation gives with
-// the same settings, which is mot3d's. Pedestrian at 0.5 the paper prints sAMOTA 70.95 where its code gives
-// 70.22; mot3d holds no other figure of that row. Table IV: the full system's row is Table I's; of the
-// ablation rows mot3d holds the figures that decide which variant the paper ran ((d): 92.87 is the flip
-// and the 2 pi unwrapping removed both; the flip alone gives 93.06) and the two the paper prints apart from
-// its code ((g) FP 797, code 481; (i) sAMOTA 90.89, code 90.97).
+// The paper's figures, every cell of its Tables I, II and IV (../shared/docs/PAPER_FIGURES.md); Table II
+// prints four columns. Every one equals what mot3d gives, and what the reference implementation gives with
+// the same settings, but for three rows where the paper prints figures its code does not give:
+// Pedestrian at 0.5 (sAMOTA 70.95 printed, 70.22 from the code, and its AMOTA, AMOTP and MOTA), (g)
+// (FP 797 printed, 481 from the code, with the sAMOTA, AMOTA and MOTA that follow from it: its MOTA 82.17 is
+// 85.94 with 316 more false positives) and (i) (sAMOTA 90.89 printed, 90.97). (d) is the orientation flip
+// and the 2 pi unwrapping removed both (the flip alone gives sAMOTA 93.06).
 const std::array<RowSpec, 3> kTableI{{
     {"3D IoU 0.25", "Car", 0.25, "", "93.28 45.43 77.41 86.24 78.43 0 15 - -"},
     {"3D IoU 0.5", "Car", 0.5, "", "90.38 42.79 75.65 84.02 78.97 0 51 - -"},
     {"3D IoU 0.7", "Car", 0.7, "", "69.81 27.26 67.00 57.06 82.43 0 157 - -"},
 }};
 const std::array<RowSpec, 4> kTableII{{
-    {"Pedestrian, 3D IoU 0.25", "Pedestrian", 0.25, "", "75.85 31.04 55.53 70.90 67.27 12 122 - -"},
-    {"Pedestrian, 3D IoU 0.5", "Pedestrian", 0.5, "", "70.95 - - - - - - - -", 0},
-    {"Cyclist, 3D IoU 0.25", "Cyclist", 0.25, "", "91.36 44.34 79.18 84.87 75.72 2 13 - -"},
-    {"Cyclist, 3D IoU 0.5", "Cyclist", 0.5, "", "89.27 42.39 77.56 79.82 76.68 1 15 - -"},
+    {"Pedestrian, 3D IoU 0.25", "Pedestrian", 0.25, "", "75.85 31.04 55.53 70.90 - - - - -"},
+    {"Pedestrian, 3D IoU 0.5", "Pedestrian", 0.5, "", "70.95 27.31 52.45 65.06 - - - - -",
+     bit(kSAMOTA) | bit(kAMOTA) | bit(kAMOTP) | bit(kMOTA)},
+    {"Cyclist, 3D IoU 0.25", "Cyclist", 0.25, "", "91.36 44.34 79.18 84.87 - - - - -"},
+    {"Cyclist, 3D IoU 0.5", "Cyclist", 0.5, "", "89.27 42.39 77.56 79.82 - - - - -"},
 }};
-const std::array<RowSpec, 10> kTableIV{{
-    {"AB3DMOT", "Car", 0.25, "", "93.28 45.43 77.41 86.24 78.43 0 15 - -"},
-    {"(c) with angular velocity", "Car", 0.25, "angular_velocity=true", "- - - - - - - - -"},
+const std::array<RowSpec, 9> kTableIV{{
+    {"(c) with angular velocity", "Car", 0.25, "angular_velocity=true", "93.29 45.44 77.40 86.16 78.39 0 16 365 795"},
     {"(d) no orientation correction", "Car", 0.25, "orientation_correction=false,yaw_unwrap=false",
-     "92.87 - - - - - - - -"},
-    {"(e) IoU_min 0.1", "Car", 0.25, "threshold=0.1", "- - - - - - - - -"},
-    {"(f) IoU_min 0.25", "Car", 0.25, "threshold=0.25", "- - - - - - - - -"},
-    {"(g) F_min 1", "Car", 0.25, "min_hits=1", "- - - - - - - 797 -", 7},
-    {"(h) F_min 5", "Car", 0.25, "min_hits=5", "- - - - - - - - -"},
-    {"(i) Age_max 1", "Car", 0.25, "max_age=1", "90.89 - - - - - - - -", 0},
-    {"(j) Age_max 3", "Car", 0.25, "max_age=3", "- - - - - - - - -"},
-    {"(k) Age_max 5", "Car", 0.25, "max_age=5", "- - - - - - - - -"},
+     "92.87 45.04 76.73 85.62 76.93 0 50 418 787"},
+    {"(e) IoU_min 0.1", "Car", 0.25, "threshold=0.1", "92.43 45.25 77.44 85.63 78.47 0 18 366 838"},
+    {"(f) IoU_min 0.25", "Car", 0.25, "threshold=0.25", "86.70 40.05 73.85 79.91 79.03 19 34 342 1322"},
+    {"(g) F_min 1", "Car", 0.25, "min_hits=1", "91.51 43.60 79.06 82.17 78.26 4 21 797 693",
+     bit(kSAMOTA) | bit(kAMOTA) | bit(kMOTA) | bit(kFP)},
+    {"(h) F_min 5", "Car", 0.25, "min_hits=5", "90.56 43.49 75.46 84.89 78.69 0 13 278 988"},
+    {"(i) Age_max 1", "Car", 0.25, "max_age=1", "90.89 43.60 75.86 83.96 78.90 0 43 380 964", bit(kSAMOTA)},
+    {"(j) Age_max 3", "Car", 0.25, "max_age=3", "91.26 44.48 77.17 84.75 78.21 0 13 503 775"},
+    {"(k) the full system", "Car", 0.25, "", "93.28 45.43 77.41 86.24 78.43 0 15 365 788"},
 }};
 
 /// The row's paper figures: a number, or nullopt for "-". std::logic_error for a malformed table row.
@@ -159,13 +163,14 @@ PaperResult run_paper(const PaperRequest& request) {
   };
   const std::vector<Table> tables{
       {"Table I: KITTI val, Car", kTableI, 7, {}},
-      {"Table II: KITTI val, Pedestrian and Cyclist", kTableII, 7, {}},
+      {"Table II: KITTI val, Pedestrian and Cyclist", kTableII, 4, {}},
       {"Table IV: ablation, KITTI val, Car, 3D IoU 0.25",
        kTableIV,
        kColumns,
        {"(a) (monocular detections) is left out: they are not in the data.",
         "(b) (a 2D Kalman filter) is left out: mot3d tracks in 3D only.",
-        "(c), (e)-(k): the paper's changes to the state, IoU_min, F_min and Age_max as mot3d reads them."}}};
+        "(c), (e)-(j): the paper's changes to the state, IoU_min, F_min and Age_max as mot3d reads them; (k) is "
+        "the full system, Table I's first row."}}};
   std::vector<const RowSpec*> specs;
   for (const Table& t : tables) {
     for (const RowSpec& s : t.rows) specs.push_back(&s);
@@ -223,7 +228,7 @@ PaperResult run_paper(const PaperRequest& request) {
         PaperCell cell;
         cell.mot3d = figures[next][c];
         cell.paper = paper[c];
-        cell.paper_differs_from_code = spec.paper_differs_column == static_cast<int>(c);
+        cell.paper_differs_from_code = (spec.paper_differs & (1u << c)) != 0;
         row.cells.push_back(cell);
       }
       out.rows.push_back(std::move(row));
@@ -262,11 +267,11 @@ std::string format_paper(const PaperResult& result) {
     for (const std::string& n : t.notes) out += n + '\n';
   }
   out +=
-      "\n*: differs from the paper's figure. -: mot3d does not hold the paper's figure for that cell.\n"
+      "\n*: differs from the paper's figure. -: the paper prints no figure there.\n"
       "The marked cells of Pedestrian at 0.5, (g) and (i) are the paper's own: its code, run with the same "
       "settings, gives mot3d's figures.\n"
-      "(d): the paper's figure is the orientation flip and the 2 pi unwrapping removed both; the flip alone "
-      "gives 93.06.\n";
+      "(d): the paper's figures are the orientation flip and the 2 pi unwrapping removed both; the flip alone "
+      "gives sAMOTA 93.06.\n";
   if (const int n = result.unexpected_differences(); n > 0) {
     out += fmt::format("{} cell(s) differ where the paper's code gives the paper's figure.\n", n);
   }

@@ -2,6 +2,9 @@
 
 #include "mot3d/pipeline/paper.hpp"
 
+#include <map>
+#include <set>
+
 #include <gtest/gtest.h>
 
 #include "mot3d/io/parse_error.hpp"
@@ -17,7 +20,7 @@ const PaperRow& row(const PaperTable& t, const std::string& label) {
   throw std::logic_error("no row " + label);
 }
 
-TEST(Paper, EveryCellMeantToMatchThePaperMatches) {
+TEST(Paper, EveryCellOfThePapersTablesIsHeldAndMatchesButWhereThePaperDiffersFromItsCode) {
   MOT3D_REQUIRE_DATA(data);
   PaperRequest request;
   request.kitti = data / "kitti";
@@ -26,44 +29,49 @@ TEST(Paper, EveryCellMeantToMatchThePaperMatches) {
   ASSERT_EQ(result.tables.size(), 3u);
   EXPECT_EQ(result.unexpected_differences(), 0) << format_paper(result);
 
-  // Table I: every cell held, every cell equal.
-  const PaperTable& t1 = result.tables[0];
-  ASSERT_EQ(t1.rows.size(), 3u);
-  for (const PaperRow& r : t1.rows) {
-    ASSERT_EQ(r.cells.size(), 7u);
-    for (std::size_t c = 0; c < r.cells.size(); ++c) {
-      ASSERT_TRUE(r.cells[c].paper.has_value()) << r.label << " " << t1.columns[c];
-      EXPECT_FALSE(r.cells[c].differs(t1.is_count(c))) << r.label << " " << t1.columns[c];
+  // Every cell the paper prints is held (Table I 7 columns, Table II 4, Table IV 9), and each one equals
+  // mot3d's figure but for the cells of three rows where the paper's code gives mot3d's.
+  const std::map<std::string, std::set<std::size_t>> paper_differs{
+      {"Pedestrian, 3D IoU 0.5", {0, 1, 2, 3}}, {"(g) F_min 1", {0, 1, 3, 7}}, {"(i) Age_max 1", {0}}};
+  std::size_t held = 0;
+  for (const PaperTable& t : result.tables) {
+    for (const PaperRow& r : t.rows) {
+      ASSERT_EQ(r.cells.size(), t.columns.size()) << r.label;
+      const auto it = paper_differs.find(r.label);
+      for (std::size_t c = 0; c < r.cells.size(); ++c) {
+        SCOPED_TRACE(r.label + " " + t.columns[c]);
+        ASSERT_TRUE(r.cells[c].paper.has_value());
+        const bool excused = it != paper_differs.end() && it->second.contains(c);
+        EXPECT_EQ(r.cells[c].differs(t.is_count(c)), excused);
+        EXPECT_EQ(r.cells[c].paper_differs_from_code, excused);
+        ++held;
+      }
     }
   }
+  EXPECT_EQ(held, 3u * 7 + 4u * 4 + 9u * 9);
+  EXPECT_EQ(result.tables[0].columns.size(), 7u);
+  EXPECT_EQ(result.tables[1].columns.size(), 4u);
+
+  const PaperTable& t1 = result.tables[0];
   EXPECT_NEAR(row(t1, "3D IoU 0.7").cells[0].mot3d, 69.81, 0.005);
   EXPECT_EQ(row(t1, "3D IoU 0.5").cells[6].mot3d, 51.0);  // FRAG
+  EXPECT_NEAR(row(result.tables[1], "Pedestrian, 3D IoU 0.5").cells[0].mot3d, 70.22, 0.005);
 
-  // Table II: Pedestrian at 0.5 is the paper's own difference (70.95 printed, 70.22 from its code).
-  const PaperTable& t2 = result.tables[1];
-  const PaperCell& ped = row(t2, "Pedestrian, 3D IoU 0.5").cells[0];
-  EXPECT_TRUE(ped.differs(false));
-  EXPECT_TRUE(ped.paper_differs_from_code);
-  EXPECT_NEAR(ped.mot3d, 70.22, 0.005);
-  for (const char* label : {"Pedestrian, 3D IoU 0.25", "Cyclist, 3D IoU 0.25", "Cyclist, 3D IoU 0.5"}) {
-    for (const PaperCell& c : row(t2, label).cells) EXPECT_TRUE(c.paper.has_value()) << label;
-  }
-
-  // Table IV: (d) reproduces the paper's figure, (g) and (i) differ as the paper differs from its code.
+  // Table IV: the paper's rows (c)-(k), (k) the full system (Table I's first row); no Age_max 5 row.
   const PaperTable& t4 = result.tables[2];
   ASSERT_EQ(t4.columns.back(), "FN");
-  EXPECT_FALSE(row(t4, "(d) no orientation correction").cells[0].differs(false));
-  const PaperCell& g_fp = row(t4, "(g) F_min 1").cells[7];
-  EXPECT_EQ(g_fp.mot3d, 481.0);
-  EXPECT_TRUE(g_fp.differs(true) && g_fp.paper_differs_from_code);
-  const PaperCell& i_samota = row(t4, "(i) Age_max 1").cells[0];
-  EXPECT_NEAR(i_samota.mot3d, 90.97, 0.005);
-  EXPECT_TRUE(i_samota.differs(false) && i_samota.paper_differs_from_code);
+  ASSERT_EQ(t4.rows.size(), 9u);
+  EXPECT_EQ(t4.rows.front().label, "(c) with angular velocity");
+  EXPECT_EQ(t4.rows.back().label, "(k) the full system");
+  for (std::size_t c = 0; c < 7; ++c) EXPECT_EQ(t4.rows.back().cells[c].mot3d, t1.rows[0].cells[c].mot3d);
+  EXPECT_EQ(row(t4, "(g) F_min 1").cells[7].mot3d, 481.0);
+  EXPECT_NEAR(row(t4, "(i) Age_max 1").cells[0].mot3d, 90.97, 0.005);
   EXPECT_EQ(t4.notes.size(), 3u);  // (a) and (b) left out, and what the other rows are
 
   const std::string text = format_paper(result);
   EXPECT_NE(text.find("70.22*"), std::string::npos) << text;
   EXPECT_NE(text.find("481*"), std::string::npos) << text;
+  EXPECT_EQ(text.find("Age_max 5"), std::string::npos) << text;
   EXPECT_EQ(text.find("cell(s) differ"), std::string::npos) << text;
 }
 

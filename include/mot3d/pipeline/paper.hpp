@@ -20,7 +20,7 @@ struct PaperRequest {
   int threads = 1;  ///< rows tracked and evaluated side by side
 };
 
-/// One figure: mot3d's, and the paper's where mot3d holds it.
+/// One figure: mot3d's, and the paper's where the paper prints one.
 struct PaperCell {
   double mot3d = 0.0;
   std::optional<double> paper;
@@ -39,7 +39,7 @@ struct PaperRow {
 
 struct PaperTable {
   std::string title;
-  std::vector<std::string> columns;  ///< sAMOTA AMOTA AMOTP MOTA MOTP IDS FRAG (FP FN)
+  std::vector<std::string> columns;  ///< the paper's: sAMOTA AMOTA AMOTP MOTA (MOTP IDS FRAG (FP FN))
   std::vector<PaperRow> rows;
   std::vector<std::string> notes;  ///< rows left out and why
   /// Columns holding counts (IDS, FRAG, FP, FN) rather than percentages.
@@ -57,8 +57,8 @@ struct PaperResult {
 /// threads < 1.
 [[nodiscard]] PaperResult run_paper(const PaperRequest& request);
 
-/// The three tables as text: per row mot3d's figures, then the paper's ("-" where mot3d does not hold
-/// the paper's figure), "*" after each mot3d figure that differs from the paper's, and a legend.
+/// The three tables as text: per row mot3d's figures, then the paper's ("-" where the paper prints none),
+/// "*" after each mot3d figure that differs from the paper's, and a legend.
 [[nodiscard]] std::string format_paper(const PaperResult& result);
 
 }  // namespace mot3d
