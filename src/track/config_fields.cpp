@@ -28,7 +28,7 @@ constexpr std::string_view kNumber = "a number";
 constexpr std::string_view kInteger = "an integer";
 constexpr std::string_view kBool = "true or false";
 
-const std::array<Entry, 25> kFields{{
+const std::array<Entry, 27> kFields{{
     MOT3D_FIELD("metric", metric, "a metric name", "affinity of a detection and a track"),
     MOT3D_FIELD("threshold", threshold, kNumber, "minimum similarity or maximum distance of a match"),
     MOT3D_FIELD("algorithm", algorithm, "hungarian or greedy", "how pairs are chosen"),
@@ -45,10 +45,12 @@ const std::array<Entry, 25> kFields{{
     MOT3D_FIELD("velocity_variance", velocity_variance, kNumber, "variance of a detector's velocity"),
     MOT3D_FIELD("score_floor", score_floor, kNumber, "drop detections scoring below"),
     MOT3D_FIELD("nms_threshold", nms_threshold, kNumber, "BEV IoU above which the weaker detection is dropped"),
+    MOT3D_FIELD("nms_scale", nms_scale, kNumber, "footprints scaled by this for the suppression (scale-NMS)"),
     MOT3D_FIELD("two_stage_score", two_stage_score, kNumber, "detections below are matched second, start nothing"),
     MOT3D_FIELD("score_decay", score_decay, kNumber, "score lost each frame a track coasts"),
     MOT3D_FIELD("min_report_score", min_report_score, kNumber, "report a track only while its score is this"),
     MOT3D_FIELD("min_track_score", min_track_score, kNumber, "a track whose score falls below dies"),
+    MOT3D_FIELD("size_window", size_window, kInteger, "report the median size of this many last matches"),
     MOT3D_FIELD("noise.initial_variance", noise.initial_variance, kNumber, "P0 of the box"),
     MOT3D_FIELD("noise.initial_velocity_variance", noise.initial_velocity_variance, kNumber, "P0 of the velocity"),
     MOT3D_FIELD("noise.process_variance", noise.process_variance, kNumber, "Q of the box"),

@@ -12,6 +12,7 @@ namespace mot3d::track_detail {
 Prefilter::Prefilter(const TrackerConfig& config) noexcept
     : score_floor_(config.score_floor),
       nms_threshold_(config.nms_threshold),
+      nms_scale_(config.nms_scale),
       two_stage_score_(config.two_stage_score) {}
 
 Prefilter::Selection Prefilter::select(std::span<const Detection> in) {
@@ -52,11 +53,15 @@ void Prefilter::suppress(std::span<const Detection> in) {
   rank_.assign(in.size(), -1);
   xs_.resize(in.size());
   zs_.resize(in.size());
+  footprints_.resize(in.size());
   double r_max = 0.0, r_sum = 0.0;
   for (std::size_t d = 0; d < in.size(); ++d) {
     xs_[d] = in[d].box.x;
     zs_[d] = in[d].box.z;
-    const double r = circumradius(in[d].box);
+    footprints_[d] = in[d].box;
+    footprints_[d].l *= nms_scale_;
+    footprints_[d].w *= nms_scale_;
+    const double r = circumradius(footprints_[d]);
     r_max = std::max(r_max, r);
     r_sum += r;
   }
@@ -67,11 +72,11 @@ void Prefilter::suppress(std::span<const Detection> in) {
   for (std::size_t i = 0; i < order_.size(); ++i) {
     const auto a_index = static_cast<std::size_t>(order_[i]);
     if (!keep_[a_index]) continue;
-    const Detection& a = in[a_index];
-    grid_.for_each_near(a.box.x, a.box.z, circumradius(a.box) + r_max, [&](int k) {
+    const Box3D& a = footprints_[a_index];
+    grid_.for_each_near(a.x, a.z, circumradius(a) + r_max, [&](int k) {
       const auto b = static_cast<std::size_t>(k);
-      if (rank_[b] > static_cast<int>(i) && keep_[b] && may_overlap_bev(a.box, in[b].box) &&
-          iou_bev(a.box, in[b].box) > nms_threshold_) {
+      if (rank_[b] > static_cast<int>(i) && keep_[b] && may_overlap_bev(a, footprints_[b]) &&
+          iou_bev(a, footprints_[b]) > nms_threshold_) {
         keep_[b] = 0;
       }
     });

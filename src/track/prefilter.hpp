@@ -33,12 +33,14 @@ class Prefilter {
 
   double score_floor_;
   double nms_threshold_;
+  double nms_scale_;
   double two_stage_score_;
   // Scratch, reused from frame to frame.
   std::vector<Detection> selected_, low_;
   std::vector<char> keep_;
   std::vector<int> order_, rank_;
   std::vector<double> xs_, zs_;
+  std::vector<Box3D> footprints_;  // the boxes as the suppression compares them (nms_scale)
   BevGrid grid_;
 };
 

@@ -8,6 +8,7 @@
 #include "mot3d/filter/kalman_filter.hpp"
 #include "mot3d/filter/motion_model.hpp"
 #include "mot3d/track/tracker.hpp"
+#include "size_window.hpp"
 
 namespace mot3d::track_detail {
 
@@ -20,7 +21,10 @@ struct TrackSet {
 
   std::vector<Track> tracks;
   std::vector<Filter> filters;
+  /// With TrackerConfig::size_window > 1, each track's recent sizes (else empty).
+  std::vector<SizeWindow> sizes;
   bool ctrv = false;
+  int size_window = 1;
 
   [[nodiscard]] std::size_t size() const noexcept { return tracks.size(); }
 
@@ -38,12 +42,27 @@ struct TrackSet {
   void add(const Track& track, const Filter& filter) {
     filters.push_back(filter);
     tracks.push_back(track);
+    if (size_window > 1) {
+      sizes.emplace_back();
+      sizes.back().push(track.detection.box, size_window);
+    }
     sync(tracks.size() - 1);
+  }
+
+  /// Track t was matched to a detection with this box.
+  void matched(std::size_t t, const Box3D& box) noexcept {
+    if (size_window > 1) sizes[t].push(box, size_window);
+  }
+
+  /// Each track's reported size from its window (size_window > 1), until the next sync.
+  void smooth_sizes() noexcept {
+    for (std::size_t t = 0; t < sizes.size(); ++t) sizes[t].apply(tracks[t].box);
   }
 
   void erase(std::size_t t) {
     tracks.erase(tracks.begin() + static_cast<std::ptrdiff_t>(t));
     filters.erase(filters.begin() + static_cast<std::ptrdiff_t>(t));
+    if (!sizes.empty()) sizes.erase(sizes.begin() + static_cast<std::ptrdiff_t>(t));
   }
 
   /// Drops the tracks for which dead(track) holds, in one ordered pass (erasing each in place moved every
@@ -56,16 +75,19 @@ struct TrackSet {
       if (kept != k) {
         tracks[kept] = std::move(tracks[k]);
         filters[kept] = std::move(filters[k]);
+        if (!sizes.empty()) sizes[kept] = sizes[k];
       }
       ++kept;
     }
     tracks.resize(kept);
     filters.resize(kept);
+    if (!sizes.empty()) sizes.resize(kept);
   }
 
   void clear() noexcept {
     tracks.clear();
     filters.clear();
+    sizes.clear();
   }
 };
 

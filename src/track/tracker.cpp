@@ -53,6 +53,7 @@ class Core {
         associator_(config),
         life_(config, first_id) {
     set_.ctrv = config.motion_model == MotionModel::kConstantTurnRate;
+    set_.size_window = config.size_window;
   }
 
   std::span<const Track> update(std::span<const Detection> in, const FrameContext& context) {
@@ -80,11 +81,13 @@ class Core {
       if (t < 0) continue;
       motion_.correct(set_, static_cast<std::size_t>(t), dets[d]);
       LifeCycle::hit(set_.tracks[static_cast<std::size_t>(t)], dets[d]);
+      set_.matched(static_cast<std::size_t>(t), dets[d].box);
     }
     for (const int d : associator_.births()) {
       const Detection& det = dets[static_cast<std::size_t>(d)];
       set_.add(life_.birth(det), motion_.start(det));
     }
+    set_.smooth_sizes();
     life_.report(set_.tracks, frame_count_, reported_);
     set_.remove_if([&](const Track& track) { return life_.dead(track); });
     motion_.finish_frame(context);

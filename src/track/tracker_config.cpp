@@ -113,6 +113,10 @@ void validate(const TrackerConfig& c) {
   }
   if (!(c.nms_threshold > 0.0 && c.nms_threshold <= 1.0))
     invalid(fmt::format("nms_threshold must be in (0, 1] (1: no suppression), got {}", c.nms_threshold));
+  if (!(c.nms_scale > 0.0 && std::isfinite(c.nms_scale)))
+    invalid(fmt::format("nms_scale must be positive and finite, got {}", c.nms_scale));
+  if (c.size_window < 1 || c.size_window > kMaxSizeWindow)
+    invalid(fmt::format("size_window must be in 1..{}, got {}", kMaxSizeWindow, c.size_window));
   if (c.motion_model == MotionModel::kConstantTurnRate && (c.angular_velocity || c.detection_velocity)) {
     invalid("motion_model ctrv cannot be combined with angular_velocity or detection_velocity");
   }

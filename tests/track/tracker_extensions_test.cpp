@@ -130,6 +130,55 @@ TEST(Nms, KeepsWhatTestingEveryPairKeeps) {
   }
 }
 
+TEST(Nms, ScaledFootprintsSuppressNearDuplicateSmallBoxes) {
+  // Two pedestrian-sized boxes (0.8 x 0.6 m) whose footprints are 0.1 m apart: BEV IoU 0, both kept. Scaled
+  // by 2 (1.6 x 1.2 m, centres 0.9 m apart) they overlap by 0.7 x 1.2 m: IoU 0.84 / 3.0 = 0.28 > 0.2.
+  const auto ped = [](double x, double score) {
+    Detection d = car_at(x, 10, score);
+    d.box.l = 0.8;
+    d.box.w = 0.6;
+    d.box.h = 1.7;
+    return d;
+  };
+  const std::vector<Detection> dets{ped(0.0, 0.5), ped(0.9, 0.9)};
+  TrackerConfig c = reporting_at_once();
+  c.nms_threshold = 0.2;
+  EXPECT_EQ(Tracker(c).update(dets).size(), 2u);
+  c.nms_scale = 2.0;
+  const auto out = Tracker(c).update(dets);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].score, 0.9);
+  EXPECT_EQ(out[0].box.l, 0.8);  // the track keeps the detection's own size
+  c.nms_scale = 0.0;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+}
+
+TEST(SizeWindow, ATrackReportsTheMedianSizeOfItsLastMatchesWhileItsFilterIsUntouched) {
+  // One car seen with lengths 4.0, 6.0 (a bad box) and 4.2: with a window of 3 it reports 4.0, 5.0 (the
+  // mean of the middle two of two), then 4.2; without, the filter's estimate, pulled towards 6.
+  TrackerConfig c = reporting_at_once();
+  c.size_window = 3;
+  Tracker smoothed(c), plain(reporting_at_once());
+  std::vector<double> lengths, filtered;
+  for (const double l : {4.0, 6.0, 4.2}) {
+    Detection d = car_at(0, 20);
+    d.box.l = l;
+    lengths.push_back(smoothed.update(std::vector<Detection>{d})[0].box.l);
+    filtered.push_back(plain.update(std::vector<Detection>{d})[0].box.l);
+  }
+  EXPECT_EQ(lengths, (std::vector<double>{4.0, 5.0, 4.2}));
+  EXPECT_GT(filtered[2], 4.4);
+  EXPECT_EQ(smoothed.state(0), plain.state(0));  // the filter sees the detections as before
+  // Coasting: the window stays, the centre follows the prediction.
+  const Track coasting = smoothed.update({})[0];
+  EXPECT_EQ(coasting.box.l, 4.2);
+  EXPECT_EQ(coasting.box.z, plain.update({})[0].box.z);
+  c.size_window = kMaxSizeWindow + 1;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c.size_window = 0;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+}
+
 TEST(TwoStage, ALowScoreDetectionKeepsATrackAliveButStartsNone) {
   TrackerConfig c = reporting_at_once();
   c.two_stage_score = 0.5;
@@ -474,6 +523,8 @@ TEST(Extensions, AWarmUpdateAllocatesNothingWithEverySettingOn) {
     TrackerConfig c = reporting_at_once();
     c.score_floor = 0.1;
     c.nms_threshold = 0.5;
+    c.nms_scale = 1.2;
+    c.size_window = 5;
     c.two_stage_score = 0.5;
     c.score_decay = 0.1;
     c.min_report_score = 0.2;

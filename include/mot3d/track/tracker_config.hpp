@@ -62,6 +62,9 @@ enum class MotionModel {
 inline constexpr double kMinFramePeriod = 1e-6;
 inline constexpr double kMaxFramePeriod = 86400.0;
 
+/// The longest TrackerConfig::size_window.
+inline constexpr int kMaxSizeWindow = 9;
+
 /// Settings of one tracker (one object class). Defaults are AB3DMOT's 2020 release for KITTI.
 struct TrackerConfig {
   AffinityMetric metric = AffinityMetric::kIou3d;
@@ -107,6 +110,14 @@ struct TrackerConfig {
   /// Non-maximum suppression of the input: of two detections whose BEV IoU exceeds this, the lower-scoring
   /// one is dropped (ties: the later one). 1 (the default) keeps every detection; else in (0, 1).
   double nms_threshold = 1.0;
+  /// Scale-NMS (Poly-MOT, Fast-Poly): the suppression compares footprints with their length and width
+  /// multiplied by this (> 0), so that near-duplicate small boxes, whose footprints barely touch, overlap.
+  /// 1 (the default) compares the boxes as they are. Only with nms_threshold < 1.
+  double nms_scale = 1.0;
+  /// Decoupled size smoothing: a track reports as its size the median of its last size_window matched
+  /// detections' sizes (each of l, w, h apart), while its filter estimates the box as before (1, the
+  /// default: the filter's size). 1..kMaxSizeWindow.
+  int size_window = 1;
   /// Two-stage association (SimpleTrack, ByteTrack): detections scoring below this are matched only after
   /// the others, against the tracks those left unmatched, and never start a track (-inf: one stage).
   double two_stage_score = -std::numeric_limits<double>::infinity();
@@ -123,7 +134,8 @@ struct TrackerConfig {
 /// an IoU threshold outside (0, 1], a GIoU threshold outside (-1, 1], a non-positive distance threshold,
 /// min_hits < 1, max_age < 1, a non-positive or non-finite variance, a frame_period outside
 /// [kMinFramePeriod, kMaxFramePeriod], a NaN score setting,
-/// an nms_threshold outside (0, 1], or a negative or non-finite score_decay. After validate() succeeds a
+/// an nms_threshold outside (0, 1], an nms_scale not positive and finite, a size_window outside
+/// 1..kMaxSizeWindow, or a negative or non-finite score_decay. After validate() succeeds a
 /// Tracker built from the config cannot fail on configuration.
 void validate(const TrackerConfig& config);
 
