@@ -63,6 +63,7 @@ add_library(mot3d
   src/track/association.cpp
   src/track/life_cycle.cpp
   src/track/tracker.cpp
+  src/track/smoother.cpp
   src/io/parse_error.cpp
   src/io/poses.cpp
   src/io/text_reader.cpp

@@ -20,7 +20,8 @@ mot3d_test(geometry_test geometry/box3d_test.cpp geometry/overlap_test.cpp)
 mot3d_test(filter_test filter/kalman_filter_test.cpp filter/motion_model_test.cpp filter/ordered_ldlt_test.cpp)
 mot3d_test(assign_test assign/gated_assignment_test.cpp assign/linear_assignment_test.cpp assign/sparse_assignment_test.cpp assign/sparse_matching_test.cpp)
 mot3d_test(track_test support/alloc_counter.cpp track/tracker_test.cpp track/presets_test.cpp track/tracker_config_test.cpp
-           track/sparse_association_test.cpp track/tracker_extensions_test.cpp track/config_fields_test.cpp)
+           track/sparse_association_test.cpp track/tracker_extensions_test.cpp track/config_fields_test.cpp
+           track/smoother_test.cpp)
 mot3d_test(io_test io/detections_test.cpp io/kitti_tracking_test.cpp io/seqmap_test.cpp io/config_yaml_test.cpp
            io/atomic_file_test.cpp io/nuscenes_test.cpp io/kitti_calib_test.cpp)
 mot3d_test(eval_test eval/hota_test.cpp eval/nuscenes_devkit_test.cpp eval/nuscenes_protocol_test.cpp eval/kitti_eval_test.cpp eval/reference_eval_test.cpp report/eval_report_test.cpp

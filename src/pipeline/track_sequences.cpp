@@ -6,6 +6,7 @@
 #include <map>
 #include <numeric>
 #include <stdexcept>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -13,6 +14,7 @@
 #include "mot3d/io/atomic_file.hpp"
 #include "mot3d/io/kitti_tracking.hpp"
 #include "mot3d/io/parse_error.hpp"
+#include "mot3d/track/smoother.hpp"
 
 namespace mot3d {
 namespace fs = std::filesystem;
@@ -182,6 +184,20 @@ ClassCounts track_one(const SequenceDetections& in,
       class_last[c] = last;
     }
   }
+  // The offline mode: each smoothed class's tracks, frame by frame from birth (by local ID), for the
+  // smoother once the sequence is done.
+  struct Life {
+    int birth = 0;
+    std::vector<SmootherFrame> frames;
+  };
+  std::vector<std::unordered_map<std::int64_t, Life>> lives(classes.size());
+  for (std::size_t c = 0; c < classes.size(); ++c) {
+    if (classes[c].config.offline_smoothing && !in.centre_motion.empty()) {
+      throw std::invalid_argument(fmt::format(
+          "class {}: offline_smoothing smooths under mot3d's ego compensation, not the 2022 release's centre motion",
+          classes[c].object_class.name));
+    }
+  }
   std::vector<std::vector<Detection>> per_class(classes.size());
   // Reported tracks (coasting ones included) rarely outnumber the detections by a quarter: one allocation,
   // no regrowth copying (capacity never written costs no memory).
@@ -210,6 +226,34 @@ ClassCounts track_one(const SequenceDetections& in,
       for (const Track& t : trackers[c].update(per_class[c], context)) {
         out.objects.push_back(TrackedObject{frame, t.id, static_cast<int>(c), t});
       }
+      if (!classes[c].config.offline_smoothing) continue;
+      const TrackerConfig& config = classes[c].config;
+      double step = 1.0;
+      if (config.time_aware && !in.timestamps.empty() && frame > class_first[c]) {
+        const auto f = static_cast<std::size_t>(frame);
+        step = (in.timestamps[f] - in.timestamps[f - 1]) / config.frame_period;
+      }
+      for (const Track& t : trackers[c].live_tracks()) {
+        Life& life = lives[c][t.id];
+        if (life.frames.empty()) life.birth = frame;
+        SmootherFrame& f = life.frames.emplace_back();
+        if (t.time_since_update == 0)
+          f.measurement = Eigen::Vector3d(t.detection.box.x, t.detection.box.y, t.detection.box.z);
+        f.step = step;
+        f.ego_motion = context.ego_motion;
+      }
+    }
+  }
+  for (std::size_t c = 0; c < classes.size(); ++c) {
+    if (lives[c].empty()) continue;
+    std::unordered_map<std::int64_t, std::vector<Eigen::Vector3d>> smoothed;
+    for (const auto& [id, life] : lives[c]) smoothed.emplace(id, smooth_centres(life.frames, classes[c].config.noise));
+    for (TrackedObject& o : out.objects) {
+      if (o.class_index != static_cast<int>(c)) continue;
+      const Eigen::Vector3d& p = smoothed.at(o.id).at(static_cast<std::size_t>(o.frame - lives[c].at(o.id).birth));
+      o.track.box.x = p.x();
+      o.track.box.y = p.y();
+      o.track.box.z = p.z();
     }
   }
   // Local IDs run 1..started, so one flag an ID counts the distinct ones reported.

@@ -115,6 +115,10 @@ void validate(const TrackerConfig& c) {
     invalid(fmt::format("nms_threshold must be in (0, 1] (1: no suppression), got {}", c.nms_threshold));
   if (!(c.nms_scale > 0.0 && std::isfinite(c.nms_scale)))
     invalid(fmt::format("nms_scale must be positive and finite, got {}", c.nms_scale));
+  if (c.offline_smoothing && (c.motion_model != MotionModel::kConstantVelocity || c.detection_velocity))
+    invalid(
+        "offline_smoothing smooths the constant-velocity model's centres: not with motion_model ctrv or "
+        "detection_velocity");
   if (c.size_window < 1 || c.size_window > kMaxSizeWindow)
     invalid(fmt::format("size_window must be in 1..{}, got {}", kMaxSizeWindow, c.size_window));
   if (c.motion_model == MotionModel::kConstantTurnRate && (c.angular_velocity || c.detection_velocity)) {

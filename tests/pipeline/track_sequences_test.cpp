@@ -133,5 +133,39 @@ TEST(TrackSequences, RejectsBadOptions) {
   EXPECT_THROW((void)track_sequences({}, options), std::invalid_argument);
 }
 
+TEST(TrackSequences, OfflineSmoothingMovesTheCentresAndNothingElse) {
+  // A car driving along z seen with a +-0.4 m zig-zag along x: smoothed, the same rows (frames, IDs,
+  // sizes, scores) with centres much nearer the true line x = 0, the last frame's unchanged.
+  TempDir dir;
+  std::string text;
+  for (int f = 0; f < 30; ++f) text += det_line(f, 2, f % 2 == 0 ? 0.4 : -0.4, 20.0 + f);
+  write_text(dir / "d/0000.txt", text);
+  auto seqs = read_detection_folders({dir / "d"}, kitti_dataset(), std::nullopt);
+  TrackRunOptions options;
+  options.classes = {*find_preset("kitti-2020")->find("Car")};
+  const TrackRunResult plain = track_sequences(seqs, options);
+  options.classes[0].config.offline_smoothing = true;
+  const TrackRunResult smoothed = track_sequences(seqs, options);
+  const auto& a = plain.sequences[0].objects;
+  const auto& b = smoothed.sequences[0].objects;
+  ASSERT_EQ(a.size(), b.size());
+  double error_plain = 0.0, error_smoothed = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].frame, b[k].frame);
+    EXPECT_EQ(a[k].id, b[k].id);
+    EXPECT_EQ(a[k].track.box.l, b[k].track.box.l);
+    EXPECT_EQ(a[k].track.score, b[k].track.score);
+    if (a[k].frame >= 5 && a[k].frame < 25) {
+      error_plain += std::abs(a[k].track.box.x);
+      error_smoothed += std::abs(b[k].track.box.x);
+    }
+  }
+  EXPECT_LT(error_smoothed, 0.5 * error_plain);
+  EXPECT_NEAR(a.back().track.box.x, b.back().track.box.x, 1e-9);
+  // The 2022 release's centre motion is no motion model the smoother knows.
+  seqs[0].centre_motion.resize(30);
+  EXPECT_THROW((void)track_sequences(seqs, options), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace mot3d

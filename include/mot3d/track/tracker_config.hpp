@@ -118,6 +118,11 @@ struct TrackerConfig {
   /// detections' sizes (each of l, w, h apart), while its filter estimates the box as before (1, the
   /// default: the filter's size). 1..kMaxSizeWindow.
   int size_window = 1;
+  /// The offline mode, for batch runs (track_sequences, `mot3d track`): after a sequence, each track's
+  /// reported centres are replaced by a fixed-interval smoother's over its whole life (smooth_centres), so
+  /// every frame uses the track's later detections too. The online Tracker ignores it (it cannot see the
+  /// future). Needs motion_model cv without detection_velocity, and mot3d's own ego compensation.
+  bool offline_smoothing = false;
   /// Two-stage association (SimpleTrack, ByteTrack): detections scoring below this are matched only after
   /// the others, against the tracks those left unmatched, and never start a track (-inf: one stage).
   double two_stage_score = -std::numeric_limits<double>::infinity();
@@ -135,8 +140,8 @@ struct TrackerConfig {
 /// min_hits < 1, max_age < 1, a non-positive or non-finite variance, a frame_period outside
 /// [kMinFramePeriod, kMaxFramePeriod], a NaN score setting,
 /// an nms_threshold outside (0, 1], an nms_scale not positive and finite, a size_window outside
-/// 1..kMaxSizeWindow, or a negative or non-finite score_decay. After validate() succeeds a
-/// Tracker built from the config cannot fail on configuration.
+/// 1..kMaxSizeWindow, offline_smoothing with motion_model ctrv or detection_velocity, or a negative or non-finite
+/// score_decay. After validate() succeeds a Tracker built from the config cannot fail on configuration.
 void validate(const TrackerConfig& config);
 
 [[nodiscard]] std::string_view to_string(AffinityMetric m) noexcept;
