@@ -23,7 +23,8 @@ void wrap_yaw_residual(BoxMeasurement& y) noexcept {
 Affinities::Affinities(const TrackerConfig& config) noexcept
     : metric_(config.metric),
       threshold_(config.threshold),
-      hungarian_(config.algorithm == MatchAlgorithm::kHungarian) {}
+      hungarian_(config.algorithm == MatchAlgorithm::kHungarian),
+      aligned_(config.aligned_overlap) {}
 
 void Affinities::prepare(std::span<const Detection> detections,
                          std::span<const Track> tracks,
@@ -31,6 +32,15 @@ void Affinities::prepare(std::span<const Detection> detections,
   dets_ = detections;
   tracks_ = tracks;
   predictions_ = predictions;
+  if (aligned_ && uses_corners()) {
+    // Every later step (the metric, its bounds, the far pairs' floors) sees the aligned boxes alone.
+    aligned_dets_.assign(detections.begin(), detections.end());
+    aligned_tracks_.assign(tracks.begin(), tracks.end());
+    for (Detection& d : aligned_dets_) d.box.yaw = 0.0;
+    for (Track& t : aligned_tracks_) t.box.yaw = 0.0;
+    dets_ = aligned_dets_;
+    tracks_ = aligned_tracks_;
+  }
   if (uses_corners()) prepare_corners();
   if (needs_predictions()) {
     innovation_.resize(tracks.size());

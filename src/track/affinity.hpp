@@ -96,6 +96,9 @@ class Affinities {
   AffinityMetric metric_;
   double threshold_;
   bool hungarian_;
+  bool aligned_;
+  std::vector<Detection> aligned_dets_;  // aligned_overlap: the frame's boxes with their headings at 0
+  std::vector<Track> aligned_tracks_;
   std::span<const Detection> dets_;
   std::span<const Track> tracks_;
   std::span<const MeasurementPrediction> predictions_;

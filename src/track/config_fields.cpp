@@ -28,7 +28,7 @@ constexpr std::string_view kNumber = "a number";
 constexpr std::string_view kInteger = "an integer";
 constexpr std::string_view kBool = "true or false";
 
-const std::array<Entry, 28> kFields{{
+const std::array<Entry, 29> kFields{{
     MOT3D_FIELD("metric", metric, "a metric name", "affinity of a detection and a track"),
     MOT3D_FIELD("threshold", threshold, kNumber, "minimum similarity or maximum distance of a match"),
     MOT3D_FIELD("algorithm", algorithm, "hungarian or greedy", "how pairs are chosen"),
@@ -45,6 +45,7 @@ const std::array<Entry, 28> kFields{{
     MOT3D_FIELD("velocity_variance", velocity_variance, kNumber, "variance of a detector's velocity"),
     MOT3D_FIELD("score_floor", score_floor, kNumber, "drop detections scoring below"),
     MOT3D_FIELD("nms_threshold", nms_threshold, kNumber, "BEV IoU above which the weaker detection is dropped"),
+    MOT3D_FIELD("aligned_overlap", aligned_overlap, kBool, "overlap metrics on heading-aligned boxes (A-gIoU)"),
     MOT3D_FIELD("nms_scale", nms_scale, kNumber, "footprints scaled by this for the suppression (scale-NMS)"),
     MOT3D_FIELD("two_stage_score", two_stage_score, kNumber, "detections below are matched second, start nothing"),
     MOT3D_FIELD("score_decay", score_decay, kNumber, "score lost each frame a track coasts"),

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <set>
 #include <stdexcept>
 #include <vector>
 
@@ -177,6 +178,44 @@ TEST(SizeWindow, ATrackReportsTheMedianSizeOfItsLastMatchesWhileItsFilterIsUntou
   EXPECT_THROW(validate(c), std::invalid_argument);
   c.size_window = 0;
   EXPECT_THROW(validate(c), std::invalid_argument);
+}
+
+TEST(AlignedOverlap, HeadingsAreSetAsideAndSparseEqualsDense) {
+  // A track whose detection turns by 90 degrees in place (a 4 x 1.8 x 1.5 m car): IoU 4.86 / 16.74 = 0.29,
+  // the hull an octagon of 16 - 4 x 0.605 m^2, GIoU 3D 0.29 - (20.37 - 16.74) / 20.37 = 0.11, so a threshold
+  // of 0.2 loses it; aligned, both footprints are the same rectangle and the GIoU is 1.
+  TrackerConfig c = reporting_at_once();
+  c.metric = AffinityMetric::kGiou3d;
+  c.threshold = 0.2;
+  for (const bool aligned : {false, true}) {
+    c.aligned_overlap = aligned;
+    Tracker t(c);
+    (void)t.update(std::vector<Detection>{car_at(0, 20, 0.9, 0.0)});
+    const auto out = t.update(std::vector<Detection>{car_at(0, 20, 0.9, std::numbers::pi / 2)});
+    std::set<std::int64_t> ids;
+    for (const Track& k : out) ids.insert(k.id);
+    EXPECT_EQ(ids.size(), aligned ? 1u : 2u) << aligned;
+  }
+  // A crowded frame sequence: the sparse candidate pairs give the dense matrix's tracks.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-15.0, 15.0), yaw(-3.1, 3.1);
+  c.threshold = -0.3;
+  TrackerConfig dense = c;
+  dense.association = Association::kDense;
+  Tracker a(c), b(dense);
+  std::vector<Detection> dets;
+  for (int k = 0; k < 40; ++k) dets.push_back(car_at(u(rng), 30 + u(rng), 0.9, yaw(rng)));
+  for (int f = 0; f < 10; ++f) {
+    for (Detection& d : dets) {
+      d.box.x += 0.3 * (u(rng) / 15.0);
+      d.box.yaw = yaw(rng);
+    }
+    const auto ra = a.update(dets);
+    const std::vector<Track> copy(ra.begin(), ra.end());
+    const auto rb = b.update(dets);
+    ASSERT_EQ(copy.size(), rb.size());
+    for (std::size_t k = 0; k < copy.size(); ++k) EXPECT_EQ(copy[k].id, rb[k].id);
+  }
 }
 
 TEST(TwoStage, ALowScoreDetectionKeepsATrackAliveButStartsNone) {

@@ -110,6 +110,10 @@ struct TrackerConfig {
   /// Non-maximum suppression of the input: of two detections whose BEV IoU exceeds this, the lower-scoring
   /// one is dropped (ties: the later one). 1 (the default) keeps every detection; else in (0, 1).
   double nms_threshold = 1.0;
+  /// Aligned overlap (Fast-Poly's A-gIoU with giou_3d): the overlap metrics (iou_3d, giou_3d, iou_bev,
+  /// giou_bev) compare a detection and a track with both headings set to 0, each footprint axis-aligned
+  /// about its centre (length along x, width along z), so heading noise does not move the overlap.
+  bool aligned_overlap = false;
   /// Scale-NMS (Poly-MOT, Fast-Poly): the suppression compares footprints with their length and width
   /// multiplied by this (> 0), so that near-duplicate small boxes, whose footprints barely touch, overlap.
   /// 1 (the default) compares the boxes as they are. Only with nms_threshold < 1.
