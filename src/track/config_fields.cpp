@@ -28,7 +28,7 @@ constexpr std::string_view kNumber = "a number";
 constexpr std::string_view kInteger = "an integer";
 constexpr std::string_view kBool = "true or false";
 
-const std::array<Entry, 29> kFields{{
+const std::array<Entry, 30> kFields{{
     MOT3D_FIELD("metric", metric, "a metric name", "affinity of a detection and a track"),
     MOT3D_FIELD("threshold", threshold, kNumber, "minimum similarity or maximum distance of a match"),
     MOT3D_FIELD("algorithm", algorithm, "hungarian or greedy", "how pairs are chosen"),
@@ -52,6 +52,7 @@ const std::array<Entry, 29> kFields{{
     MOT3D_FIELD("min_report_score", min_report_score, kNumber, "report a track only while its score is this"),
     MOT3D_FIELD("min_track_score", min_track_score, kNumber, "a track whose score falls below dies"),
     MOT3D_FIELD("size_window", size_window, kInteger, "report the median size of this many last matches"),
+    MOT3D_FIELD("heading_window", heading_window, kInteger, "report the mean heading of this many last matches"),
     MOT3D_FIELD("offline_smoothing", offline_smoothing, kBool, "batch runs: smooth each finished track's centres"),
     MOT3D_FIELD("noise.initial_variance", noise.initial_variance, kNumber, "P0 of the box"),
     MOT3D_FIELD("noise.initial_velocity_variance", noise.initial_velocity_variance, kNumber, "P0 of the velocity"),

@@ -21,10 +21,12 @@ struct TrackSet {
 
   std::vector<Track> tracks;
   std::vector<Filter> filters;
-  /// With TrackerConfig::size_window > 1, each track's recent sizes (else empty).
+  /// With TrackerConfig::size_window or heading_window > 1, each track's recent boxes (else empty).
   std::vector<SizeWindow> sizes;
   bool ctrv = false;
   int size_window = 1;
+  int heading_window = 1;
+  [[nodiscard]] bool smoothing() const noexcept { return size_window > 1 || heading_window > 1; }
 
   [[nodiscard]] std::size_t size() const noexcept { return tracks.size(); }
 
@@ -42,21 +44,21 @@ struct TrackSet {
   void add(const Track& track, const Filter& filter) {
     filters.push_back(filter);
     tracks.push_back(track);
-    if (size_window > 1) {
+    if (smoothing()) {
       sizes.emplace_back();
-      sizes.back().push(track.detection.box, size_window);
+      sizes.back().push(track.detection.box);
     }
     sync(tracks.size() - 1);
   }
 
   /// Track t was matched to a detection with this box.
   void matched(std::size_t t, const Box3D& box) noexcept {
-    if (size_window > 1) sizes[t].push(box, size_window);
+    if (smoothing()) sizes[t].push(box);
   }
 
-  /// Each track's reported size from its window (size_window > 1), until the next sync.
+  /// Each track's reported size and heading from its windows, until the next sync.
   void smooth_sizes() noexcept {
-    for (std::size_t t = 0; t < sizes.size(); ++t) sizes[t].apply(tracks[t].box);
+    for (std::size_t t = 0; t < sizes.size(); ++t) sizes[t].apply(tracks[t].box, size_window, heading_window);
   }
 
   void erase(std::size_t t) {

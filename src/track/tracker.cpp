@@ -54,6 +54,7 @@ class Core {
         life_(config, first_id) {
     set_.ctrv = config.motion_model == MotionModel::kConstantTurnRate;
     set_.size_window = config.size_window;
+    set_.heading_window = config.heading_window;
   }
 
   std::span<const Track> update(std::span<const Detection> in, const FrameContext& context) {

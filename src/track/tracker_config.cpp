@@ -121,6 +121,8 @@ void validate(const TrackerConfig& c) {
         "detection_velocity");
   if (c.size_window < 1 || c.size_window > kMaxSizeWindow)
     invalid(fmt::format("size_window must be in 1..{}, got {}", kMaxSizeWindow, c.size_window));
+  if (c.heading_window < 1 || c.heading_window > kMaxSizeWindow)
+    invalid(fmt::format("heading_window must be in 1..{}, got {}", kMaxSizeWindow, c.heading_window));
   if (c.motion_model == MotionModel::kConstantTurnRate && (c.angular_velocity || c.detection_velocity)) {
     invalid("motion_model ctrv cannot be combined with angular_velocity or detection_velocity");
   }

@@ -218,6 +218,27 @@ TEST(AlignedOverlap, HeadingsAreSetAsideAndSparseEqualsDense) {
   }
 }
 
+TEST(HeadingWindow, ATrackReportsTheMeanHeadingOfItsLastMatchesABackToFrontOneIncluded) {
+  // Headings 0.2, 0 and 0.2 + pi (seen back to front): with a window of 3 the track reports their mean
+  // modulo pi, 0.4 / 3, in the direction its filter points (the last detection flipped it, so 0.4 / 3 - pi);
+  // its filter is that of a tracker without the window.
+  TrackerConfig c = reporting_at_once();
+  c.heading_window = 3;
+  Tracker smoothed(c), plain(reporting_at_once());
+  double reported = 0.0;
+  for (const double yaw : {0.2, 0.0, 0.2 + std::numbers::pi}) {
+    const std::vector<Detection> d{car_at(0, 20, 0.9, yaw)};
+    reported = smoothed.update(d)[0].box.yaw;
+    (void)plain.update(d);
+  }
+  EXPECT_NEAR(reported, 0.4 / 3.0 - std::numbers::pi, 1e-12);
+  EXPECT_LT(std::abs(wrap_angle(plain.live_tracks()[0].box.yaw - reported)), std::numbers::pi / 2);
+  EXPECT_EQ(smoothed.state(0), plain.state(0));
+  EXPECT_NE(plain.live_tracks()[0].box.yaw, reported);
+  c.heading_window = 0;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+}
+
 TEST(TwoStage, ALowScoreDetectionKeepsATrackAliveButStartsNone) {
   TrackerConfig c = reporting_at_once();
   c.two_stage_score = 0.5;
@@ -564,6 +585,7 @@ TEST(Extensions, AWarmUpdateAllocatesNothingWithEverySettingOn) {
     c.nms_threshold = 0.5;
     c.nms_scale = 1.2;
     c.size_window = 5;
+    c.heading_window = 4;
     c.two_stage_score = 0.5;
     c.score_decay = 0.1;
     c.min_report_score = 0.2;

@@ -62,7 +62,7 @@ enum class MotionModel {
 inline constexpr double kMinFramePeriod = 1e-6;
 inline constexpr double kMaxFramePeriod = 86400.0;
 
-/// The longest TrackerConfig::size_window.
+/// The longest TrackerConfig::size_window and heading_window.
 inline constexpr int kMaxSizeWindow = 9;
 
 /// Settings of one tracker (one object class). Defaults are AB3DMOT's 2020 release for KITTI.
@@ -122,6 +122,11 @@ struct TrackerConfig {
   /// detections' sizes (each of l, w, h apart), while its filter estimates the box as before (1, the
   /// default: the filter's size). 1..kMaxSizeWindow.
   int size_window = 1;
+  /// Decoupled heading smoothing: a track reports its heading moved by the mean offset of its last
+  /// heading_window matched detections' headings from it (each modulo pi, so a back-to-front detection
+  /// counts as the same heading), while its filter estimates the heading as before (1, the default: the
+  /// filter's). 1..kMaxSizeWindow.
+  int heading_window = 1;
   /// The offline mode, for batch runs (track_sequences, `mot3d track`): after a sequence, each track's
   /// reported centres are replaced by a fixed-interval smoother's over its whole life (smooth_centres), so
   /// every frame uses the track's later detections too. The online Tracker ignores it (it cannot see the
@@ -143,9 +148,10 @@ struct TrackerConfig {
 /// an IoU threshold outside (0, 1], a GIoU threshold outside (-1, 1], a non-positive distance threshold,
 /// min_hits < 1, max_age < 1, a non-positive or non-finite variance, a frame_period outside
 /// [kMinFramePeriod, kMaxFramePeriod], a NaN score setting,
-/// an nms_threshold outside (0, 1], an nms_scale not positive and finite, a size_window outside
-/// 1..kMaxSizeWindow, offline_smoothing with motion_model ctrv or detection_velocity, or a negative or non-finite
-/// score_decay. After validate() succeeds a Tracker built from the config cannot fail on configuration.
+/// an nms_threshold outside (0, 1], an nms_scale not positive and finite, a size_window or
+/// heading_window outside 1..kMaxSizeWindow, offline_smoothing with motion_model ctrv or detection_velocity, or a
+/// negative or non-finite score_decay. After validate() succeeds a Tracker built from the config cannot fail on
+/// configuration.
 void validate(const TrackerConfig& config);
 
 [[nodiscard]] std::string_view to_string(AffinityMetric m) noexcept;
