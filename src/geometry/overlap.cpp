@@ -137,7 +137,11 @@ double intersection_area_bev(const Box3D& a, const Box3D& b, const BevFootprint&
 
 double hull_area_bev(const Box3D& a, const Box3D& b) noexcept { return hull_area_bev(corners_bev(a), corners_bev(b)); }
 
-double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept {
+namespace {
+
+/// The convex hull of both rectangles' corners, counter-clockwise, into `hull` (its size is the return
+/// value; the point after the last repeats the first).
+int hull_of(const BevCorners& ca, const BevCorners& cb, std::array<PointBev, 17>& hull) noexcept {
   // Each rectangle's corners sorted by (x, y) with a 5-comparator network, then merged: fewer comparisons
   // and moves than sorting all 8. Points that compare equal are equal (up to the sign of a zero), so every
   // sorting order gives the same hull and the same area bits.
@@ -160,7 +164,6 @@ double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept {
   std::array<PointBev, 8> pts;
   for (int i = 0, j = 0, k = 0; k < 8; ++k) pts[k] = (j == 4 || (i < 4 && !less(sb[j], sa[i]))) ? sa[i++] : sb[j++];
   // Andrew's monotone chain; the hull has at most 8 vertices (+1 for the closing duplicate).
-  std::array<PointBev, 17> hull;
   int k = 0;
   for (int i = 0; i < 8; ++i) {
     while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0) --k;
@@ -170,9 +173,55 @@ double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept {
     while (k >= lower && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0) --k;
     hull[k++] = pts[i];
   }
-  const int n = k - 1;  // the last point repeats the first
+  return k - 1;  // the last point repeats the first
+}
+
+}  // namespace
+
+double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept {
+  std::array<PointBev, 17> hull;
+  const int n = hull_of(ca, cb, hull);
   if (n < 3) return 0.0;
   return std::max(0.0, signed_area(hull.data(), n));
+}
+
+EnclosingRect min_enclosing_rect_bev(const BevCorners& ca, const BevCorners& cb) noexcept {
+  // The smallest rectangle around a convex polygon has a side on one of its edges: try each edge's
+  // direction, the extents of the hull's vertices along it and across it.
+  std::array<PointBev, 17> hull;
+  const int n = hull_of(ca, cb, hull);
+  EnclosingRect best{std::numeric_limits<double>::infinity(), 0.0};
+  for (int e = 0; e < n; ++e) {
+    const PointBev d = hull[e + 1] - hull[e];
+    const double len = d.norm();
+    if (!(len > 0.0)) continue;
+    const PointBev u = d / len;
+    double lo_u = std::numeric_limits<double>::infinity(), hi_u = -lo_u, lo_v = lo_u, hi_v = -lo_u;
+    for (int i = 0; i < n; ++i) {
+      const double pu = hull[i].dot(u), pv = hull[i].x() * -u.y() + hull[i].y() * u.x();
+      lo_u = std::min(lo_u, pu);
+      hi_u = std::max(hi_u, pu);
+      lo_v = std::min(lo_v, pv);
+      hi_v = std::max(hi_v, pv);
+    }
+    const double su = hi_u - lo_u, sv = hi_v - lo_v;
+    if (su * sv < best.area) best = {su * sv, su * su + sv * sv};
+  }
+  return best;
+}
+
+double ro_gdiou_bev(const Box3D& a,
+                    const Box3D& b,
+                    const BevFootprint& fa,
+                    const BevFootprint& fb,
+                    double area_weight,
+                    double centre_weight) noexcept {
+  const double inter = intersection_area_bev(a, b, fa, fb);
+  const double uni = a.l * a.w + b.l * b.w - inter;
+  const EnclosingRect r = min_enclosing_rect_bev(fa.corners, fb.corners);
+  const double dx = a.x - b.x, dz = a.z - b.z;
+  return inter / uni - area_weight * std::max(0.0, r.area - uni) / r.area -
+         centre_weight * (dx * dx + dz * dz) / r.diagonal2;
 }
 
 BevRect bev_rect(const Box3D& box) noexcept {

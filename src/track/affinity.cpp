@@ -24,7 +24,9 @@ Affinities::Affinities(const TrackerConfig& config) noexcept
     : metric_(config.metric),
       threshold_(config.threshold),
       hungarian_(config.algorithm == MatchAlgorithm::kHungarian),
-      aligned_(config.aligned_overlap) {}
+      aligned_(config.aligned_overlap),
+      ro_area_weight_(config.ro_gdiou_area_weight),
+      ro_centre_weight_(config.ro_gdiou_centre_weight) {}
 
 void Affinities::prepare(std::span<const Detection> detections,
                          std::span<const Track> tracks,
@@ -88,6 +90,8 @@ double Affinities::affinity(std::size_t d, std::size_t t) const noexcept {
       wrap_yaw_residual(y);
       return -std::sqrt(std::max(0.0, y.dot(innovation_[t].solve(y))));
     }
+    case AffinityMetric::kRoGdiouBev:
+      return ro_gdiou_bev(det, trk, det_shapes_[d], trk_shapes_[t], ro_area_weight_, ro_centre_weight_);
   }
   return 0.0;
 }
@@ -182,6 +186,8 @@ void Affinities::candidates(std::size_t nd, CandidateRows& out) {
         return tau;
       case AffinityMetric::kMahalanobis:
         return reach_max;
+      case AffinityMetric::kRoGdiouBev:  // never sparse (see Associator)
+        break;
     }
     return std::numeric_limits<double>::infinity();
   };
@@ -204,6 +210,8 @@ void Affinities::candidates(std::size_t nd, CandidateRows& out) {
       case AffinityMetric::kMahalanobis:
         reach = reach_[t];
         break;
+      case AffinityMetric::kRoGdiouBev:
+        return true;
     }
     reach *= 1.0 + 1e-9;
     return dist2 <= reach * reach;

@@ -88,7 +88,9 @@ class Affinities {
   }
 
  private:
-  [[nodiscard]] bool uses_corners() const noexcept { return is_iou() || is_giou(); }
+  [[nodiscard]] bool uses_corners() const noexcept {
+    return is_iou() || is_giou() || metric_ == AffinityMetric::kRoGdiouBev;
+  }
   void prepare_corners();
   void prepare_box_terms(std::size_t rows);
   [[nodiscard]] double mahalanobis_sigma(std::size_t t) const noexcept;
@@ -97,6 +99,7 @@ class Affinities {
   double threshold_;
   bool hungarian_;
   bool aligned_;
+  double ro_area_weight_, ro_centre_weight_;
   std::vector<Detection> aligned_dets_;  // aligned_overlap: the frame's boxes with their headings at 0
   std::vector<Track> aligned_tracks_;
   std::span<const Detection> dets_;

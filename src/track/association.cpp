@@ -9,7 +9,8 @@ namespace mot3d::track_detail {
 
 Associator::Associator(const TrackerConfig& config) noexcept
     : hungarian_(config.algorithm == MatchAlgorithm::kHungarian),
-      sparse_(config.association == mot3d::Association::kSparse) {}
+      // ro_gdiou_bev has no bound for the candidate pairs: it always scores the full matrix.
+      sparse_(config.association == mot3d::Association::kSparse && config.metric != AffinityMetric::kRoGdiouBev) {}
 
 void Associator::match(Affinities& a, std::size_t first_stage) {
   const std::size_t nt = a.track_count();

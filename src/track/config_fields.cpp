@@ -28,7 +28,7 @@ constexpr std::string_view kNumber = "a number";
 constexpr std::string_view kInteger = "an integer";
 constexpr std::string_view kBool = "true or false";
 
-const std::array<Entry, 30> kFields{{
+const std::array<Entry, 32> kFields{{
     MOT3D_FIELD("metric", metric, "a metric name", "affinity of a detection and a track"),
     MOT3D_FIELD("threshold", threshold, kNumber, "minimum similarity or maximum distance of a match"),
     MOT3D_FIELD("algorithm", algorithm, "hungarian or greedy", "how pairs are chosen"),
@@ -46,6 +46,8 @@ const std::array<Entry, 30> kFields{{
     MOT3D_FIELD("score_floor", score_floor, kNumber, "drop detections scoring below"),
     MOT3D_FIELD("nms_threshold", nms_threshold, kNumber, "BEV IoU above which the weaker detection is dropped"),
     MOT3D_FIELD("aligned_overlap", aligned_overlap, kBool, "overlap metrics on heading-aligned boxes (A-gIoU)"),
+    MOT3D_FIELD("ro_gdiou_area_weight", ro_gdiou_area_weight, kNumber, "ro_gdiou_bev's enclosing-area weight"),
+    MOT3D_FIELD("ro_gdiou_centre_weight", ro_gdiou_centre_weight, kNumber, "ro_gdiou_bev's centre-distance weight"),
     MOT3D_FIELD("nms_scale", nms_scale, kNumber, "footprints scaled by this for the suppression (scale-NMS)"),
     MOT3D_FIELD("two_stage_score", two_stage_score, kNumber, "detections below are matched second, start nothing"),
     MOT3D_FIELD("score_decay", score_decay, kNumber, "score lost each frame a track coasts"),

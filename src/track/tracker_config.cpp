@@ -10,7 +10,7 @@
 namespace mot3d {
 namespace {
 
-constexpr std::array<std::pair<AffinityMetric, std::string_view>, 7> kMetricNames{{
+constexpr std::array<std::pair<AffinityMetric, std::string_view>, 8> kMetricNames{{
     {AffinityMetric::kIou3d, "iou_3d"},
     {AffinityMetric::kGiou3d, "giou_3d"},
     {AffinityMetric::kIouBev, "iou_bev"},
@@ -18,6 +18,7 @@ constexpr std::array<std::pair<AffinityMetric, std::string_view>, 7> kMetricName
     {AffinityMetric::kDist3d, "dist_3d"},
     {AffinityMetric::kDistBev, "dist_bev"},
     {AffinityMetric::kMahalanobis, "mahalanobis"},
+    {AffinityMetric::kRoGdiouBev, "ro_gdiou_bev"},
 }};
 
 [[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument(what); }
@@ -89,6 +90,17 @@ void validate(const TrackerConfig& c) {
       if (t <= 0.0)
         invalid(fmt::format("threshold for {} must be a positive distance, got {}", to_string(c.metric), t));
       break;
+    case AffinityMetric::kRoGdiouBev: {
+      for (const auto& [w, name] : {std::pair{c.ro_gdiou_area_weight, "ro_gdiou_area_weight"},
+                                    {c.ro_gdiou_centre_weight, "ro_gdiou_centre_weight"}}) {
+        if (!(w >= 0.0 && std::isfinite(w))) invalid(fmt::format("{} must be finite and >= 0, got {}", name, w));
+      }
+      const double floor = -(c.ro_gdiou_area_weight + c.ro_gdiou_centre_weight);
+      if (t <= floor || t > 1.0)
+        invalid(
+            fmt::format("threshold for ro_gdiou_bev must be in ({}, 1] (minus the weights' sum), got {}", floor, t));
+      break;
+    }
   }
   if (c.min_hits < 1) invalid(fmt::format("min_hits must be at least 1, got {}", c.min_hits));
   if (c.max_age < 1) invalid(fmt::format("max_age must be at least 1, got {}", c.max_age));

@@ -486,3 +486,31 @@ TEST(OverlapProperties, IntersectionEqualsTheTextbookClippingBitForBit) {
 
 }  // namespace
 }  // namespace mot3d
+
+namespace mot3d {
+namespace {
+
+TEST(RoGdiou, HandComputedCases) {
+  const Box3D car{0, 1.6, 20, 0.0, 4.0, 1.8, 1.5};
+  const auto ro = [](const Box3D& a, const Box3D& b) {
+    return ro_gdiou_bev(a, b, bev_footprint(a), bev_footprint(b), 1.0, 1.0);
+  };
+  EXPECT_NEAR(ro(car, car), 1.0, 1e-12);
+  // Turned a quarter in place: intersection 1.8 x 1.8 = 3.24, union 11.16, the smallest enclosing
+  // rectangle the 4 x 4 square (at 45 degrees it would be 4.1 x 4.1), the centres together.
+  Box3D turned = car;
+  turned.yaw = std::numbers::pi / 2;
+  EXPECT_NEAR(ro(car, turned), 3.24 / 11.16 - (16.0 - 11.16) / 16.0, 1e-9);
+  const EnclosingRect r = min_enclosing_rect_bev(bev_footprint(car).corners, bev_footprint(turned).corners);
+  EXPECT_NEAR(r.area, 16.0, 1e-9);
+  EXPECT_NEAR(r.diagonal2, 32.0, 1e-9);
+  // Two 1 x 1 footprints 10 m apart: no overlap, enclosed by 11 x 1 (diagonal^2 122), centres 10 m apart.
+  const Box3D a{0, 0, 0, 0.0, 1.0, 1.0, 1.0}, b{10, 0, 0, 0.0, 1.0, 1.0, 1.0};
+  EXPECT_NEAR(ro(a, b), -9.0 / 11.0 - 100.0 / 122.0, 1e-12);
+  EXPECT_NEAR(ro_gdiou_bev(a, b, bev_footprint(a), bev_footprint(b), 2.0, 0.0), -18.0 / 11.0, 1e-12);
+  // Symmetric, and a rotation of the whole scene changes nothing.
+  EXPECT_NEAR(ro(b, a), ro(a, b), 1e-12);
+}
+
+}  // namespace
+}  // namespace mot3d

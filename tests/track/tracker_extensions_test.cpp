@@ -239,6 +239,28 @@ TEST(HeadingWindow, ATrackReportsTheMeanHeadingOfItsLastMatchesABackToFrontOneIn
   EXPECT_THROW(validate(c), std::invalid_argument);
 }
 
+TEST(RoGdiou, TracksByItAndValidatesItsThresholdAgainstItsWeights) {
+  // A car driving 1 m a frame keeps one ID under ro_gdiou_bev at 0; a car 10 m on (Ro-GDIoU about -1.6)
+  // starts a new one.
+  TrackerConfig c = reporting_at_once();
+  c.metric = AffinityMetric::kRoGdiouBev;
+  c.threshold = 0.0;
+  Tracker t(c);
+  std::set<std::int64_t> ids;
+  for (int f = 0; f < 5; ++f) {
+    for (const Track& k : t.update(std::vector<Detection>{car_at(0, 20 + f)})) ids.insert(k.id);
+  }
+  EXPECT_EQ(ids.size(), 1u);
+  (void)t.update(std::vector<Detection>{car_at(0, 40)});
+  EXPECT_EQ(t.next_id(), 3);
+  c.threshold = -2.0;  // the floor with weights 1 and 1: no pair could fail it
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c.ro_gdiou_area_weight = 2.0;
+  EXPECT_NO_THROW(validate(c));
+  c.ro_gdiou_centre_weight = -1.0;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+}
+
 TEST(TwoStage, ALowScoreDetectionKeepsATrackAliveButStartsNone) {
   TrackerConfig c = reporting_at_once();
   c.two_stage_score = 0.5;

@@ -73,6 +73,23 @@ struct BevFootprint {
                                            const BevFootprint& fa,
                                            const BevFootprint& fb) noexcept;
 [[nodiscard]] double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept;
+
+/// The smallest rectangle, at any angle, holding both footprints: its area and its squared diagonal.
+struct EnclosingRect {
+  double area = 0.0;
+  double diagonal2 = 0.0;
+};
+[[nodiscard]] EnclosingRect min_enclosing_rect_bev(const BevCorners& ca, const BevCorners& cb) noexcept;
+
+/// MCTrack's Ro-GDIoU in the ground plane: IoU_bev - area_weight (E - U) / E - centre_weight c^2 / d^2, with
+/// U the footprints' union, E the area of min_enclosing_rect_bev and d its diagonal, c the distance between
+/// the centres. In (-(area_weight + centre_weight), 1]; 1 for a box against itself.
+[[nodiscard]] double ro_gdiou_bev(const Box3D& a,
+                                  const Box3D& b,
+                                  const BevFootprint& fa,
+                                  const BevFootprint& fb,
+                                  double area_weight,
+                                  double centre_weight) noexcept;
 [[nodiscard]] double iou_bev(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept;
 [[nodiscard]] double iou_3d(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept;
 [[nodiscard]] double giou_bev(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept;

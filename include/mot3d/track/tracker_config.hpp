@@ -15,13 +15,17 @@ namespace mot3d {
 /// better, a match needs affinity >= threshold); distance metrics are costs (a match needs
 /// distance <= threshold).
 enum class AffinityMetric {
-  kIou3d,       ///< 3D IoU, unitless in [0, 1]
-  kGiou3d,      ///< generalised 3D IoU (AB3DMOT 2022), unitless in [-1, 1]
-  kIouBev,      ///< bird's-eye-view IoU, unitless in [0, 1]
-  kGiouBev,     ///< bird's-eye-view GIoU, unitless in [-1, 1]
-  kDist3d,      ///< distance between geometric centres, metres
-  kDistBev,     ///< distance between centres in the x-z plane, metres
-  kMahalanobis  ///< Mahalanobis distance of the detection under the track's innovation covariance, unitless
+  kIou3d,        ///< 3D IoU, unitless in [0, 1]
+  kGiou3d,       ///< generalised 3D IoU (AB3DMOT 2022), unitless in [-1, 1]
+  kIouBev,       ///< bird's-eye-view IoU, unitless in [0, 1]
+  kGiouBev,      ///< bird's-eye-view GIoU, unitless in [-1, 1]
+  kDist3d,       ///< distance between geometric centres, metres
+  kDistBev,      ///< distance between centres in the x-z plane, metres
+  kMahalanobis,  ///< Mahalanobis distance of the detection under the track's innovation covariance, unitless
+  /// MCTrack's Ro-GDIoU in the ground plane (ro_gdiou_bev, TrackerConfig::ro_gdiou_area_weight and
+  /// ro_gdiou_centre_weight), unitless in (-(the weights' sum), 1]. Always scores the full matrix: the
+  /// sparse candidate pairs have no bound for it (TrackerConfig::association is ignored).
+  kRoGdiouBev
 };
 
 /// How pairs are chosen from the affinity matrix.
@@ -114,6 +118,9 @@ struct TrackerConfig {
   /// giou_bev) compare a detection and a track with both headings set to 0, each footprint axis-aligned
   /// about its centre (length along x, width along z), so heading noise does not move the overlap.
   bool aligned_overlap = false;
+  /// Weights of ro_gdiou_bev's enclosing-area term and its centre-distance term (MCTrack: 1 and 1), >= 0.
+  double ro_gdiou_area_weight = 1.0;
+  double ro_gdiou_centre_weight = 1.0;
   /// Scale-NMS (Poly-MOT, Fast-Poly): the suppression compares footprints with their length and width
   /// multiplied by this (> 0), so that near-duplicate small boxes, whose footprints barely touch, overlap.
   /// 1 (the default) compares the boxes as they are. Only with nms_threshold < 1.
@@ -157,7 +164,7 @@ void validate(const TrackerConfig& config);
 [[nodiscard]] std::string_view to_string(AffinityMetric m) noexcept;
 [[nodiscard]] std::string_view to_string(MatchAlgorithm a) noexcept;
 /// Parses the names used in configs and on the command line (`iou_3d`, `giou_3d`, `iou_bev`, `giou_bev`,
-/// `dist_3d`, `dist_bev`, `mahalanobis`; `hungarian`, `greedy`).
+/// `dist_3d`, `dist_bev`, `mahalanobis`, `ro_gdiou_bev`; `hungarian`, `greedy`).
 [[nodiscard]] std::optional<AffinityMetric> parse_affinity_metric(std::string_view s) noexcept;
 [[nodiscard]] std::optional<MatchAlgorithm> parse_match_algorithm(std::string_view s) noexcept;
 [[nodiscard]] std::string_view to_string(Association a) noexcept;
