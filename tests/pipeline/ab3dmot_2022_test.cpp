@@ -27,9 +27,7 @@ namespace fs = std::filesystem;
 using testing::TempDir;
 using testing::write_text;
 
-std::string det_line(int frame, int type, double x, double z) {
-  return fmt::format("{},{},100,100,200,200,0.9,1.5,1.8,4.0,{},1.6,{},0.1,0.1\n", frame, type, x, z);
-}
+constexpr auto det_line = testing::detection_line;
 
 std::vector<std::pair<int, std::int64_t>> frames_and_ids(const SequenceTracks& s) {
   std::vector<std::pair<int, std::int64_t>> out;

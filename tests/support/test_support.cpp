@@ -44,6 +44,10 @@ void write_text(const fs::path& p, const std::string& text) {
   out << text;
 }
 
+std::string detection_line(int frame, int type, double x, double z) {
+  return fmt::format("{},{},100,100,200,200,0.9,1.5,1.8,4.0,{},1.6,{},0.1,0.1\n", frame, type, x, z);
+}
+
 std::string read_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;

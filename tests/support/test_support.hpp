@@ -34,6 +34,10 @@ class TempDir {
 void write_text(const std::filesystem::path& p, const std::string& text);
 std::string read_text(const std::filesystem::path& p);
 
+/// One AB3DMOT detection line: a 4 x 1.8 x 1.5 m box of KITTI class `type` (1 Pedestrian, 2 Car,
+/// 3 Cyclist) at (x, 1.6, z) in frame `frame`, score 0.9, yaw 0.1.
+std::string detection_line(int frame, int type, double x, double z);
+
 /// The tables of a one-scene nuScenes dataset root with one car category and one lidar, keyed by table name
 /// (`category`, `attribute`, `sensor`, `calibrated_sensor`, `ego_pose`, `sample_data`, `sample`, `scene`):
 /// key frames p0, p1, ... half a second apart from t = 1 s, each with ego pose e<k> at the origin and lidar
