@@ -28,7 +28,7 @@ constexpr std::string_view kNumber = "a number";
 constexpr std::string_view kInteger = "an integer";
 constexpr std::string_view kBool = "true or false";
 
-const std::array<Entry, 32> kFields{{
+const std::array<Entry, 34> kFields{{
     MOT3D_FIELD("metric", metric, "a metric name", "affinity of a detection and a track"),
     MOT3D_FIELD("threshold", threshold, kNumber, "minimum similarity or maximum distance of a match"),
     MOT3D_FIELD("algorithm", algorithm, "hungarian or greedy", "how pairs are chosen"),
@@ -37,7 +37,10 @@ const std::array<Entry, 32> kFields{{
     MOT3D_FIELD("orientation_correction", orientation_correction, kBool, "flip a track seen back to front"),
     MOT3D_FIELD("yaw_unwrap", yaw_unwrap, kBool, "turn a track's yaw by 2 pi next to the detection's"),
     MOT3D_FIELD("angular_velocity", angular_velocity, kBool, "11-D state with a yaw rate"),
-    MOT3D_FIELD("motion_model", motion_model, "cv or ctrv", "constant velocity, or constant turn rate (EKF)"),
+    MOT3D_FIELD("motion_model",
+                motion_model,
+                "cv, ctrv or ca",
+                "constant velocity, constant turn rate (EKF) or constant acceleration"),
     MOT3D_FIELD("association", association, "sparse or dense", "candidate pairs or the full matrix (same tracks)"),
     MOT3D_FIELD("frame_period", frame_period, kNumber, "seconds a step stands for"),
     MOT3D_FIELD("time_aware", time_aware, kBool, "predict by the frame's real time step"),
@@ -61,6 +64,14 @@ const std::array<Entry, 32> kFields{{
     MOT3D_FIELD("noise.process_variance", noise.process_variance, kNumber, "Q of the box"),
     MOT3D_FIELD("noise.process_velocity_variance", noise.process_velocity_variance, kNumber, "Q of the velocity"),
     MOT3D_FIELD("noise.measurement_variance", noise.measurement_variance, kNumber, "R of the box"),
+    MOT3D_FIELD("noise.initial_acceleration_variance",
+                noise.initial_acceleration_variance,
+                kNumber,
+                "P0 of the acceleration (ca)"),
+    MOT3D_FIELD("noise.process_acceleration_variance",
+                noise.process_acceleration_variance,
+                kNumber,
+                "Q of the acceleration (ca)"),
 }};
 
 #undef MOT3D_FIELD

@@ -106,6 +106,12 @@ const typename Motion<N>::Filter::Transition& Motion<N>::transition_for(double s
     typename Filter::StateCov f = model_.f;
     for (int i = 0; i < 3; ++i) f(i, 7 + i) = step;
     if constexpr (N == 11) f(3, 10) = step;
+    if constexpr (N == 13) {
+      for (int i = 0; i < 3; ++i) {
+        f(i, 10 + i) = 0.5 * step * step;
+        f(7 + i, 10 + i) = step;
+      }
+    }
     stepped_.emplace(f, model_.q * step);
     stepped_step_ = step;
   }
@@ -187,6 +193,7 @@ void Motion<N>::change_frame(TrackSet<N>& set, const RigidTransform& m) const {
   typename Filter::StateCov j = Filter::StateCov::Identity();
   j.template block<3, 3>(0, 0) = m.rotation;
   if (!ctrv_) j.template block<3, 3>(7, 7) = m.rotation;  // CTRV's speed, climb and turn rate are the box's own
+  if constexpr (N == 13) j.template block<3, 3>(10, 10) = m.rotation;
   for (std::size_t t = 0; t < set.size(); ++t) {
     const Filter& kf = set.filters[t];
     typename Filter::State x = kf.x();
@@ -194,6 +201,7 @@ void Motion<N>::change_frame(TrackSet<N>& set, const RigidTransform& m) const {
     x(3) = rotate_yaw(m.rotation, x(3));
     wrap_yaw(x(3));
     if (!ctrv_) x.template segment<3>(7) = m.rotation * x.template segment<3>(7);
+    if constexpr (N == 13) x.template segment<3>(10) = m.rotation * x.template segment<3>(10);
     const typename Filter::StateCov p = j * kf.p() * j.transpose();
     set.filters[t] = Filter(x, p);
     set.sync(t);
@@ -256,5 +264,6 @@ MeasurementPrediction Motion<N>::measurement_prediction(const Filter& kf) const 
 
 template class Motion<10>;
 template class Motion<11>;
+template class Motion<13>;
 
 }  // namespace mot3d::track_detail

@@ -81,5 +81,6 @@ class Motion {
 
 extern template class Motion<10>;
 extern template class Motion<11>;
+extern template class Motion<13>;
 
 }  // namespace mot3d::track_detail

@@ -125,8 +125,9 @@ class Core {
 }  // namespace
 
 struct Tracker::Impl {
-  std::variant<Core<10>, Core<11>> core;
+  std::variant<Core<10>, Core<11>, Core<13>> core;
   static Impl make(const TrackerConfig& config, std::int64_t first_id) {
+    if (config.motion_model == MotionModel::kConstantAcceleration) return Impl{Core<13>(config, first_id)};
     if (config.angular_velocity) return Impl{Core<11>(config, first_id)};
     return Impl{Core<10>(config, first_id)};
   }

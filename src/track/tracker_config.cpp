@@ -61,11 +61,22 @@ std::optional<Association> parse_association(std::string_view s) noexcept {
   return std::nullopt;
 }
 
-std::string_view to_string(MotionModel m) noexcept { return m == MotionModel::kConstantVelocity ? "cv" : "ctrv"; }
+std::string_view to_string(MotionModel m) noexcept {
+  switch (m) {
+    case MotionModel::kConstantVelocity:
+      return "cv";
+    case MotionModel::kConstantTurnRate:
+      return "ctrv";
+    case MotionModel::kConstantAcceleration:
+      return "ca";
+  }
+  return "cv";
+}
 
 std::optional<MotionModel> parse_motion_model(std::string_view s) noexcept {
   if (s == "cv") return MotionModel::kConstantVelocity;
   if (s == "ctrv") return MotionModel::kConstantTurnRate;
+  if (s == "ca") return MotionModel::kConstantAcceleration;
   return std::nullopt;
 }
 
@@ -135,6 +146,10 @@ void validate(const TrackerConfig& c) {
     invalid(fmt::format("size_window must be in 1..{}, got {}", kMaxSizeWindow, c.size_window));
   if (c.heading_window < 1 || c.heading_window > kMaxSizeWindow)
     invalid(fmt::format("heading_window must be in 1..{}, got {}", kMaxSizeWindow, c.heading_window));
+  if (c.motion_model == MotionModel::kConstantAcceleration && c.angular_velocity)
+    invalid("motion_model ca cannot be combined with angular_velocity");
+  check_variance(c.noise.initial_acceleration_variance, "initial_acceleration_variance");
+  check_variance(c.noise.process_acceleration_variance, "process_acceleration_variance");
   if (c.motion_model == MotionModel::kConstantTurnRate && (c.angular_velocity || c.detection_velocity)) {
     invalid("motion_model ctrv cannot be combined with angular_velocity or detection_velocity");
   }

@@ -547,6 +547,39 @@ Detection on_circle(int f) {
   return car_at(20.0 * std::sin(th), 40.0 + 20.0 * std::cos(th) - 20.0, 0.9, th);
 }
 
+TEST(ConstantAcceleration, ACoastingAcceleratingCarKeepsAccelerating) {
+  // A car pulling away at 0.05 m per frame^2 (z = 20 + 0.025 f^2), seen for 40 frames, then coasting 5:
+  // the constant-acceleration track stays with it where the constant-velocity one falls behind.
+  TrackerConfig cv = reporting_at_once();
+  cv.max_age = 10;
+  TrackerConfig ca = cv;
+  ca.motion_model = MotionModel::kConstantAcceleration;
+  Tracker a(cv), b(ca);
+  const auto at = [](int f) { return car_at(0, 20.0 + 0.025 * f * f); };
+  for (int f = 0; f < 40; ++f) {
+    const std::vector<Detection> d{at(f)};
+    a.update(d);
+    b.update(d);
+  }
+  for (int f = 40; f < 45; ++f) {
+    a.update({});
+    b.update({});
+  }
+  const double truth = at(44).box.z;
+  EXPECT_LT(std::abs(b.live_tracks()[0].box.z - truth), 0.2);
+  EXPECT_GT(std::abs(a.live_tracks()[0].box.z - truth), 0.8);
+  // The 13-D state: the acceleration along z is the car's, the velocity its speed at frame 44.
+  const Eigen::VectorXd x = b.state(0);
+  ASSERT_EQ(x.size(), 13);
+  EXPECT_NEAR(x(12), 0.05, 0.01);
+  EXPECT_NEAR(b.live_tracks()[0].velocity.z(), 0.05 * 44, 0.2);
+  ca.angular_velocity = true;
+  EXPECT_THROW(validate(ca), std::invalid_argument);
+  ca.angular_velocity = false;
+  ca.offline_smoothing = true;
+  EXPECT_THROW(validate(ca), std::invalid_argument);
+}
+
 TEST(Ctrv, ACoastingTurningCarStaysOnItsArc) {
   TrackerConfig cv = reporting_at_once();
   cv.max_age = 10;
@@ -601,7 +634,9 @@ TEST(Ctrv, RefusesTheSettingsItCannotUse) {
 }
 
 TEST(Extensions, AWarmUpdateAllocatesNothingWithEverySettingOn) {
-  for (const bool ctrv : {false, true}) {
+  for (const MotionModel model :
+       {MotionModel::kConstantVelocity, MotionModel::kConstantTurnRate, MotionModel::kConstantAcceleration}) {
+    const bool ctrv = model == MotionModel::kConstantTurnRate;
     TrackerConfig c = reporting_at_once();
     c.score_floor = 0.1;
     c.nms_threshold = 0.5;
@@ -614,7 +649,7 @@ TEST(Extensions, AWarmUpdateAllocatesNothingWithEverySettingOn) {
     c.min_track_score = 0.0;
     c.time_aware = true;
     c.detection_velocity = !ctrv;
-    if (ctrv) c.motion_model = MotionModel::kConstantTurnRate;
+    c.motion_model = model;
     Tracker tracker(c);
     std::vector<Detection> dets;
     for (int k = 0; k < 10; ++k) {

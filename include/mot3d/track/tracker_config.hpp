@@ -54,7 +54,10 @@ enum class MotionModel {
   /// Constant turn rate and velocity (CTRV), for vehicles: the state's 8th to 10th entries are the speed
   /// along the heading, the vertical velocity and the yaw rate, each per step; the box moves along an arc
   /// of its heading, predicted by an extended Kalman filter (the model's Jacobian for the covariance).
-  kConstantTurnRate
+  kConstantTurnRate,
+  /// Constant acceleration (MCTrack's CA): a 13-D state with the accelerations (ax, ay, az) after the
+  /// velocities, position += v + a / 2 and v += a each step (MotionNoise's acceleration variances).
+  kConstantAcceleration
 };
 
 /// True for the metrics that are distances (lower is better).
