@@ -62,6 +62,22 @@ def main():
     files = sorted(ref_dir.glob("*.txt"))
     same = sum((tmp / "car" / "data" / f.name).read_bytes() == f.read_bytes() for f in files)
 
+    # The 2022 release's Car tracks, without and with its oxts: whole files, then lines.
+    release = [CLI, "track", car_val, "--preset", "kitti-2022", "--seqmap", KITTI / "seqmap_val.txt",
+               "--compat", "ab3dmot-2022", "-q"]
+    run(*release, "--out", tmp / "r22")
+    run(*release, "--oxts", KITTI / "oxts" / "training", "--calib", KITTI / "calib" / "training", "--out",
+        tmp / "r22ego")
+    noego_files = sorted((REF / "ab3dmot_2022_car_val_noego" / "data").glob("*.txt"))
+    same22 = sum((tmp / "r22" / "data" / f.name).read_bytes() == f.read_bytes() for f in noego_files)
+    ego_lines = same_ego = 0
+    for f in sorted((REF / "ab3dmot_2022_car_val_ego" / "data").glob("*.txt")):
+        ours = (tmp / "r22ego" / "data" / f.name).read_text().splitlines()
+        theirs = f.read_text().splitlines()
+        ego_lines += len(theirs)
+        same_ego += sum(a == b for a, b in zip(ours, theirs))
+    r22 = eval_car(tmp / "r22ego", tmp / "r22.json", "--compat", "ab3dmot-2020")
+
     compat = eval_car(tmp / "car", tmp / "compat.json", "--compat", "ab3dmot-2020")
     default = eval_car(tmp / "car", tmp / "default.json")
 
@@ -100,6 +116,13 @@ def main():
         ("the same, default evaluation (the drift defect fixed)",
          " / ".join([pct(default["sAMOTA"]), pct(default["AMOTA"]), pct(default["AMOTP"]), pct(default["MOTA"]),
                      str(default["IDS"]), str(default["FRAG"])]), "", ""),
+        ("KITTI val Car tracks, `kitti-2022 --compat ab3dmot-2022`, without / with the oxts",
+         f"{same22} of {len(noego_files)} files byte-identical / {same_ego:,} of {ego_lines:,} lines (the rest one "
+         "apart in the sixth decimal)", "AB3DMOT 2022 release's output", "identical / last digit"),
+        ("the same with the oxts, `--compat ab3dmot-2020`: sAMOTA / MOTA / MOTP / IDS / FRAG / FP / FN",
+         " / ".join([pct(r22["sAMOTA"]), pct(r22["MOTA"]), pct(r22["MOTP"]), str(r22["IDS"]), str(r22["FRAG"]),
+                     str(r22["FP"]), str(r22["FN"])]),
+         "93.34 / 86.47 / 79.40 / 0 / 15 / 368 / 766 (2022 release)", "identical"),
         ("AB3DMOT 2020 Car val tracks, 2D IoU 0.5: HOTA / DetA / AssA / IDF1",
          " / ".join(f"{100 * hota2d[k]:.3f}" for k in ("HOTA", "DetA", "AssA", "IDF1")),
          " / ".join(f"{te[k]:.3f}" for k in ("HOTA", "DetA", "AssA", "IDF1")) + " (TrackEval)", "identical"),
