@@ -146,7 +146,8 @@ TEST(Nms, ScaledFootprintsSuppressNearDuplicateSmallBoxes) {
   c.nms_threshold = 0.2;
   EXPECT_EQ(Tracker(c).update(dets).size(), 2u);
   c.nms_scale = 2.0;
-  const auto out = Tracker(c).update(dets);
+  Tracker scaled(c);
+  const auto out = scaled.update(dets);
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].score, 0.9);
   EXPECT_EQ(out[0].box.l, 0.8);  // the track keeps the detection's own size
