@@ -39,8 +39,8 @@ const std::array<Entry, 34> kFields{{
     MOT3D_FIELD("angular_velocity", angular_velocity, kBool, "11-D state with a yaw rate"),
     MOT3D_FIELD("motion_model",
                 motion_model,
-                "cv, ctrv or ca",
-                "constant velocity, constant turn rate (EKF) or constant acceleration"),
+                "cv, ctrv, ca, ctra or bicycle",
+                "constant velocity, turn rate (EKF), acceleration, turn rate and acceleration, kinematic bicycle"),
     MOT3D_FIELD("association", association, "sparse or dense", "candidate pairs or the full matrix (same tracks)"),
     MOT3D_FIELD("frame_period", frame_period, kNumber, "seconds a step stands for"),
     MOT3D_FIELD("time_aware", time_aware, kBool, "predict by the frame's real time step"),
@@ -163,7 +163,7 @@ std::string set_config_field(TrackerConfig& config, std::string_view name, std::
           *field = *v;
         } else {
           const auto v = parse_motion_model(value);
-          if (!v) return fmt::format("unknown motion model \"{}\" (cv, ctrv)", value);
+          if (!v) return fmt::format("unknown motion model \"{}\" (cv, ctrv, ca, ctra, bicycle)", value);
           *field = *v;
         }
         return {};

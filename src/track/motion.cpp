@@ -1,10 +1,12 @@
 #include "motion.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <unsupported/Eigen/AutoDiff>
 
 namespace mot3d::track_detail {
 namespace {
@@ -45,16 +47,72 @@ bool correct_orientation(double& track_yaw, double& measured, bool flip, bool un
   return flipped;
 }
 
-/// A CTRV track turned by pi keeps moving the same way: its speed along the heading changes sign (and
-/// with it every covariance with the speed).
-template <typename Filter>
-void reverse_speed(Filter& kf) {
-  typename Filter::State x = kf.x();
-  typename Filter::StateCov p = kf.p();
-  x(7) = -x(7);
-  p.row(7) = -p.row(7);
-  p.col(7) = -p.col(7);
-  kf = Filter(x, p);
+/// The bicycle's steering angle prior at birth and its random walk per step, rad^2: about +-30 degrees at
+/// one sigma, and a few degrees a step (a steering angle is not a velocity: the velocity variances of
+/// MotionNoise, 10^4 at birth, would let the first updates wind it round).
+constexpr double kSteeringInitialVariance = 0.25;
+constexpr double kSteeringProcessVariance = 0.0025;
+
+/// The constant-velocity model's matrices, with the 11-D models along the heading (CTRA, bicycle) taking
+/// MotionNoise's acceleration variances for their acceleration and the steering variances above.
+template <int N>
+ConstantVelocityModel<N> noise_model(const TrackerConfig& config) {
+  ConstantVelocityModel<N> m(config.noise);
+  if constexpr (N == 11) {
+    if (moves_along_heading(config.motion_model)) {
+      m.q(10, 10) = config.noise.process_acceleration_variance;
+      m.p0(10, 10) = config.noise.initial_acceleration_variance;
+    }
+    if (config.motion_model == MotionModel::kBicycle) {
+      m.q(9, 9) = kSteeringProcessVariance;
+      m.p0(9, 9) = kSteeringInitialVariance;
+    }
+  }
+  return m;
+}
+
+/// How far a box moving along its heading goes in `s` steps, and how much it turns: CTRA (turn rate
+/// `turn`, constant) or the kinematic bicycle (steering angle `turn`; the box's centre midway along a
+/// wheelbase of 0.8 of its `length`). The speed is `speed` + `accel` t. Positions are the integral of the
+/// velocity, (cos, -sin) of the direction of travel in the x-z plane, by 4-point Gauss-Legendre quadrature:
+/// exact for a straight path, and within 1e-9 m of the closed form for a turn of a radian a step. Written
+/// once over the scalar type, so that automatic differentiation gives the extended Kalman filter's Jacobian.
+template <typename T>
+struct PlanarStep {
+  T dx, dz, dyaw;
+};
+
+inline constexpr double kWheelbaseFraction = 0.8;
+
+template <typename T>
+PlanarStep<T> planar_step(
+    bool bicycle, const T& yaw, const T& length, const T& speed, const T& turn, const T& accel, double s) {
+  using std::cos;
+  using std::max;
+  using std::sin;
+  constexpr std::array<double, 4> kNodes{-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                                         0.8611363115940526};
+  constexpr std::array<double, 4> kWeights{0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                                           0.3478548451374538};
+  // The bicycle turns sin(slip) / (wheelbase / 2) radians a metre travelled (a wheelbase of 10 cm at least).
+  T slip(0.0), per_metre(0.0);
+  if (bicycle) {
+    slip = bicycle_slip(turn);
+    const T half_wheelbase = 0.5 * kWheelbaseFraction * length;
+    per_metre = sin(slip) / (half_wheelbase > T(0.05) ? half_wheelbase : T(0.05));
+  }
+  const auto heading = [&](double t) -> T {
+    return bicycle ? T(yaw + per_metre * (speed * t + 0.5 * accel * t * t)) : T(yaw + turn * t);
+  };
+  T dx(0.0), dz(0.0);
+  for (std::size_t k = 0; k < kNodes.size(); ++k) {
+    const double t = 0.5 * s * (1.0 + kNodes[k]);
+    const T v = speed + accel * t;
+    const T direction = heading(t) + slip;
+    dx += kWeights[k] * v * cos(direction);
+    dz -= kWeights[k] * v * sin(direction);
+  }
+  return {T(0.5 * s * dx), T(0.5 * s * dz), T(heading(s) - yaw)};
 }
 
 template <int N>
@@ -69,14 +127,15 @@ typename KalmanFilter<N, 2>::Observation velocity_observation() {
 
 template <int N>
 Motion<N>::Motion(const TrackerConfig& config)
-    : ctrv_(config.motion_model == MotionModel::kConstantTurnRate),
+    : motion_model_(config.motion_model),
+      along_heading_(moves_along_heading(config.motion_model)),
       time_aware_(config.time_aware),
       detection_velocity_(config.detection_velocity),
       orientation_correction_(config.orientation_correction),
       yaw_unwrap_(config.yaw_unwrap),
       frame_period_(config.frame_period),
       velocity_variance_(config.velocity_variance),
-      model_(config.noise),
+      model_(noise_model<N>(config)),
       transition_(model_.f, model_.q),
       sensor_(model_.h, model_.r),
       velocity_sensor_(velocity_observation<N>(), Eigen::Matrix2d::Identity() * config.velocity_variance) {}
@@ -163,13 +222,65 @@ void Motion<N>::predict_ctrv(Filter& kf, double s) const {
   kf = Filter(x, f * kf.p() * f.transpose() + model_.q * s);
 }
 
+/// The CTRA or bicycle prediction of filter `kf` over `s` steps (N = 11): planar_step moves the box, the
+/// speed grows by the acceleration, and P <- F P F^T + s Q with F the step's Jacobian, from forward-mode
+/// automatic differentiation over the five entries the step depends on (fixed-size: no allocation).
+template <int N>
+void Motion<N>::predict_along_heading(Filter& kf, double s) const {
+  if constexpr (N == 11) {
+    using Ad = Eigen::AutoDiffScalar<Eigen::Matrix<double, 5, 1>>;
+    constexpr std::array<int, 5> kInputs{3, 4, 7, 9, 10};  // yaw, length, speed, turn rate or steering, acceleration
+    typename Filter::State x = kf.x();
+    // A steering angle matters modulo pi (the same line of the wheel): kept in [-pi/2, pi/2).
+    if (motion_model_ == MotionModel::kBicycle) x(9) -= kPi * std::floor(x(9) / kPi + 0.5);
+    std::array<Ad, 5> in;
+    for (int i = 0; i < 5; ++i) in[static_cast<std::size_t>(i)] = Ad(x(kInputs[static_cast<std::size_t>(i)]), 5, i);
+    const PlanarStep<Ad> d = planar_step(motion_model_ == MotionModel::kBicycle, in[0], in[1], in[2], in[3], in[4], s);
+    typename Filter::StateCov f = Filter::StateCov::Identity();
+    for (std::size_t i = 0; i < kInputs.size(); ++i) {
+      const int k = kInputs[i];
+      f(0, k) += d.dx.derivatives()(static_cast<int>(i));
+      f(2, k) += d.dz.derivatives()(static_cast<int>(i));
+      f(3, k) += d.dyaw.derivatives()(static_cast<int>(i));
+    }
+    f(1, 8) = s;
+    f(7, 10) = s;
+    x(0) += d.dx.value();
+    x(2) += d.dz.value();
+    x(3) += d.dyaw.value();
+    x(1) += x(8) * s;
+    x(7) += x(10) * s;
+    kf = Filter(x, f * kf.p() * f.transpose() + model_.q * s);
+  } else {
+    predict_ctrv(kf, s);  // unreachable: Tracker gives CTRA and the bicycle the 11-D state
+  }
+}
+
+/// A track along its heading turned by pi keeps moving the same way: its speed and acceleration along the
+/// heading change sign, and so does the bicycle's steering (the same turn seen from the other end), with
+/// every covariance of those entries. CTRV's and CTRA's turn rate is the body's and stays.
+template <int N>
+void Motion<N>::reverse_direction(Filter& kf) const {
+  Eigen::Matrix<double, N, 1> sign = Eigen::Matrix<double, N, 1>::Ones();
+  sign(7) = -1.0;
+  if constexpr (N == 11) {
+    if (motion_model_ != MotionModel::kConstantTurnRate) sign(10) = -1.0;
+    if (motion_model_ == MotionModel::kBicycle) sign(9) = -1.0;
+  }
+  const typename Filter::State x = sign.cwiseProduct(kf.x());
+  const typename Filter::StateCov p = sign.asDiagonal() * kf.p() * sign.asDiagonal();
+  kf = Filter(x, p);
+}
+
 template <int N>
 void Motion<N>::predict(TrackSet<N>& set, double step) {
   const typename Filter::Transition& transition = transition_for(step);
   for (std::size_t t = 0; t < set.size();) {
     Filter& kf = set.filters[t];
-    if (ctrv_) {
+    if (motion_model_ == MotionModel::kConstantTurnRate) {
       predict_ctrv(kf, step);
+    } else if (along_heading_) {
+      predict_along_heading(kf, step);
     } else {
       kf.predict(transition);
     }
@@ -192,7 +303,8 @@ void Motion<N>::change_frame(TrackSet<N>& set, const RigidTransform& m) const {
   if (m.rotation == Eigen::Matrix3d::Identity() && m.translation.isZero(0.0)) return;
   typename Filter::StateCov j = Filter::StateCov::Identity();
   j.template block<3, 3>(0, 0) = m.rotation;
-  if (!ctrv_) j.template block<3, 3>(7, 7) = m.rotation;  // CTRV's speed, climb and turn rate are the box's own
+  // The speed, climb, turn rate or steering and acceleration of a model along the heading are the box's own.
+  if (!along_heading_) j.template block<3, 3>(7, 7) = m.rotation;
   if constexpr (N == 13) j.template block<3, 3>(10, 10) = m.rotation;
   for (std::size_t t = 0; t < set.size(); ++t) {
     const Filter& kf = set.filters[t];
@@ -200,7 +312,7 @@ void Motion<N>::change_frame(TrackSet<N>& set, const RigidTransform& m) const {
     x.template head<3>() = m.apply(x.template head<3>());
     x(3) = rotate_yaw(m.rotation, x(3));
     wrap_yaw(x(3));
-    if (!ctrv_) x.template segment<3>(7) = m.rotation * x.template segment<3>(7);
+    if (!along_heading_) x.template segment<3>(7) = m.rotation * x.template segment<3>(7);
     if constexpr (N == 13) x.template segment<3>(10) = m.rotation * x.template segment<3>(10);
     const typename Filter::StateCov p = j * kf.p() * j.transpose();
     set.filters[t] = Filter(x, p);
@@ -232,7 +344,7 @@ void Motion<N>::correct(TrackSet<N>& set, std::size_t t, const Detection& det) {
   Filter& kf = set.filters[t];
   BoxMeasurement z = to_measurement(det.box);
   const bool flipped = correct_orientation(kf.x()(3), z(3), orientation_correction_, yaw_unwrap_);
-  if (ctrv_ && flipped) reverse_speed(kf);
+  if (along_heading_ && flipped) reverse_direction(kf);
   // kf.update(z, sensor_) with the gain looked up by covariance (GainMemo): the same bits. S = HPH^T + R is
   // positive definite (R is), so the gain exists.
   if (const typename Filter::Gain* g = gains_.find(kf.p(), sensor_)) kf.apply(z, sensor_, *g);

@@ -23,7 +23,8 @@ struct MeasurementPrediction {
 };
 
 /// Everything that moves a track's state: the constant-velocity model (TrackerConfig::noise, with a yaw
-/// rate when N is 11) or the constant-turn-rate one (an extended Kalman filter), steps of real time with
+/// rate when N is 11, with accelerations when N is 13) or a model along the heading (CTRV; CTRA and the
+/// kinematic bicycle when N is 11: extended Kalman filters), steps of real time with
 /// time_aware, the ego's change of frame, and the update by a matched detection with orientation
 /// correction and, with detection_velocity, the detector's velocity. A new motion model is a branch of
 /// predict() and its state's layout in TrackSet::sync.
@@ -58,11 +59,14 @@ class Motion {
 
  private:
   void predict_ctrv(Filter& kf, double s) const;
+  void predict_along_heading(Filter& kf, double s) const;
+  void reverse_direction(Filter& kf) const;
   const typename Filter::Transition& transition_for(double step);
   void fuse_velocity(Filter& kf, const Eigen::Vector2d& v);
   [[nodiscard]] Eigen::Vector2d velocity_per_step(const Eigen::Vector2d& v) const { return v * frame_period_; }
 
-  bool ctrv_;
+  MotionModel motion_model_;
+  bool along_heading_;  // moves_along_heading(motion_model_)
   bool time_aware_;
   bool detection_velocity_;
   bool orientation_correction_;

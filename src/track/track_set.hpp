@@ -8,13 +8,26 @@
 #include "mot3d/filter/kalman_filter.hpp"
 #include "mot3d/filter/motion_model.hpp"
 #include "mot3d/track/tracker.hpp"
+#include "mot3d/track/tracker_config.hpp"
 #include "size_window.hpp"
 
 namespace mot3d::track_detail {
 
+/// The kinematic bicycle's slip angle at the box's centre, midway along the wheelbase: the angle between
+/// its heading and its direction of travel, atan(tan(steering) / 2) for a steering angle in [-pi/2, pi/2)
+/// (written with atan2, which automatic differentiation has).
+template <typename T>
+[[nodiscard]] T bicycle_slip(const T& steering) {
+  using std::atan2;
+  using std::cos;
+  using std::sin;
+  return atan2(sin(steering), T(2.0 * cos(steering)));
+}
+
 /// tracks[i] is reported from filters[i]; both stay oldest first. The state holds the box (x, y, z, yaw, l,
 /// w, h) and then either the constant-velocity model's velocity (vx, vy, vz and, with N = 11, the yaw rate)
-/// or, with `ctrv`, the constant-turn-rate model's speed along the heading, climb and turn rate.
+/// or, for the models along the heading (moves_along_heading), the speed along the heading, the climb, the
+/// turn rate (ctrv, ctra) or steering angle (bicycle) and, with N = 11, the acceleration along the heading.
 template <int N>
 struct TrackSet {
   using Filter = KalmanFilter<N, 7>;
@@ -23,7 +36,7 @@ struct TrackSet {
   std::vector<Filter> filters;
   /// With TrackerConfig::size_window or heading_window > 1, each track's recent boxes (else empty).
   std::vector<SizeWindow> sizes;
-  bool ctrv = false;
+  MotionModel motion_model = MotionModel::kConstantVelocity;
   int size_window = 1;
   int heading_window = 1;
   [[nodiscard]] bool smoothing() const noexcept { return size_window > 1 || heading_window > 1; }
@@ -34,8 +47,11 @@ struct TrackSet {
   void sync(std::size_t t) noexcept {
     const typename Filter::State& x = filters[t].x();
     tracks[t].box = box_from_state(x);
-    if (ctrv) {  // speed along the heading (cos yaw, -sin yaw) in the x-z plane, and the vertical velocity
-      tracks[t].velocity = Eigen::Vector3d(x(7) * std::cos(x(3)), x(8), -x(7) * std::sin(x(3)));
+    if (moves_along_heading(motion_model)) {
+      // the speed along the direction of travel (cos, -sin of the heading, or of heading + slip for the
+      // bicycle) in the x-z plane, and the vertical velocity
+      const double direction = motion_model == MotionModel::kBicycle ? x(3) + bicycle_slip(x(9)) : x(3);
+      tracks[t].velocity = Eigen::Vector3d(x(7) * std::cos(direction), x(8), -x(7) * std::sin(direction));
     } else {
       tracks[t].velocity = x.template segment<3>(7);
     }

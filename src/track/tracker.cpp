@@ -52,7 +52,7 @@ class Core {
         affinities_(config),
         associator_(config),
         life_(config, first_id) {
-    set_.ctrv = config.motion_model == MotionModel::kConstantTurnRate;
+    set_.motion_model = config.motion_model;
     set_.size_window = config.size_window;
     set_.heading_window = config.heading_window;
   }
@@ -128,7 +128,9 @@ struct Tracker::Impl {
   std::variant<Core<10>, Core<11>, Core<13>> core;
   static Impl make(const TrackerConfig& config, std::int64_t first_id) {
     if (config.motion_model == MotionModel::kConstantAcceleration) return Impl{Core<13>(config, first_id)};
-    if (config.angular_velocity) return Impl{Core<11>(config, first_id)};
+    if (config.angular_velocity || config.motion_model == MotionModel::kConstantTurnRateAcceleration ||
+        config.motion_model == MotionModel::kBicycle)
+      return Impl{Core<11>(config, first_id)};
     return Impl{Core<10>(config, first_id)};
   }
 };

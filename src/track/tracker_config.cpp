@@ -69,6 +69,10 @@ std::string_view to_string(MotionModel m) noexcept {
       return "ctrv";
     case MotionModel::kConstantAcceleration:
       return "ca";
+    case MotionModel::kConstantTurnRateAcceleration:
+      return "ctra";
+    case MotionModel::kBicycle:
+      return "bicycle";
   }
   return "cv";
 }
@@ -77,6 +81,8 @@ std::optional<MotionModel> parse_motion_model(std::string_view s) noexcept {
   if (s == "cv") return MotionModel::kConstantVelocity;
   if (s == "ctrv") return MotionModel::kConstantTurnRate;
   if (s == "ca") return MotionModel::kConstantAcceleration;
+  if (s == "ctra") return MotionModel::kConstantTurnRateAcceleration;
+  if (s == "bicycle") return MotionModel::kBicycle;
   return std::nullopt;
 }
 
@@ -140,8 +146,8 @@ void validate(const TrackerConfig& c) {
     invalid(fmt::format("nms_scale must be positive and finite, got {}", c.nms_scale));
   if (c.offline_smoothing && (c.motion_model != MotionModel::kConstantVelocity || c.detection_velocity))
     invalid(
-        "offline_smoothing smooths the constant-velocity model's centres: not with motion_model ctrv or "
-        "detection_velocity");
+        "offline_smoothing smooths the constant-velocity model's centres: not with motion_model ctrv, ca, ctra, "
+        "bicycle or detection_velocity");
   if (c.size_window < 1 || c.size_window > kMaxSizeWindow)
     invalid(fmt::format("size_window must be in 1..{}, got {}", kMaxSizeWindow, c.size_window));
   if (c.heading_window < 1 || c.heading_window > kMaxSizeWindow)
@@ -150,8 +156,9 @@ void validate(const TrackerConfig& c) {
     invalid("motion_model ca cannot be combined with angular_velocity");
   check_variance(c.noise.initial_acceleration_variance, "initial_acceleration_variance");
   check_variance(c.noise.process_acceleration_variance, "process_acceleration_variance");
-  if (c.motion_model == MotionModel::kConstantTurnRate && (c.angular_velocity || c.detection_velocity)) {
-    invalid("motion_model ctrv cannot be combined with angular_velocity or detection_velocity");
+  if (moves_along_heading(c.motion_model) && (c.angular_velocity || c.detection_velocity)) {
+    invalid(fmt::format("motion_model {} cannot be combined with angular_velocity or detection_velocity",
+                        to_string(c.motion_model)));
   }
   if (!std::isfinite(c.score_decay) || c.score_decay < 0.0)
     invalid(fmt::format("score_decay must be a non-negative number, got {}", c.score_decay));

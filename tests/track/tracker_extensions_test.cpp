@@ -634,10 +634,183 @@ TEST(Ctrv, RefusesTheSettingsItCannotUse) {
   EXPECT_THROW(validate(c), std::invalid_argument);
 }
 
+/// The slip of a 4 m car's centre on a bend of radius 20 m: the centre, midway along a wheelbase of 3.2 m,
+/// moves at this angle off the heading, sin(slip) = 1.6 / 20 (the bicycle's geometry).
+const double kSlip = std::asin(1.6 / 20.0);
+
+/// A 4 m car whose centre runs on a circle of radius 20 m (constant curvature), its speed v0 + a f metres a
+/// frame: the bicycle's motion. Its direction of travel is the distance over the radius, its heading that
+/// less the slip.
+Detection on_curve(int f, double v0, double a) {
+  const double th = (v0 * f + 0.5 * a * f * f) / 20.0;
+  return car_at(20.0 * std::sin(th), 40.0 + 20.0 * std::cos(th) - 20.0, 0.9, th - kSlip);
+}
+
+/// A car turning 0.05 rad a frame whose speed grows 0.02 m a frame, 0.5 m a frame at f = 0: CTRA's motion.
+/// Its position is the integral of its velocity, here by the midpoint rule on 1,000 slices a frame.
+Detection turning_and_accelerating(int f) {
+  double x = 0.0, z = 40.0;
+  const int slices = 1000 * f;
+  for (int k = 0; k < slices; ++k) {
+    const double t = (k + 0.5) / 1000.0;
+    const double v = 0.5 + 0.02 * t, th = 0.05 * t;
+    x += v * std::cos(th) / 1000.0;
+    z -= v * std::sin(th) / 1000.0;
+  }
+  return car_at(x, z, 0.9, 0.05 * f);
+}
+
+/// The position error of tracker t's first track against `truth` after `coast` frames without detections.
+template <typename Truth>
+std::vector<double> coasting_errors(const std::vector<MotionModel>& models, Truth truth, int seen, int coast) {
+  std::vector<double> out;
+  for (const MotionModel m : models) {
+    TrackerConfig c = reporting_at_once();
+    c.max_age = 10;
+    c.motion_model = m;
+    Tracker t(c);
+    for (int f = 0; f < seen; ++f) {
+      const std::vector<Detection> d{truth(f)};
+      t.update(d);
+    }
+    for (int f = 0; f < coast; ++f) t.update({});
+    const Box3D& p = t.live_tracks()[0].box;
+    const Box3D& q = truth(seen + coast - 1).box;
+    out.push_back(std::hypot(p.x - q.x, p.z - q.z));
+  }
+  return out;
+}
+
+TEST(Ctra, ACoastingTurningAcceleratingCarStaysOnItsPath) {
+  // Seen for 40 frames, then five frames without detections: CTRA keeps turning and speeding up, CTRV keeps
+  // turning at the last speed, the constant-velocity track runs off on the tangent.
+  const std::vector<double> e = coasting_errors(
+      {MotionModel::kConstantTurnRateAcceleration, MotionModel::kConstantTurnRate, MotionModel::kConstantVelocity},
+      turning_and_accelerating, 40, 5);
+  EXPECT_LT(e[0], 0.15);
+  EXPECT_GT(e[1], 0.25);
+  EXPECT_GT(e[2], 1.0);
+}
+
+TEST(Ctra, WithoutAccelerationItIsCtrv) {
+  // At a constant speed CTRA learns no acceleration and follows the arc as CTRV does (its quadrature within
+  // a millimetre of CTRV's closed form over the five coasting frames).
+  const auto circle = [](int f) { return on_circle(f); };
+  const std::vector<double> e =
+      coasting_errors({MotionModel::kConstantTurnRateAcceleration, MotionModel::kConstantTurnRate}, circle, 40, 5);
+  EXPECT_LT(e[0], 0.3);
+  EXPECT_NEAR(e[0], e[1], 0.05);
+  TrackerConfig c = reporting_at_once();
+  c.motion_model = MotionModel::kConstantTurnRateAcceleration;
+  Tracker t(c);
+  for (int f = 0; f < 40; ++f) {
+    const std::vector<Detection> d{on_circle(f)};
+    t.update(d);
+  }
+  const Eigen::VectorXd x = t.state(0);
+  ASSERT_EQ(x.size(), 11);
+  EXPECT_NEAR(x(7), 20.0 * 2.0 * std::sin(0.025), 0.02);  // speed along the heading, m a frame
+  EXPECT_NEAR(x(9), 0.05, 0.005);                         // turn rate, rad a frame
+  EXPECT_NEAR(x(10), 0.0, 0.005);                         // acceleration
+}
+
+TEST(Bicycle, ABrakingCarOnABendKeepsItsCurvature) {
+  // A car braking on a bend of radius 20 m (1 m a frame, slowing 0.015 m a frame^2), seen for 40 frames,
+  // then five without detections: the bicycle turns by the distance travelled, so its turn slows with the car.
+  const auto braking = [](int f) { return on_curve(f, 1.0, -0.015); };
+  const std::vector<double> e = coasting_errors(
+      {MotionModel::kBicycle, MotionModel::kConstantTurnRateAcceleration, MotionModel::kConstantVelocity},
+      braking, 40, 5);
+  EXPECT_LT(e[0], 0.15);
+  EXPECT_LT(e[0], e[2]);
+}
+
+TEST(Bicycle, ItLearnsTheSteeringOfABend) {
+  // The steering that turns the car's centre on the 20 m bend: tan(steering) = 2 tan(slip). The yaw is
+  // measured with AB3DMOT's variance of 1 rad^2, so it takes the filter a hundred frames to learn it.
+  TrackerConfig c = reporting_at_once();
+  c.motion_model = MotionModel::kBicycle;
+  Tracker t(c);
+  for (int f = 0; f < 120; ++f) {
+    const std::vector<Detection> d{on_curve(f, 0.7, 0.0)};
+    t.update(d);
+  }
+  const Eigen::VectorXd x = t.state(0);
+  ASSERT_EQ(x.size(), 11);
+  EXPECT_NEAR(x(7), 0.7, 0.01);
+  EXPECT_NEAR(x(9), std::atan(2.0 * std::tan(kSlip)), 0.015);
+  EXPECT_NEAR(x(10), 0.0, 0.005);
+  // Its velocity is along the direction of travel, the heading plus the slip.
+  const Track& k = t.live_tracks()[0];
+  const double travel = std::atan2(-k.velocity.z(), k.velocity.x());
+  EXPECT_NEAR(std::remainder(travel - k.box.yaw - kSlip, 2.0 * std::numbers::pi), 0.0, 0.01);
+}
+
+TEST(Bicycle, AStandingCarDoesNotTurn) {
+  // A car that braked to a stop on a bend (1 m a frame, slowing 0.05 m a frame^2, at rest from frame 20)
+  // and stood for twenty frames: the bicycle keeps its steering, but a vehicle at rest does not turn, so
+  // twenty coasting frames later its heading is where it stopped. CTRA's turn rate outlives the motion.
+  const auto drift = [](MotionModel m) {
+    TrackerConfig c = reporting_at_once();
+    c.max_age = 30;
+    c.motion_model = m;
+    Tracker t(c);
+    const auto stopping = [](int f) { return on_curve(std::min(f, 20), 1.0, -0.05); };
+    for (int f = 0; f < 40; ++f) {
+      const std::vector<Detection> d{stopping(f)};
+      t.update(d);
+    }
+    if (m == MotionModel::kBicycle) {
+      EXPECT_GT(std::abs(t.state(0)(9)), 0.03);  // still steered
+    }
+    for (int f = 0; f < 20; ++f) t.update({});
+    return std::abs(t.live_tracks()[0].box.yaw - stopping(20).box.yaw);
+  };
+  const double bicycle = drift(MotionModel::kBicycle), ctra = drift(MotionModel::kConstantTurnRateAcceleration);
+  EXPECT_LT(bicycle, 0.01);
+  EXPECT_GT(ctra, 0.03);
+}
+
+TEST(Ctra, FlippedTracksOfEveryHeadingModelKeepMovingTheSameWay) {
+  for (const MotionModel m : {MotionModel::kConstantTurnRateAcceleration, MotionModel::kBicycle}) {
+    TrackerConfig c = reporting_at_once();
+    c.motion_model = m;
+    Tracker t(c);
+    for (int f = 0; f < 10; ++f) {
+      const std::vector<Detection> d{car_at(0.5 * f, 20)};
+      t.update(d);
+    }
+    const std::vector<Detection> back{car_at(5.0, 20, 0.9, std::numbers::pi - 0.01)};
+    const Track k = t.update(back)[0];
+    EXPECT_GT(k.velocity.x(), 0.4) << to_string(m);
+    EXPECT_NEAR(std::abs(k.box.yaw), std::numbers::pi, 0.05) << to_string(m);
+    // One more frame moving on: still forward in x.
+    const std::vector<Detection> next{car_at(5.5, 20, 0.9, std::numbers::pi - 0.01)};
+    EXPECT_GT(t.update(next)[0].velocity.x(), 0.4) << to_string(m);
+  }
+}
+
+TEST(Ctra, RefusesTheSettingsItCannotUse) {
+  for (const MotionModel m : {MotionModel::kConstantTurnRateAcceleration, MotionModel::kBicycle}) {
+    TrackerConfig c;
+    c.motion_model = m;
+    EXPECT_NO_THROW(validate(c));
+    EXPECT_EQ(parse_motion_model(to_string(m)), m);
+    for (auto edit : std::vector<void (*)(TrackerConfig&)>{[](TrackerConfig& k) { k.angular_velocity = true; },
+                                                           [](TrackerConfig& k) { k.detection_velocity = true; },
+                                                           [](TrackerConfig& k) { k.offline_smoothing = true; }}) {
+      TrackerConfig bad = c;
+      edit(bad);
+      EXPECT_THROW(validate(bad), std::invalid_argument) << to_string(m);
+    }
+  }
+}
+
 TEST(Extensions, AWarmUpdateAllocatesNothingWithEverySettingOn) {
   for (const MotionModel model :
-       {MotionModel::kConstantVelocity, MotionModel::kConstantTurnRate, MotionModel::kConstantAcceleration}) {
-    const bool ctrv = model == MotionModel::kConstantTurnRate;
+       {MotionModel::kConstantVelocity, MotionModel::kConstantTurnRate, MotionModel::kConstantAcceleration,
+        MotionModel::kConstantTurnRateAcceleration, MotionModel::kBicycle}) {
+    const bool ctrv = moves_along_heading(model);
     TrackerConfig c = reporting_at_once();
     c.score_floor = 0.1;
     c.nms_threshold = 0.5;
@@ -675,7 +848,7 @@ TEST(Extensions, AWarmUpdateAllocatesNothingWithEverySettingOn) {
       ctx.timestamp = 0.1 * f + (f % 2) * 0.01;
       tracker.update(frame(f), ctx);
     }
-    EXPECT_EQ(mot3d::testing::allocation_count() - before, 0) << (ctrv ? "ctrv" : "cv");
+    EXPECT_EQ(mot3d::testing::allocation_count() - before, 0) << to_string(model);
   }
 }
 

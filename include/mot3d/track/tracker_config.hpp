@@ -57,8 +57,24 @@ enum class MotionModel {
   kConstantTurnRate,
   /// Constant acceleration (MCTrack's CA): a 13-D state with the accelerations (ax, ay, az) after the
   /// velocities, position += v + a / 2 and v += a each step (MotionNoise's acceleration variances).
-  kConstantAcceleration
+  kConstantAcceleration,
+  /// Constant turn rate and acceleration (CTRA), for vehicles: CTRV's state with an 11th entry, the
+  /// acceleration along the heading per step^2 (MotionNoise's acceleration variances); the box moves along
+  /// the arc of its heading at a speed changing linearly, an extended Kalman filter.
+  kConstantTurnRateAcceleration,
+  /// The kinematic bicycle (Poly-MOT's model for vehicles): the 10th entry is a front steering angle
+  /// instead of a turn rate, and the 11th the acceleration along the heading. The box's centre sits
+  /// midway along a wheelbase of 0.8 of its length: it moves at the slip angle atan(tan(steering) / 2) off
+  /// its heading and turns at speed * sin(slip) / (wheelbase / 2), so a standing vehicle does not turn.
+  kBicycle
 };
+
+/// True for the motion models whose state holds the speed along the heading (CTRV, CTRA, bicycle) rather
+/// than a Cartesian velocity.
+[[nodiscard]] constexpr bool moves_along_heading(MotionModel m) noexcept {
+  return m == MotionModel::kConstantTurnRate || m == MotionModel::kConstantTurnRateAcceleration ||
+         m == MotionModel::kBicycle;
+}
 
 /// True for the metrics that are distances (lower is better).
 [[nodiscard]] constexpr bool is_distance(AffinityMetric m) noexcept {
@@ -91,7 +107,7 @@ struct TrackerConfig {
   bool yaw_unwrap = true;
   /// Use the 11-D state with a yaw rate instead of AB3DMOT's 10-D state.
   bool angular_velocity = false;
-  /// The motion model; kConstantTurnRate needs angular_velocity and detection_velocity off (its state has
+  /// The motion model; ctrv, ctra and bicycle need angular_velocity and detection_velocity off (their state has
   /// the yaw rate already, and a detector's Cartesian velocity is not one of its linear measurements).
   MotionModel motion_model = MotionModel::kConstantVelocity;
   MotionNoise noise{};
@@ -154,14 +170,14 @@ struct TrackerConfig {
   double min_track_score = -std::numeric_limits<double>::infinity();
 };
 
-/// Throws std::invalid_argument naming the field when `config` is unusable: a non-finite threshold,
-/// an IoU threshold outside (0, 1], a GIoU threshold outside (-1, 1], a non-positive distance threshold,
-/// min_hits < 1, max_age < 1, a non-positive or non-finite variance, a frame_period outside
-/// [kMinFramePeriod, kMaxFramePeriod], a NaN score setting,
-/// an nms_threshold outside (0, 1], an nms_scale not positive and finite, a size_window or
-/// heading_window outside 1..kMaxSizeWindow, offline_smoothing with motion_model ctrv or detection_velocity, or a
-/// negative or non-finite score_decay. After validate() succeeds a Tracker built from the config cannot fail on
-/// configuration.
+/// Throws std::invalid_argument naming the field when `config` is unusable: a non-finite threshold, an IoU
+/// threshold outside (0, 1], a GIoU threshold outside (-1, 1], a non-positive distance threshold, min_hits < 1,
+/// max_age < 1, a non-positive or non-finite variance, a frame_period outside [kMinFramePeriod,
+/// kMaxFramePeriod], a NaN score setting, an nms_threshold outside (0, 1], an nms_scale not positive and
+/// finite, a size_window or heading_window outside 1..kMaxSizeWindow, offline_smoothing with a motion_model
+/// other than cv or with detection_velocity, a motion model along the heading (ctrv, ctra, bicycle) with
+/// angular_velocity or detection_velocity, or a negative or non-finite score_decay. After validate()
+/// succeeds a Tracker built from the config cannot fail on configuration.
 void validate(const TrackerConfig& config);
 
 [[nodiscard]] std::string_view to_string(AffinityMetric m) noexcept;
@@ -172,7 +188,7 @@ void validate(const TrackerConfig& config);
 [[nodiscard]] std::optional<MatchAlgorithm> parse_match_algorithm(std::string_view s) noexcept;
 [[nodiscard]] std::string_view to_string(Association a) noexcept;
 [[nodiscard]] std::string_view to_string(MotionModel m) noexcept;
-/// Parses `cv` and `ctrv`.
+/// Parses `cv`, `ctrv`, `ca`, `ctra` and `bicycle`.
 [[nodiscard]] std::optional<MotionModel> parse_motion_model(std::string_view s) noexcept;
 /// Parses `sparse` and `dense`.
 [[nodiscard]] std::optional<Association> parse_association(std::string_view s) noexcept;
