@@ -599,7 +599,7 @@ or override every field: metric ("iou_3d", "giou_3d", "iou_bev", "giou_bev", "di
 "mahalanobis", "ro_gdiou_bev"), threshold (IoU-like: minimum affinity; distances: maximum, metres), algorithm ("hungarian",
 "greedy"), min_hits, max_age (frames), orientation_correction, angular_velocity, noise (dict of variances),
 first_id, and any other field of the tracker config by its name (two_stage_score=1.0, score_decay=2.0,
-min_report_score=0.0, score_floor, nms_threshold, nms_scale, aligned_overlap, size_window, heading_window, offline_smoothing (batch runs only), min_track_score, time_aware, frame_period,
+min_report_score=0.0, score_floor, nms_threshold, nms_scale, back_predict, aligned_overlap, size_window, heading_window, offline_smoothing (batch runs only), min_track_score, time_aware, frame_period,
 detection_velocity, velocity_variance, association; see `mot3d presets --preset P`).
 Boxes are in the KITTI camera frame (x right, y down, z forward; (x, y, z) the bottom centre).
 )doc");

@@ -18,19 +18,50 @@ void wrap_yaw_residual(BoxMeasurement& y) noexcept {
   y(3) = d;
 }
 
+/// The same settings without back_predict: the affinities of the boxes one step back.
+TrackerConfig without_back_predict(TrackerConfig c) noexcept {
+  c.back_predict = 0.0;
+  return c;
+}
+
 }  // namespace
 
-Affinities::Affinities(const TrackerConfig& config) noexcept
+Affinities::Affinities(const TrackerConfig& config)
     : metric_(config.metric),
       threshold_(config.threshold),
       hungarian_(config.algorithm == MatchAlgorithm::kHungarian),
       aligned_(config.aligned_overlap),
       ro_area_weight_(config.ro_gdiou_area_weight),
-      ro_centre_weight_(config.ro_gdiou_centre_weight) {}
+      ro_centre_weight_(config.ro_gdiou_centre_weight),
+      back_weight_(config.back_predict),
+      frame_period_(config.frame_period) {
+  if (back_weight_ > 0.0) back_ = CopiedPtr<Affinities>(std::make_unique<Affinities>(without_back_predict(config)));
+}
+
+/// MCTrack's BackPredict boxes: each detection moved back `step` steps by its own velocity (metres a
+/// second over the ground plane; a detection without one stays), each track back to where its filter was
+/// before the prediction, its centre less its velocity (per step) times the step.
+void Affinities::prepare_back(std::span<const Detection> detections, std::span<const Track> tracks, double step) {
+  back_dets_.assign(detections.begin(), detections.end());
+  for (Detection& d : back_dets_) {
+    if (!d.velocity) continue;
+    d.box.x -= d.velocity->x() * frame_period_ * step;
+    d.box.z -= d.velocity->y() * frame_period_ * step;
+  }
+  back_tracks_.assign(tracks.begin(), tracks.end());
+  for (Track& t : back_tracks_) {
+    t.box.x -= t.velocity.x() * step;
+    t.box.y -= t.velocity.y() * step;
+    t.box.z -= t.velocity.z() * step;
+  }
+  back_->prepare(back_dets_, back_tracks_, {}, step);
+}
 
 void Affinities::prepare(std::span<const Detection> detections,
                          std::span<const Track> tracks,
-                         std::span<const MeasurementPrediction> predictions) {
+                         std::span<const MeasurementPrediction> predictions,
+                         double step) {
+  if (back_) prepare_back(detections, tracks, step);
   dets_ = detections;
   tracks_ = tracks;
   predictions_ = predictions;
@@ -69,7 +100,7 @@ void Affinities::prepare_corners() {
   fill([&](std::size_t i) -> const Box3D& { return tracks_[i].box; }, tracks_.size(), trk_rects_, trk_shapes_);
 }
 
-double Affinities::affinity(std::size_t d, std::size_t t) const noexcept {
+double Affinities::own_affinity(std::size_t d, std::size_t t) const noexcept {
   const Box3D& det = dets_[d].box;
   const Box3D& trk = tracks_[t].box;
   switch (metric_) {

@@ -4,7 +4,9 @@
 
 #include <array>
 #include <cstddef>
+#include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -16,6 +18,27 @@
 #include "motion.hpp"
 
 namespace mot3d::track_detail {
+
+/// A T on the heap that copies by value, so that what holds it stays copyable (Tracker is).
+template <typename T>
+class CopiedPtr {
+ public:
+  CopiedPtr() = default;
+  explicit CopiedPtr(std::unique_ptr<T> p) noexcept : p_(std::move(p)) {}
+  CopiedPtr(const CopiedPtr& o) : p_(o.p_ ? std::make_unique<T>(*o.p_) : nullptr) {}
+  CopiedPtr(CopiedPtr&&) noexcept = default;
+  CopiedPtr& operator=(const CopiedPtr& o) {
+    if (this != &o) p_ = o.p_ ? std::make_unique<T>(*o.p_) : nullptr;
+    return *this;
+  }
+  CopiedPtr& operator=(CopiedPtr&&) noexcept = default;
+  ~CopiedPtr() = default;
+  T* operator->() const noexcept { return p_.get(); }
+  explicit operator bool() const noexcept { return p_ != nullptr; }
+
+ private:
+  std::unique_ptr<T> p_;
+};
 
 /// Candidate pairs, one row a detection: row d's track indices cols[begin[d] .. begin[d + 1]) and their
 /// affinities.
@@ -30,23 +53,27 @@ struct CandidateRows {
 /// candidates().
 class Affinities {
  public:
-  explicit Affinities(const TrackerConfig& config) noexcept;
+  explicit Affinities(const TrackerConfig& config);
 
   /// Whether prepare() needs each track's MeasurementPrediction (the Mahalanobis distance).
   [[nodiscard]] bool needs_predictions() const noexcept { return metric_ == AffinityMetric::kMahalanobis; }
 
   /// Readies the frame's detections and predicted tracks (and, when needs_predictions(), the tracks'
-  /// predictions, one a track). The spans must outlive every later call until the next prepare().
+  /// predictions, one a track), `step` steps after the previous frame. The spans must outlive every later
+  /// call until the next prepare().
   void prepare(std::span<const Detection> detections,
                std::span<const Track> tracks,
-               std::span<const MeasurementPrediction> predictions);
+               std::span<const MeasurementPrediction> predictions,
+               double step = 1.0);
 
-  /// The affinity of detection d and track t.
-  [[nodiscard]] double affinity(std::size_t d, std::size_t t) const noexcept;
+  /// The affinity of detection d and track t (with back_predict, mixed with the pair one step back).
+  [[nodiscard]] double affinity(std::size_t d, std::size_t t) const noexcept {
+    return back_ ? mix(own_affinity(d, t), back_->own_affinity(d, t)) : own_affinity(d, t);
+  }
   /// The matrix entry (d, t): affinity(d, t), with IoU exactly 0 for pairs whose footprints cannot touch
   /// (the polygon work skipped).
   [[nodiscard]] double entry(std::size_t d, std::size_t t) const noexcept {
-    return (is_iou() && !may_overlap_bev(box(0, d), box(1, t))) ? 0.0 : affinity(d, t);
+    return back_ ? mix(own_entry(d, t), back_->own_entry(d, t)) : own_entry(d, t);
   }
   /// The rows 0..rows of the matrix, row-major.
   void fill_rows(std::size_t rows, std::vector<double>& out) const;
@@ -88,6 +115,14 @@ class Affinities {
   }
 
  private:
+  [[nodiscard]] double own_affinity(std::size_t d, std::size_t t) const noexcept;
+  [[nodiscard]] double own_entry(std::size_t d, std::size_t t) const noexcept {
+    return (is_iou() && !may_overlap_bev(box(0, d), box(1, t))) ? 0.0 : own_affinity(d, t);
+  }
+  [[nodiscard]] double mix(double predicted, double back) const noexcept {
+    return (1.0 - back_weight_) * predicted + back_weight_ * back;
+  }
+  void prepare_back(std::span<const Detection> detections, std::span<const Track> tracks, double step);
   [[nodiscard]] bool uses_corners() const noexcept {
     return is_iou() || is_giou() || metric_ == AffinityMetric::kRoGdiouBev;
   }
@@ -100,6 +135,10 @@ class Affinities {
   bool hungarian_;
   bool aligned_;
   double ro_area_weight_, ro_centre_weight_;
+  double back_weight_, frame_period_;
+  CopiedPtr<Affinities> back_;  // back_predict > 0: the same metric over the boxes one step back
+  std::vector<Detection> back_dets_;
+  std::vector<Track> back_tracks_;
   std::vector<Detection> aligned_dets_;  // aligned_overlap: the frame's boxes with their headings at 0
   std::vector<Track> aligned_tracks_;
   std::span<const Detection> dets_;

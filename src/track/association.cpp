@@ -9,8 +9,9 @@ namespace mot3d::track_detail {
 
 Associator::Associator(const TrackerConfig& config) noexcept
     : hungarian_(config.algorithm == MatchAlgorithm::kHungarian),
-      // ro_gdiou_bev has no bound for the candidate pairs: it always scores the full matrix.
-      sparse_(config.association == mot3d::Association::kSparse && config.metric != AffinityMetric::kRoGdiouBev) {}
+      // ro_gdiou_bev and the BackPredict mix have no bound for the candidate pairs: they score the full matrix.
+      sparse_(config.association == mot3d::Association::kSparse && config.metric != AffinityMetric::kRoGdiouBev &&
+              config.back_predict == 0.0) {}
 
 void Associator::match(Affinities& a, std::size_t first_stage) {
   const std::size_t nt = a.track_count();

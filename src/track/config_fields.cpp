@@ -28,7 +28,7 @@ constexpr std::string_view kNumber = "a number";
 constexpr std::string_view kInteger = "an integer";
 constexpr std::string_view kBool = "true or false";
 
-const std::array<Entry, 34> kFields{{
+const std::array<Entry, 35> kFields{{
     MOT3D_FIELD("metric", metric, "a metric name", "affinity of a detection and a track"),
     MOT3D_FIELD("threshold", threshold, kNumber, "minimum similarity or maximum distance of a match"),
     MOT3D_FIELD("algorithm", algorithm, "hungarian or greedy", "how pairs are chosen"),
@@ -52,6 +52,7 @@ const std::array<Entry, 34> kFields{{
     MOT3D_FIELD("ro_gdiou_area_weight", ro_gdiou_area_weight, kNumber, "ro_gdiou_bev's enclosing-area weight"),
     MOT3D_FIELD("ro_gdiou_centre_weight", ro_gdiou_centre_weight, kNumber, "ro_gdiou_bev's centre-distance weight"),
     MOT3D_FIELD("nms_scale", nms_scale, kNumber, "footprints scaled by this for the suppression (scale-NMS)"),
+    MOT3D_FIELD("back_predict", back_predict, kNumber, "weight of MCTrack's BackPredict cost, one step back"),
     MOT3D_FIELD("two_stage_score", two_stage_score, kNumber, "detections below are matched second, start nothing"),
     MOT3D_FIELD("score_decay", score_decay, kNumber, "score lost each frame a track coasts"),
     MOT3D_FIELD("min_report_score", min_report_score, kNumber, "report a track only while its score is this"),

@@ -73,7 +73,7 @@ class Core {
     if (affinities_.needs_predictions()) {
       for (const auto& kf : set_.filters) predictions_.push_back(motion_.measurement_prediction(kf));
     }
-    affinities_.prepare(dets, set_.tracks, predictions_);
+    affinities_.prepare(dets, set_.tracks, predictions_, step);
     associator_.match(affinities_, selection.first_stage);
 
     const std::span<const int> matches = associator_.matches();

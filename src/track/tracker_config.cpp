@@ -144,6 +144,10 @@ void validate(const TrackerConfig& c) {
     invalid(fmt::format("nms_threshold must be in (0, 1] (1: no suppression), got {}", c.nms_threshold));
   if (!(c.nms_scale > 0.0 && std::isfinite(c.nms_scale)))
     invalid(fmt::format("nms_scale must be positive and finite, got {}", c.nms_scale));
+  if (!(c.back_predict >= 0.0 && c.back_predict <= 1.0))
+    invalid(fmt::format("back_predict must be in [0, 1], got {}", c.back_predict));
+  if (c.back_predict > 0.0 && c.metric == AffinityMetric::kMahalanobis)
+    invalid("back_predict cannot be combined with metric mahalanobis (its innovation is the predicted track's)");
   if (c.offline_smoothing && (c.motion_model != MotionModel::kConstantVelocity || c.detection_velocity))
     invalid(
         "offline_smoothing smooths the constant-velocity model's centres: not with motion_model ctrv, ca, ctra, "

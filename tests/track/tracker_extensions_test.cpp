@@ -719,8 +719,8 @@ TEST(Bicycle, ABrakingCarOnABendKeepsItsCurvature) {
   // then five without detections: the bicycle turns by the distance travelled, so its turn slows with the car.
   const auto braking = [](int f) { return on_curve(f, 1.0, -0.015); };
   const std::vector<double> e = coasting_errors(
-      {MotionModel::kBicycle, MotionModel::kConstantTurnRateAcceleration, MotionModel::kConstantVelocity},
-      braking, 40, 5);
+      {MotionModel::kBicycle, MotionModel::kConstantTurnRateAcceleration, MotionModel::kConstantVelocity}, braking, 40,
+      5);
   EXPECT_LT(e[0], 0.15);
   EXPECT_LT(e[0], e[2]);
 }
@@ -806,6 +806,75 @@ TEST(Ctra, RefusesTheSettingsItCannotUse) {
   }
 }
 
+/// Two frames of a car moving 1 m a frame along z, tracked on dist_3d: the track is born at z = 20 with no
+/// velocity, and the second frame's detection is at z = 21. Returns the live tracks' IDs after the second
+/// frame: {1} when the detection updated the track, {1, 2} when it started a second one.
+std::vector<std::int64_t> second_frame_ids(double back_predict, double threshold, bool detector_velocity) {
+  TrackerConfig c = reporting_at_once();
+  c.metric = AffinityMetric::kDist3d;
+  c.threshold = threshold;
+  c.back_predict = back_predict;
+  Tracker t(c);
+  Detection a = car_at(0, 20), b = car_at(0, 21);
+  if (detector_velocity) a.velocity = b.velocity = Eigen::Vector2d(0.0, 10.0);  // 10 m/s: 1 m a 0.1 s step
+  const std::vector<Detection> first{a}, second{b};
+  t.update(first);
+  t.update(second);
+  std::vector<std::int64_t> ids;
+  for (const Track& k : t.live_tracks()) ids.push_back(k.id);
+  return ids;
+}
+
+TEST(BackPredict, TheDetectionMovedBackByItsVelocityMeetsTheTrackWhereItWas) {
+  // The new track's filter has no velocity yet: predicted, it stays at 20, 1 m from the detection, beyond
+  // the 0.5 m gate, and a second track is born. One step back, the detection moved back by its own
+  // velocity is at 20, where the track was: they match.
+  EXPECT_EQ(second_frame_ids(0.0, 0.5, true), (std::vector<std::int64_t>{1, 2}));
+  EXPECT_EQ(second_frame_ids(1.0, 0.5, true), (std::vector<std::int64_t>{1}));
+  // Without a detector velocity the detection stays where it is, 1 m from where the track was.
+  EXPECT_EQ(second_frame_ids(1.0, 0.5, false), (std::vector<std::int64_t>{1, 2}));
+}
+
+TEST(BackPredict, TheWeightMixesTheTwoCosts) {
+  // At w = 0.5 the distance is 0.5 * 1 m (predicted) + 0.5 * 0 m (one step back) = 0.5 m.
+  EXPECT_EQ(second_frame_ids(0.5, 0.55, true), (std::vector<std::int64_t>{1}));
+  EXPECT_EQ(second_frame_ids(0.5, 0.45, true), (std::vector<std::int64_t>{1, 2}));
+  EXPECT_EQ(second_frame_ids(0.6, 0.45, true), (std::vector<std::int64_t>{1}));  // 0.4 m
+}
+
+TEST(BackPredict, AMovingTrackIsTakenBackByItsOwnVelocity) {
+  // A car at 1 m a frame with its detector's velocity, on a 0.5 m gate. One step back, each frame, the
+  // detection is where the car was, and so is the track taken back from its prediction by its filter's
+  // velocity: one track follows the car. (Were the track left at its prediction, the two would be 1 m
+  // apart.) Predicted alone, the new track has no velocity yet and loses the car at once.
+  for (const double w : {0.0, 1.0}) {
+    TrackerConfig c = reporting_at_once();
+    c.metric = AffinityMetric::kDist3d;
+    c.threshold = 0.5;
+    c.back_predict = w;
+    Tracker t(c);
+    for (int f = 0; f < 10; ++f) {
+      std::vector<Detection> d{car_at(0, 20 + f)};
+      d[0].velocity = Eigen::Vector2d(0.0, 10.0);
+      t.update(d);
+    }
+    EXPECT_EQ(t.live_tracks().back().id, w == 0.0 ? 10 : 1) << w;
+  }
+}
+
+TEST(BackPredict, IsValidated) {
+  TrackerConfig c;
+  for (const double bad : {-0.1, 1.5, std::nan("")}) {
+    c.back_predict = bad;
+    EXPECT_THROW(validate(c), std::invalid_argument) << bad;
+  }
+  c.back_predict = 0.5;
+  EXPECT_NO_THROW(validate(c));
+  c.metric = AffinityMetric::kMahalanobis;
+  c.threshold = 3.0;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+}
+
 TEST(Extensions, AWarmUpdateAllocatesNothingWithEverySettingOn) {
   for (const MotionModel model :
        {MotionModel::kConstantVelocity, MotionModel::kConstantTurnRate, MotionModel::kConstantAcceleration,
@@ -823,6 +892,7 @@ TEST(Extensions, AWarmUpdateAllocatesNothingWithEverySettingOn) {
     c.min_track_score = 0.0;
     c.time_aware = true;
     c.detection_velocity = !ctrv;
+    c.back_predict = 0.3;
     c.motion_model = model;
     Tracker tracker(c);
     std::vector<Detection> dets;

@@ -144,6 +144,13 @@ struct TrackerConfig {
   /// multiplied by this (> 0), so that near-duplicate small boxes, whose footprints barely touch, overlap.
   /// 1 (the default) compares the boxes as they are. Only with nms_threshold < 1.
   double nms_scale = 1.0;
+  /// MCTrack's BackPredict cost, the weight w in [0, 1] of its "Fusion" state: a pair's affinity is
+  /// (1 - w) times the metric of the detection and the predicted track plus w times the metric of the two
+  /// one step back, the detection moved back by its own velocity (Detection::velocity, when it has one;
+  /// else where it is) and the track where its filter was before this frame's prediction (its centre less
+  /// its velocity times the step). 0 (the default): the predicted track alone. Not with mahalanobis; the
+  /// association is dense.
+  double back_predict = 0.0;
   /// Decoupled size smoothing: a track reports as its size the median of its last size_window matched
   /// detections' sizes (each of l, w, h apart), while its filter estimates the box as before (1, the
   /// default: the filter's size). 1..kMaxSizeWindow.
@@ -174,10 +181,10 @@ struct TrackerConfig {
 /// threshold outside (0, 1], a GIoU threshold outside (-1, 1], a non-positive distance threshold, min_hits < 1,
 /// max_age < 1, a non-positive or non-finite variance, a frame_period outside [kMinFramePeriod,
 /// kMaxFramePeriod], a NaN score setting, an nms_threshold outside (0, 1], an nms_scale not positive and
-/// finite, a size_window or heading_window outside 1..kMaxSizeWindow, offline_smoothing with a motion_model
-/// other than cv or with detection_velocity, a motion model along the heading (ctrv, ctra, bicycle) with
-/// angular_velocity or detection_velocity, or a negative or non-finite score_decay. After validate()
-/// succeeds a Tracker built from the config cannot fail on configuration.
+/// finite, a back_predict outside [0, 1] or with mahalanobis, a size_window or heading_window
+/// outside 1..kMaxSizeWindow, offline_smoothing with a motion_model other than cv or with detection_velocity, a motion
+/// model along the heading (ctrv, ctra, bicycle) with angular_velocity or detection_velocity, or a negative or
+/// non-finite score_decay. After validate() succeeds a Tracker built from the config cannot fail on configuration.
 void validate(const TrackerConfig& config);
 
 [[nodiscard]] std::string_view to_string(AffinityMetric m) noexcept;
