@@ -14,7 +14,7 @@ namespace {
 
 struct TuneArgs {
   std::vector<std::string> detections;
-  std::string gt, seqmap, preset, config, out, search = "coordinate", objective = "mix", compat;
+  std::string gt, seqmap, preset, config, out, search = "coordinate", objective = "mix", compat, baseline;
   std::vector<std::string> classes, params;
   double weight = 0.5;
   int rounds = 3, folds = 1, threads = 1;
@@ -32,6 +32,10 @@ std::string chosen_text(const TunedClass& c) {
 int run_tune(const TuneArgs& a) {
   if (a.command->count("--weight") > 0 && a.objective != "mix") {
     throw std::invalid_argument(fmt::format("--weight weighs the mix objective; --objective {} has none", a.objective));
+  }
+  if ((a.objective == "margin") != !a.baseline.empty()) {
+    throw std::invalid_argument(a.baseline.empty() ? "--objective margin is the margin over a baseline: give --baseline"
+                                                   : "--baseline is the reference of --objective margin");
   }
   if (a.command->count("--rounds") > 0 && a.search == "grid") {
     throw std::invalid_argument("--rounds counts the coordinate search's passes; --search grid makes one");
@@ -60,18 +64,25 @@ int run_tune(const TuneArgs& a) {
   r.search = a.search == "grid" ? TuneSearch::kGrid : TuneSearch::kCoordinate;
   r.rounds = a.rounds;
   r.samota_weight = a.objective == "samota" ? 1.0 : a.objective == "hota" ? 0.0 : a.weight;
+  if (!a.baseline.empty()) r.baseline = a.baseline;
   r.folds = a.folds;
   r.threads = a.threads;
   if (!a.compat.empty()) r.compat = a.compat;
   if (!a.quiet) r.progress = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };
   const TuneResult result = run_tuning(r);
-  std::string comment = fmt::format(
-      "mot3d tune: {} search, objective {:.2f} sAMOTA + {:.2f} HOTA (3D IoU 0.25{}), {} configurations in {:.1f} s",
-      a.search, r.samota_weight, 1.0 - r.samota_weight, r.compat ? ", compat " + *r.compat : "", result.evaluations,
-      result.seconds);
+  const std::string objective =
+      r.baseline ? fmt::format("the margin over {} on the worse of sAMOTA and HOTA", *r.baseline)
+                 : fmt::format("{:.2f} sAMOTA + {:.2f} HOTA", r.samota_weight, 1.0 - r.samota_weight);
+  std::string comment =
+      fmt::format("mot3d tune: {} search, objective {} (3D IoU 0.25{}), {} configurations in {:.1f} s", a.search,
+                  objective, r.compat ? ", compat " + *r.compat : "", result.evaluations, result.seconds);
   for (const TunedClass& c : result.classes) {
     comment += fmt::format("\n{} on every sequence: {}  sAMOTA {:.2f} HOTA {:.2f}", c.name, chosen_text(c),
                            c.score.samota, c.score.hota);
+    if (c.baseline) {
+      comment +=
+          fmt::format(" (baseline {}: sAMOTA {:.2f} HOTA {:.2f})", *r.baseline, c.baseline->samota, c.baseline->hota);
+    }
   }
   for (std::size_t f = 0; f < result.folds.size(); ++f) {
     for (const TunedClass& c : result.folds[f].classes) {
@@ -82,6 +93,10 @@ int run_tune(const TuneArgs& a) {
   for (std::size_t c = 0; c < result.out_of_fold.size(); ++c) {
     comment += fmt::format("\n{} out of fold (each half with the other half's parameters): sAMOTA {:.2f} HOTA {:.2f}",
                            result.classes[c].name, result.out_of_fold[c].samota, result.out_of_fold[c].hota);
+    if (c < result.baseline.size()) {
+      comment += fmt::format(" (baseline {}: sAMOTA {:.2f} HOTA {:.2f})", *r.baseline, result.baseline[c].samota,
+                             result.baseline[c].hota);
+    }
   }
   io::write_file_atomic(a.out, result.yaml(comment));
   if (!a.quiet) fmt::print("{}\n-> {}\n", comment, a.out);
@@ -117,9 +132,13 @@ Action add_tune_command(CLI::App& app) {
   cmd->add_option("--rounds", a->rounds, "Coordinate search: passes over the fields at most")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  cmd->add_option("--objective", a->objective, "samota, hota, or mix: W sAMOTA + (1 - W) HOTA")
-      ->check(CLI::IsMember({"samota", "hota", "mix"}))
+  cmd->add_option("--objective", a->objective,
+                  "samota, hota, mix: W sAMOTA + (1 - W) HOTA, or margin: the smaller of sAMOTA and HOTA less the "
+                  "--baseline's on the same sequences")
+      ->check(CLI::IsMember({"samota", "hota", "mix", "margin"}))
       ->capture_default_str();
+  cmd->add_option("--baseline", a->baseline,
+                  "The preset --objective margin is measured against (its config of each tuned class)");
   cmd->add_option("--weight", a->weight, "W of the mix objective")->check(CLI::Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--folds", a->folds, "1, or 2: also tune on each half and score the other half (out of fold)")
       ->check(CLI::IsMember({1, 2}))

@@ -26,19 +26,26 @@ namespace fs = std::filesystem;
 using detail::KittiSubset;
 using detail::track_rows;
 
+/// The objective of `s`: the mix by `weight`, or with a baseline the margin over it on the worse figure.
+double objective_of(const TuneScore& s, double weight, const std::optional<TuneScore>& baseline) {
+  const double v = baseline ? std::min(s.samota - baseline->samota, s.hota - baseline->hota)
+                            : weight * s.samota + (1.0 - weight) * s.hota;
+  return std::isfinite(v) ? v : -std::numeric_limits<double>::infinity();
+}
+
 TuneScore score_of(std::vector<eval::EvalSequence> truth,
                    std::vector<std::vector<io::KittiObject>> rows,
                    const eval::EvalClass& cls,
                    const eval::EvalOptions& options,
-                   double weight) {
+                   double weight,
+                   const std::optional<TuneScore>& baseline = std::nullopt) {
   const std::vector<eval::EvalSequence> sequences = detail::with_tracks(std::move(truth), std::move(rows));
   const eval::ClassResult kitti = eval::evaluate_class(sequences, cls, options);
   const eval::FamilyResult families = eval::evaluate_families(sequences, cls, options);
   TuneScore s;
   s.samota = 100.0 * kitti.sAMOTA;
   s.hota = 100.0 * eval::HotaResult::mean(families.combined.hota.HOTA);
-  s.objective = weight * s.samota + (1.0 - weight) * s.hota;
-  if (!std::isfinite(s.objective)) s.objective = -std::numeric_limits<double>::infinity();
+  s.objective = objective_of(s, weight, baseline);
   return s;
 }
 
@@ -53,13 +60,23 @@ std::string describe(const TrackerConfig& c, const std::vector<TuneParameter>& p
 /// One class's search on one subset.
 class Search {
  public:
+  /// `baseline`: the class's config in TuneRequest::baseline, or null.
   Search(const TuneRequest& r,
          const ClassConfig& base,
          const KittiSubset& subset,
          const eval::EvalClass& cls,
          const eval::EvalOptions& options,
-         std::string label)
-      : r_(r), base_(base), subset_(subset), cls_(cls), options_(options), label_(std::move(label)) {}
+         std::string label,
+         const ClassConfig* baseline)
+      : r_(r), base_(base), subset_(subset), cls_(cls), options_(options), label_(std::move(label)) {
+    if (baseline != nullptr) {
+      reference_ = score_of(subset_.truth, track_rows(*baseline, subset_), cls_, options_, r_.samota_weight);
+      if (r_.progress) {
+        r_.progress(fmt::format("{} baseline {}: sAMOTA {:.2f} HOTA {:.2f}", label_, *r_.baseline, reference_->samota,
+                                reference_->hota));
+      }
+    }
+  }
 
   TunedClass run() {
     TrackerConfig best = base_.config;
@@ -127,6 +144,7 @@ class Search {
     out.config = best;
     for (const TuneParameter& p : r_.parameters) out.chosen.emplace_back(p.field, config_field_text(best, p.field));
     out.score = best_score;
+    out.baseline = reference_;
     return out;
   }
 
@@ -155,7 +173,7 @@ class Search {
           fresh[k].objective = -std::numeric_limits<double>::infinity();
           return;
         }
-        fresh[k] = score_of(subset_.truth, track_rows(cc, subset_), cls_, options_, r_.samota_weight);
+        fresh[k] = score_of(subset_.truth, track_rows(cc, subset_), cls_, options_, r_.samota_weight, reference_);
       };
     });
     for (std::size_t k = 0; k < todo.size(); ++k) {
@@ -185,8 +203,31 @@ class Search {
   const eval::EvalClass& cls_;
   const eval::EvalOptions& options_;
   std::string label_;
+  std::optional<TuneScore> reference_;  // the baseline's figures on subset_
   std::map<std::string, TuneScore> cache_;
 };
+
+/// Each class's config in the baseline preset, in the order of `classes` (empty without a baseline).
+std::vector<ClassConfig> baseline_classes(const TuneRequest& r,
+                                          const Preset& preset,
+                                          const std::vector<ClassConfig>& classes) {
+  if (!r.baseline) return {};
+  const Preset b = resolve_preset(*r.baseline, std::nullopt);
+  if (b.dataset->name != preset.dataset->name) {
+    throw std::invalid_argument(fmt::format("the baseline preset {} is for {}, the tuned configs for {}", *r.baseline,
+                                            b.dataset->name, preset.dataset->name));
+  }
+  std::vector<ClassConfig> out;
+  for (const ClassConfig& c : classes) {
+    const ClassConfig* k = b.find(c.object_class.name);
+    if (k == nullptr) {
+      throw std::invalid_argument(
+          fmt::format("the baseline preset {} has no config for {}", *r.baseline, c.object_class.name));
+    }
+    out.push_back(*k);
+  }
+  return out;
+}
 
 void check(const TuneRequest& r) {
   if (r.parameters.empty()) throw std::invalid_argument("nothing to tune: give at least one parameter");
@@ -283,6 +324,7 @@ TuneResult run_tuning(const TuneRequest& r) {
   check(r);
   const Preset preset = resolve_preset(r.preset, r.config);
   const std::vector<ClassConfig> classes = select_classes(preset, r.classes);
+  const std::vector<ClassConfig> baselines = baseline_classes(r, preset, classes);  // refused before any reading
   eval::EvalOptions options;
   if (r.compat) {
     if (*r.compat != "ab3dmot-2020") throw std::invalid_argument(fmt::format("unknown compat \"{}\"", *r.compat));
@@ -298,11 +340,13 @@ TuneResult run_tuning(const TuneRequest& r) {
     poses.calib = r.calib;
     attach_poses(all.detections, poses);
   }
+  const auto baseline_of = [&](std::size_t c) { return baselines.empty() ? nullptr : &baselines[c]; };
   TuneResult result;
   result.dataset = preset.dataset->name;
-  for (const ClassConfig& cc : classes) {
+  for (std::size_t c = 0; c < classes.size(); ++c) {
+    const ClassConfig& cc = classes[c];
     const eval::EvalClass cls = eval::eval_class(cc.object_class.name);
-    Search whole(r, cc, all, cls, options, fmt::format("{} all", cc.object_class.name));
+    Search whole(r, cc, all, cls, options, fmt::format("{} all", cc.object_class.name), baseline_of(c));
     result.classes.push_back(whole.run());
     result.evaluations += whole.evaluations();
   }
@@ -312,9 +356,11 @@ TuneResult run_tuning(const TuneRequest& r) {
       TuneFold fold;
       fold.tuned_on = halves[f].names();
       fold.reported_on = halves[1 - f].names();
-      for (const ClassConfig& cc : classes) {
+      for (std::size_t c = 0; c < classes.size(); ++c) {
+        const ClassConfig& cc = classes[c];
         const eval::EvalClass cls = eval::eval_class(cc.object_class.name);
-        Search s(r, cc, halves[f], cls, options, fmt::format("{} fold {}", cc.object_class.name, f + 1));
+        Search s(r, cc, halves[f], cls, options, fmt::format("{} fold {}", cc.object_class.name, f + 1),
+                 baseline_of(c));
         fold.classes.push_back(s.run());
         result.evaluations += s.evaluations();
       }
@@ -334,7 +380,10 @@ TuneResult run_tuning(const TuneRequest& r) {
           rows.push_back(std::move(part[i]));
         }
       }
-      result.out_of_fold.push_back(score_of(std::move(truth), std::move(rows), cls, options, r.samota_weight));
+      const std::optional<TuneScore> reference = result.classes[c].baseline;
+      result.out_of_fold.push_back(
+          score_of(std::move(truth), std::move(rows), cls, options, r.samota_weight, reference));
+      if (reference) result.baseline.push_back(*reference);
     }
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

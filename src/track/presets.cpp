@@ -71,6 +71,18 @@ std::vector<Preset> make_presets() {
                    {entry(kKitti, "Pedestrian", ped), entry(kKitti, "Car", car), entry(kKitti, "Cyclist", cyc)},
                    "PointRCNN's scores (unbounded, most in -5..10): its two_stage_score 1-2 and min_report_score 0 "
                    "are in those units, not in [0, 1]"});
+    // The same fields tuned with the real ego motion (the KITTI oxts), the objective the margin over
+    // kitti-2022 with the same poses on the worse of sAMOTA and HOTA (docs/presets-and-tuning.md: With the
+    // real ego motion). Cars report from their first match; pedestrians' coasting score falls more slowly.
+    car.min_hits = 1;
+    ped.score_decay = 0.5;
+    out.push_back({"kitti-mot3d-ego",
+                   "kitti-mot3d tuned with the ego's motion (--oxts or --poses): beats the AB3DMOT 2022 release with "
+                   "its poses",
+                   &kKitti,
+                   {entry(kKitti, "Pedestrian", ped), entry(kKitti, "Car", car), entry(kKitti, "Cyclist", cyc)},
+                   "PointRCNN's scores (unbounded, most in -5..10): its two_stage_score 1-2 and min_report_score 0 "
+                   "are in those units, not in [0, 1]"});
   }
   out.push_back({"nuscenes-2022",
                  "AB3DMOT 2022 release for nuScenes Megvii detections (greedy)",

@@ -276,6 +276,14 @@ TEST(CliReview, TuneRefusesAHugeGridAtOnce) {
   EXPECT_EQ(o.status, 2) << o.out;
   o = run_command(base + " --objective samota --weight 0.3 -p min_hits=1,2");
   EXPECT_EQ(o.status, 2) << o.out;
+  // The margin objective is over a baseline, and a baseline is only its reference.
+  o = run_command(base + " --objective margin -p min_hits=1,2");
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_NE(o.out.find("give --baseline"), std::string::npos) << o.out;
+  o = run_command(base + " --baseline kitti-2022 -p min_hits=1,2");
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_NE(o.out.find("--baseline is the reference of --objective margin"), std::string::npos) << o.out;
+  EXPECT_FALSE(fs::exists(dir / "t.yaml"));
 }
 
 // Items 18 and 19: a config tuned from a nuScenes preset reads back; folds follow the seqmap's order.

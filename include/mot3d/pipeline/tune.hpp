@@ -42,6 +42,10 @@ struct TuneRequest {
   int rounds = 3;  ///< coordinate search: at most this many passes over the fields
   /// The objective: samota_weight * sAMOTA + (1 - samota_weight) * HOTA (1: sAMOTA alone, 0: HOTA alone).
   double samota_weight = 0.5;
+  /// With a baseline preset the objective is the margin over it instead: min(sAMOTA - its sAMOTA, HOTA -
+  /// its HOTA), the baseline's class config tracked and evaluated on the same sequences (and poses) as each
+  /// candidate, so a configuration scores by how far it beats the baseline on the worse of the two figures.
+  std::optional<std::string> baseline;
   /// 1: tune on every sequence. 2: also tune on each half of the seqmap (its even and odd entries) and
   /// score the other half with it (out of fold).
   int folds = 1;
@@ -64,7 +68,8 @@ struct TuneScore {
 
 struct TunedClass {
   std::string name;
-  TrackerConfig config;                                     ///< the base with the chosen values
+  std::optional<TuneScore> baseline;  ///< with TuneRequest::baseline: its figures on these sequences
+  TrackerConfig config;               ///< the base with the chosen values
   std::vector<std::pair<std::string, std::string>> chosen;  ///< field, value: the searched fields
   TuneScore score;                                          ///< on the sequences it was tuned on
 };
@@ -86,6 +91,9 @@ struct TuneResult {
   /// With folds = 2, per class: each half tracked with the parameters tuned on the other, the two halves
   /// evaluated together.
   std::vector<TuneScore> out_of_fold;
+  /// With folds = 2 and a baseline, per class: the baseline on every sequence (its out-of-fold figures,
+  /// since nothing of it is tuned).
+  std::vector<TuneScore> baseline;
   std::int64_t evaluations = 0;  ///< configurations tracked and evaluated (each once)
   double seconds = 0.0;
   /// A tracker config (YAML) holding every field of each tuned class, usable with `mot3d track --config`.
@@ -94,7 +102,8 @@ struct TuneResult {
 
 /// Reads the detections and labels once, then searches. std::invalid_argument for a bad request (no
 /// parameter, folds not 1 or 2, a seqmap too short to fold, threads < 1, a weight outside [0, 1], a grid
-/// of more than kMaxGridConfigurations); io::ParseError for bad files. Folds split the seqmap's entries
+/// of more than kMaxGridConfigurations, a baseline preset that is unknown, of another dataset or without a
+/// tuned class); io::ParseError for bad files. Folds split the seqmap's entries
 /// in its own order (the 1st, 3rd, ... and the 2nd, 4th, ...).
 [[nodiscard]] TuneResult run_tuning(const TuneRequest& request);
 
