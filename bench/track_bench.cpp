@@ -53,8 +53,8 @@ void run_frames(benchmark::State& state,
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
 }
 
-/// KITTI val Car (all 21 training sequences), with preset kitti-2020 (argument 0), kitti-2022 (1) or
-/// kitti-mot3d (2).
+/// KITTI val Car (all 21 training sequences), with preset kitti-2020 (argument 0), kitti-2022 (1),
+/// kitti-mot3d (2) or kitti-mot3d-ego (3).
 void BM_TrackerKittiCarVal(benchmark::State& state) {
   const fs::path dir = data_dir() / "kitti/detection/pointrcnn_Car_val";
   if (!fs::is_directory(dir)) {
@@ -64,10 +64,10 @@ void BM_TrackerKittiCarVal(benchmark::State& state) {
   std::vector<std::vector<std::vector<mot3d::Detection>>> seqs;
   for (const auto& s : mot3d::read_detection_folders({dir}, mot3d::kitti_dataset(), std::nullopt))
     seqs.push_back(frames_of(s, 2));
-  const char* presets[] = {"kitti-2020", "kitti-2022", "kitti-mot3d"};
+  const char* presets[] = {"kitti-2020", "kitti-2022", "kitti-mot3d", "kitti-mot3d-ego"};
   run_frames(state, seqs, mot3d::find_preset(presets[state.range(0)])->find("Car")->config);
 }
-BENCHMARK(BM_TrackerKittiCarVal)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackerKittiCarVal)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 
 void BM_TrackerKittiSequence0019(benchmark::State& state) {
   const fs::path dir = data_dir() / "kitti/detection/pointrcnn_Car_val";
