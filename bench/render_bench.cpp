@@ -33,7 +33,7 @@ const std::vector<std::vector<mot3d::render::FrameScene>>& car_val_scenes() {
       const int first = r.sequences[s].first_frame;
       for (std::size_t f = 0; f < frames.size(); ++f) frames[f].frame = first + static_cast<int>(f);
       for (const auto& o : r.sequences[s].objects) {
-        frames[static_cast<std::size_t>(o.frame - first)].tracks.push_back({o.track.box, o.id, "Car"});
+        frames[static_cast<std::size_t>(o.frame - first)].tracks.push_back({o.box, o.id, "Car"});
       }
       for (const auto& d : seqs[s].detections) {
         const int k = d.frame - first;

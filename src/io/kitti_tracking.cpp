@@ -49,12 +49,21 @@ std::vector<KittiObject> read_kitti_tracking(const std::string& path) {
 
 void append_kitti_result(
     fmt::memory_buffer& out, int frame, std::int64_t id, std::string_view type, const Track& track) {
-  const Detection& d = track.detection;
-  const Box3D& b = track.box;
+  append_kitti_result(out, frame, id, type, track.box, track.score, track.detection.alpha, track.detection.bbox_2d);
+}
+
+void append_kitti_result(fmt::memory_buffer& out,
+                         int frame,
+                         std::int64_t id,
+                         std::string_view type,
+                         const Box3D& b,
+                         double score,
+                         double alpha,
+                         const std::array<double, 4>& bbox_2d) {
   fmt::format_to(std::back_inserter(out), FMT_COMPILE("{} {} {} 0 0"), frame, id, type);
   // The numbers are written straight into the buffer, sized first for the longest they can be.
-  const double values[] = {d.alpha, d.bbox_2d[0], d.bbox_2d[1], d.bbox_2d[2], d.bbox_2d[3], b.h,        b.w,
-                           b.l,     b.x,          b.y,          b.z,          b.yaw,        track.score};
+  const double values[] = {alpha, bbox_2d[0], bbox_2d[1], bbox_2d[2], bbox_2d[3], b.h,  b.w,
+                           b.l,   b.x,        b.y,        b.z,        b.yaw,      score};
   const std::size_t start = out.size();
   out.resize(start + std::size(values) * (1 + detail::kMaxFixed6) + 1);
   char* const begin = out.data() + start;

@@ -103,7 +103,7 @@ std::string format_nuscenes_tracking(const TrackRunResult& result,
       for (; next < tracks.objects.size() && tracks.objects[next].frame <= static_cast<int>(k); ++next) {
         const TrackedObject& o = tracks.objects[next];
         if (o.frame != static_cast<int>(k)) continue;
-        const io::NuscenesGeometry g = io::nuscenes_from_box(o.track.box);
+        const io::NuscenesGeometry g = io::nuscenes_from_box(o.box);
         // The filter's velocity is per step: a frame, or frame_period seconds when it predicts by time.
         const TrackerConfig& config = classes.at(static_cast<std::size_t>(o.class_index)).config;
         const double dt = config.time_aware ? config.frame_period : spacing;
@@ -118,7 +118,7 @@ std::string format_nuscenes_tracking(const TrackRunResult& result,
             "[{}, {}], \"tracking_id\": \"{}\", \"tracking_name\": \"{}\", \"tracking_score\": {}}}",
             g.centre.x(), g.centre.y(), g.centre.z(), g.size_wlh.x(), g.size_wlh.y(), g.size_wlh.z(),
             g.rotation.w() + 0.0, g.rotation.x() + 0.0, g.rotation.y() + 0.0, g.rotation.z() + 0.0,  // no -0
-            o.track.velocity.x() / dt + 0.0, o.track.velocity.z() / dt + 0.0, o.id, name, o.track.score);
+            o.velocity.x() / dt + 0.0, o.velocity.z() / dt + 0.0, o.id, name, o.score);
       }
       out += "]";
     }

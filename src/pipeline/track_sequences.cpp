@@ -224,7 +224,7 @@ ClassCounts track_one(const SequenceDetections& in,
         if (!in.centre_motion.empty()) context.centre_motion = in.centre_motion[f];
       }
       for (const Track& t : trackers[c].update(per_class[c], context)) {
-        out.objects.push_back(TrackedObject{frame, t.id, static_cast<int>(c), t});
+        out.objects.push_back(TrackedObject::of(frame, static_cast<int>(c), t));
       }
       if (!classes[c].config.offline_smoothing) continue;
       const TrackerConfig& config = classes[c].config;
@@ -251,9 +251,9 @@ ClassCounts track_one(const SequenceDetections& in,
     for (TrackedObject& o : out.objects) {
       if (o.class_index != static_cast<int>(c)) continue;
       const Eigen::Vector3d& p = smoothed.at(o.id).at(static_cast<std::size_t>(o.frame - lives[c].at(o.id).birth));
-      o.track.box.x = p.x();
-      o.track.box.y = p.y();
-      o.track.box.z = p.z();
+      o.box.x = p.x();
+      o.box.y = p.y();
+      o.box.z = p.z();
     }
   }
   // Local IDs run 1..started, so one flag an ID counts the distinct ones reported.
@@ -325,7 +325,6 @@ TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences,
     return [&](std::size_t i) {
       for (TrackedObject& o : result.sequences[i].objects) {
         o.id += base[i][static_cast<std::size_t>(o.class_index)];
-        o.track.id = o.id;
       }
     };
   });
@@ -338,7 +337,8 @@ void format_into(fmt::memory_buffer& buf, const SequenceTracks& sequence, const 
   buf.clear();
   buf.reserve(sequence.objects.size() * 160);  // a row is about 150 bytes: no regrowth copies
   for (const TrackedObject& o : sequence.objects) {
-    io::append_kitti_result(buf, o.frame, o.id, classes.at(o.class_index).object_class.name, o.track);
+    io::append_kitti_result(buf, o.frame, o.id, classes.at(o.class_index).object_class.name, o.box, o.score, o.alpha,
+                            o.bbox_2d);
   }
 }
 

@@ -37,15 +37,16 @@ sim::ScenarioOptions turning_past_parked_cars() {
 
 /// ID switches: for each ground-truth object, how often the track holding it changes from one frame it is
 /// held to the next. A track holds the object whose box its detection of the frame came from (the same
-/// centre to 0.5 m: the scene's objects stand metres apart).
+/// centre to 0.5 m: the scene's objects stand metres apart); `sequence` tags each detection with its
+/// index, and a track carries its detection's tag.
 int id_switches(const sim::SimulatedSequence& seq, const SequenceTracks& tracks) {
   std::map<std::int64_t, std::int64_t> holder;
   int switches = 0;
   for (const TrackedObject& o : tracks.objects) {
-    if (o.track.time_since_update != 0) continue;
+    if (o.time_since_update != 0) continue;
     for (const io::KittiObject& g : seq.ground_truth) {
       if (g.frame != o.frame) continue;
-      const Box3D& d = o.track.detection.box;
+      const Box3D& d = seq.detections.at(static_cast<std::size_t>(o.tag)).detection.box;
       if (std::hypot(d.x - g.box.x, d.z - g.box.z) > 0.5) continue;
       const auto [it, added] = holder.try_emplace(g.track_id, o.id);
       if (!added && it->second != o.id) {
@@ -63,6 +64,7 @@ SequenceDetections sequence(std::string name,
   SequenceDetections s;
   s.name = std::move(name);
   s.detections = std::move(detections);
+  for (std::size_t i = 0; i < s.detections.size(); ++i) s.detections[i].detection.tag = static_cast<std::int64_t>(i);
   s.poses = std::move(poses);
   return s;
 }
@@ -99,7 +101,7 @@ TEST(EgoMotion, WithoutPosesNothingChanges) {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].id, b[i].id);
-    EXPECT_EQ(a[i].track.box, b[i].track.box);
+    EXPECT_EQ(a[i].box, b[i].box);
   }
 }
 

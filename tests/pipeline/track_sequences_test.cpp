@@ -151,15 +151,15 @@ TEST(TrackSequences, OfflineSmoothingMovesTheCentresAndNothingElse) {
   for (std::size_t k = 0; k < a.size(); ++k) {
     EXPECT_EQ(a[k].frame, b[k].frame);
     EXPECT_EQ(a[k].id, b[k].id);
-    EXPECT_EQ(a[k].track.box.l, b[k].track.box.l);
-    EXPECT_EQ(a[k].track.score, b[k].track.score);
+    EXPECT_EQ(a[k].box.l, b[k].box.l);
+    EXPECT_EQ(a[k].score, b[k].score);
     if (a[k].frame >= 5 && a[k].frame < 25) {
-      error_plain += std::abs(a[k].track.box.x);
-      error_smoothed += std::abs(b[k].track.box.x);
+      error_plain += std::abs(a[k].box.x);
+      error_smoothed += std::abs(b[k].box.x);
     }
   }
   EXPECT_LT(error_smoothed, 0.5 * error_plain);
-  EXPECT_NEAR(a.back().track.box.x, b.back().track.box.x, 1e-9);
+  EXPECT_NEAR(a.back().box.x, b.back().box.x, 1e-9);
   // The 2022 release's centre motion is no motion model the smoother knows.
   seqs[0].centre_motion.resize(30);
   EXPECT_THROW((void)track_sequences(seqs, options), std::invalid_argument);

@@ -14,8 +14,8 @@ namespace mot3d::io {
 /// A detection and the frame it belongs to.
 struct FrameDetection {
   int frame = 0;
-  Detection detection;
   int line = 0;  ///< 1-based line of the file it was read from (0 when not read from a file)
+  Detection detection;
 };
 
 /// Parses an AB3DMOT detection file: one detection a line, 15 comma-separated fields

@@ -2,6 +2,7 @@
 /// \file
 /// KITTI tracking files: ground-truth labels (17 fields) and tracking results (18, the last the score).
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -37,8 +38,18 @@ struct KittiObject {
 [[nodiscard]] std::vector<KittiObject> read_kitti_tracking(const std::string& path);
 
 /// Appends one result row for `track` in `frame`, AB3DMOT's format (printf "%f" precision):
-/// `frame id type 0 0 alpha x1 y1 x2 y2 h w l x y z rot_y score`, newline included.
+/// `frame id type 0 0 alpha x1 y1 x2 y2 h w l x y z rot_y score`, newline included, with alpha and the
+/// image box of the track's last matched detection.
 void append_kitti_result(
     fmt::memory_buffer& out, int frame, std::int64_t id, std::string_view type, const Track& track);
+/// The same row from its parts: the box and score, and alpha and the image box.
+void append_kitti_result(fmt::memory_buffer& out,
+                         int frame,
+                         std::int64_t id,
+                         std::string_view type,
+                         const Box3D& box,
+                         double score,
+                         double alpha,
+                         const std::array<double, 4>& bbox_2d);
 
 }  // namespace mot3d::io

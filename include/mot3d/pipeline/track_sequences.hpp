@@ -47,12 +47,39 @@ struct SequenceDetections {
     const std::optional<std::vector<io::SeqmapEntry>>& seqmap,
     int threads = 1);
 
-/// One reported track in one frame, with its run-wide ID.
+/// One reported track in one frame, with its run-wide ID: what the writers need of the Track that
+/// Tracker::update reported, in half its size (a run holds every row of every sequence until they are
+/// written, and on KITTI val Car the Track's own 320 bytes a row were 12 MB of fresh pages).
 struct TrackedObject {
   int frame = 0;
-  std::int64_t id = 0;
   int class_index = 0;  ///< index into the run's class list
-  Track track;
+  std::int64_t id = 0;
+  Box3D box;                                           ///< Track::box (offline_smoothing: the smoothed centre)
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< Track::velocity, metres per frame
+  double score = 0.0;                                  ///< Track::score
+  // Of the detection most recently matched to the track (Track::detection):
+  double alpha = -10.0;                           ///< its KITTI observation angle
+  std::array<double, 4> bbox_2d{-1, -1, -1, -1};  ///< its image box
+  std::int64_t tag = -1;                          ///< its Detection::tag
+  int time_since_update = 0;                      ///< Track::time_since_update: 0 when matched in this frame
+  TrackStatus status = TrackStatus::kTentative;   ///< Track::status
+
+  /// The row of `track`, reported in `frame` by the tracker of class `class_index`.
+  [[nodiscard]] static TrackedObject of(int frame, int class_index, const Track& track) noexcept {
+    TrackedObject o;
+    o.frame = frame;
+    o.class_index = class_index;
+    o.id = track.id;
+    o.box = track.box;
+    o.velocity = track.velocity;
+    o.score = track.score;
+    o.alpha = track.detection.alpha;
+    o.bbox_2d = track.detection.bbox_2d;
+    o.tag = track.detection.tag;
+    o.time_since_update = track.time_since_update;
+    o.status = track.status;
+    return o;
+  }
 };
 
 /// The tracks of one sequence, frame by frame (classes in the run's order within a frame).
