@@ -1,8 +1,15 @@
-// The kitti-mot3d preset's goal on KITTI val (PointRCNN, 3D IoU 0.25, the default evaluation): better than
-// kitti-2020 and kitti-2022 on every class in sAMOTA and HOTA, and `mot3d tune` reproducing a class's
-// parameters out of fold from the command in docs/presets-and-tuning.md.
+// The goals of the kitti-mot3d presets on KITTI val (PointRCNN, 3D IoU 0.25, the default evaluation), and
+// `mot3d tune` finding their parameters from the commands in docs/presets-and-tuning.md:
+// - kitti-mot3d: better than kitti-2020 and kitti-2022 on every class in sAMOTA and HOTA, in fold and out of
+//   fold;
+// - kitti-mot3d-ego, with the real ego motion (the shared oxts): better than the AB3DMOT 2022 release with
+//   its own ego compensation on every class in sAMOTA and HOTA, in fold and out of fold. The release's
+//   figures are computed here from its tracks as `--compat ab3dmot-2022` writes them (Reference2022 checks
+//   those against the release's own files and its published table).
 
 #include <gtest/gtest.h>
+
+#include <fmt/format.h>
 
 #include "mot3d/pipeline/eval_run.hpp"
 #include "mot3d/pipeline/track_run.hpp"
@@ -12,17 +19,28 @@
 namespace mot3d {
 namespace {
 
+namespace fs = std::filesystem;
+
+constexpr const char* kClasses[3] = {"Car", "Pedestrian", "Cyclist"};
+
 struct Figures {
   double samota[3], hota[3];  // car, pedestrian, cyclist
 };
 
-Figures figures_of(const std::filesystem::path& data, const char* preset, const testing::TempDir& dir) {
+/// Every class of KITTI val tracked with `preset` into `out` (with the oxts when `oxts`, in `compat` when
+/// given) and evaluated by default.
+Figures figures_of(
+    const fs::path& data, const char* preset, const fs::path& out, bool oxts = false, const char* compat = nullptr) {
   TrackRequest t;
-  const auto det = data / "kitti/detection";
-  t.detections = {det / "pointrcnn_Car_val", det / "pointrcnn_Pedestrian_val", det / "pointrcnn_Cyclist_val"};
-  t.out = dir / preset;
+  for (const char* c : kClasses) t.detections.push_back(data / fmt::format("kitti/detection/pointrcnn_{}_val", c));
+  t.out = out;
   t.preset = preset;
   t.seqmap = data / "kitti/seqmap_val.txt";
+  if (oxts) {
+    t.oxts = data / "kitti/oxts/training";
+    t.calib = data / "kitti/calib/training";
+  }
+  if (compat != nullptr) t.compat = compat;
   (void)run_tracking(t);
   EvalRequest e;
   e.gt_dir = data / "kitti/label_02";
@@ -30,9 +48,9 @@ Figures figures_of(const std::filesystem::path& data, const char* preset, const 
   e.seqmap = t.seqmap;
   const EvalRun run = run_evaluation(e);
   Figures f{};
-  for (int c = 0; c < 3; ++c) {
-    f.samota[c] = 100.0 * run.kitti[static_cast<std::size_t>(c)].kitti.sAMOTA;
-    f.hota[c] = 100.0 * eval::HotaResult::mean(run.kitti[static_cast<std::size_t>(c)].families.combined.hota.HOTA);
+  for (std::size_t c = 0; c < 3; ++c) {
+    f.samota[c] = 100.0 * run.kitti[c].kitti.sAMOTA;
+    f.hota[c] = 100.0 * eval::HotaResult::mean(run.kitti[c].families.combined.hota.HOTA);
   }
   return f;
 }
@@ -40,9 +58,9 @@ Figures figures_of(const std::filesystem::path& data, const char* preset, const 
 TEST(KittiMot3d, BeatsKitti2020AndKitti2022OnEveryClassInSamotaAndHota) {
   MOT3D_REQUIRE_DATA(data);
   testing::TempDir dir;
-  const Figures a = figures_of(data, "kitti-2020", dir);
-  const Figures b = figures_of(data, "kitti-2022", dir);
-  const Figures m = figures_of(data, "kitti-mot3d", dir);
+  const Figures a = figures_of(data, "kitti-2020", dir / "kitti-2020");
+  const Figures b = figures_of(data, "kitti-2022", dir / "kitti-2022");
+  const Figures m = figures_of(data, "kitti-mot3d", dir / "kitti-mot3d");
   for (int c = 0; c < 3; ++c) {
     SCOPED_TRACE(c);
     EXPECT_GT(m.samota[c], std::max(a.samota[c], b.samota[c]));
@@ -77,6 +95,97 @@ TEST(KittiMot3d, TuneReproducesTheCyclistParametersAndTheGoalHoldsOutOfFold) {
   // Out of fold, still past kitti-2022's 95.15 / 42.13 and kitti-2020's 87.27 / 47.77.
   EXPECT_GT(result.out_of_fold[0].samota, 95.15);
   EXPECT_GT(result.out_of_fold[0].hota, 47.77);
+}
+
+Figures release_figures(const fs::path& data) {
+  testing::TempDir dir;
+  return figures_of(data, "kitti-2022", dir.path() / "release", true, "ab3dmot-2022");
+}
+
+TEST(KittiMot3dEgo, BeatsTheReleaseWithItsPosesOnEveryClassInFold) {
+  MOT3D_REQUIRE_DATA(data);
+  testing::TempDir dir;
+  const Figures release = release_figures(data);
+  // The release's figures of the issue and docs/presets-and-tuning.md.
+  EXPECT_NEAR(release.samota[0], 93.55, 0.005);
+  EXPECT_NEAR(release.hota[1], 35.54, 0.005);
+  EXPECT_NEAR(release.samota[2], 95.59, 0.005);
+  const Figures m = figures_of(data, "kitti-mot3d-ego", dir.path() / "ego", true);
+  for (std::size_t c = 0; c < 3; ++c) {
+    SCOPED_TRACE(kClasses[c]);
+    EXPECT_GT(m.samota[c], release.samota[c]);
+    EXPECT_GT(m.hota[c], release.hota[c]);
+  }
+  EXPECT_NEAR(m.samota[0], 95.42, 0.005);
+  EXPECT_NEAR(m.hota[1], 45.57, 0.005);
+  EXPECT_NEAR(m.samota[2], 95.70, 0.005);
+}
+
+/// The request of docs/presets-and-tuning.md's search for one class, without its fields: KITTI val with the
+/// oxts, from kitti-mot3d, the margin over kitti-2022 as the objective.
+TuneRequest ego_request(const fs::path& data, const char* cls) {
+  TuneRequest r;
+  r.detections = {data / fmt::format("kitti/detection/pointrcnn_{}_val", cls)};
+  r.gt_dir = data / "kitti/label_02";
+  r.seqmap = data / "kitti/seqmap_val.txt";
+  r.oxts = data / "kitti/oxts/training";
+  r.calib = data / "kitti/calib/training";
+  r.preset = "kitti-mot3d";
+  r.baseline = "kitti-2022";
+  r.classes = {cls};
+  r.threads = 2;
+  return r;
+}
+
+/// That search, with its fields and two folds.
+TuneResult tune_class(const fs::path& data, const char* cls) {
+  TuneRequest r = ego_request(data, cls);
+  const std::vector<const char*> fields =
+      std::string_view(cls) == "Pedestrian"
+          ? std::vector<const char*>{"score_decay=0,0.5,1,2", "min_report_score=-.inf,0,1,2",
+                                     "two_stage_score=-.inf,0,1,2"}
+          : std::vector<const char*>{"min_hits=1,2,3", "max_age=2,4,6", "score_decay=0,1,2",
+                                     "two_stage_score=-.inf,1,2"};
+  for (const char* p : fields) r.parameters.push_back(parse_tune_parameter(p));
+  r.folds = 2;
+  return run_tuning(r);
+}
+
+TEST(KittiMot3dEgo, TuneFindsThePresetAndTheGoalHoldsOutOfFold) {
+  MOT3D_REQUIRE_DATA(data);
+  const Figures release = release_figures(data);
+  const Preset* shipped = find_preset("kitti-mot3d-ego");
+  ASSERT_NE(shipped, nullptr);
+  for (std::size_t c = 0; c < 3; ++c) {
+    SCOPED_TRACE(kClasses[c]);
+    const TuneResult result = tune_class(data, kClasses[c]);
+    const TrackerConfig& tuned = result.classes[0].config;
+    const TrackerConfig& preset = shipped->find(kClasses[c])->config;
+    EXPECT_EQ(tuned.min_hits, preset.min_hits);
+    EXPECT_EQ(tuned.max_age, preset.max_age);
+    EXPECT_EQ(tuned.score_decay, preset.score_decay);
+    EXPECT_EQ(tuned.min_report_score, preset.min_report_score);
+    EXPECT_EQ(tuned.two_stage_score, preset.two_stage_score);
+    // Each half tracked with the parameters the other half chose: still past the release on both figures.
+    ASSERT_EQ(result.out_of_fold.size(), 1u);
+    EXPECT_GT(result.out_of_fold[0].samota, release.samota[c]);
+    EXPECT_GT(result.out_of_fold[0].hota, release.hota[c]);
+    // And past the baseline, kitti-2022 with the same (rigid) compensation, on both: a positive margin.
+    ASSERT_EQ(result.baseline.size(), 1u);
+    EXPECT_GT(result.out_of_fold[0].samota, result.baseline[0].samota);
+    EXPECT_GT(result.out_of_fold[0].hota, result.baseline[0].hota);
+    EXPECT_GT(result.out_of_fold[0].objective, 0.0);
+  }
+}
+
+TEST(KittiMot3dEgo, TheMarginObjectiveNeedsAKnownBaselineOfTheDataset) {
+  MOT3D_REQUIRE_DATA(data);
+  TuneRequest r = ego_request(data, "Car");
+  r.parameters.push_back(parse_tune_parameter("min_hits=1,3"));
+  r.baseline = "no-such-preset";
+  EXPECT_THROW((void)run_tuning(r), std::invalid_argument);
+  r.baseline = "nuscenes-2022";
+  EXPECT_THROW((void)run_tuning(r), std::invalid_argument);
 }
 
 }  // namespace

@@ -608,21 +608,6 @@ TEST(Ctrv, ACoastingTurningCarStaysOnItsArc) {
   EXPECT_NEAR(b.live_tracks()[0].velocity.norm(), 20.0 * 2.0 * std::sin(0.025), 0.05);
 }
 
-TEST(Ctrv, AFlippedTrackKeepsMovingTheSameWay) {
-  TrackerConfig c = reporting_at_once();
-  c.motion_model = MotionModel::kConstantTurnRate;
-  Tracker t(c);
-  for (int f = 0; f < 10; ++f) {
-    const std::vector<Detection> d{car_at(0.5 * f, 20)};
-    t.update(d);
-  }
-  // The detector sees it back to front: the track turns by pi and its speed changes sign.
-  const std::vector<Detection> back{car_at(5.0, 20, 0.9, std::numbers::pi - 0.01)};
-  const Track k = t.update(back)[0];
-  EXPECT_GT(k.velocity.x(), 0.4);
-  EXPECT_NEAR(std::abs(k.box.yaw), std::numbers::pi, 0.05);
-}
-
 TEST(Ctrv, RefusesTheSettingsItCannotUse) {
   TrackerConfig c;
   c.motion_model = MotionModel::kConstantTurnRate;
@@ -772,7 +757,10 @@ TEST(Bicycle, AStandingCarDoesNotTurn) {
 }
 
 TEST(Ctra, FlippedTracksOfEveryHeadingModelKeepMovingTheSameWay) {
-  for (const MotionModel m : {MotionModel::kConstantTurnRateAcceleration, MotionModel::kBicycle}) {
+  // The detector sees the car back to front: the track turns by pi and its speed (and acceleration, and the
+  // bicycle's steering) change sign, so it keeps moving the same way.
+  for (const MotionModel m :
+       {MotionModel::kConstantTurnRate, MotionModel::kConstantTurnRateAcceleration, MotionModel::kBicycle}) {
     TrackerConfig c = reporting_at_once();
     c.motion_model = m;
     Tracker t(c);
