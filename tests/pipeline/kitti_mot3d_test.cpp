@@ -151,32 +151,43 @@ TuneResult tune_class(const fs::path& data, const char* cls) {
   return run_tuning(r);
 }
 
-TEST(KittiMot3dEgo, TuneFindsThePresetAndTheGoalHoldsOutOfFold) {
+/// One class a test. The sanitizer build (Debug) runs them over a hundred times slower than Release, where
+/// the three take 7 s together: there the search's code is checked on Cyclist, the cheapest, and the
+/// figures on every class in the Release run.
+class KittiMot3dEgoSearch : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(KittiMot3dEgoSearch, FindsThePresetAndTheGoalHoldsOutOfFold) {
   MOT3D_REQUIRE_DATA(data);
+  const std::size_t c = GetParam();
+#ifndef NDEBUG
+  if (c != 2) GTEST_SKIP() << "asserted in the Release build; the sanitizer build searches Cyclist only";
+#endif
   const Figures release = release_figures(data);
   const Preset* shipped = find_preset("kitti-mot3d-ego");
   ASSERT_NE(shipped, nullptr);
-  for (std::size_t c = 0; c < 3; ++c) {
-    SCOPED_TRACE(kClasses[c]);
-    const TuneResult result = tune_class(data, kClasses[c]);
-    const TrackerConfig& tuned = result.classes[0].config;
-    const TrackerConfig& preset = shipped->find(kClasses[c])->config;
-    EXPECT_EQ(tuned.min_hits, preset.min_hits);
-    EXPECT_EQ(tuned.max_age, preset.max_age);
-    EXPECT_EQ(tuned.score_decay, preset.score_decay);
-    EXPECT_EQ(tuned.min_report_score, preset.min_report_score);
-    EXPECT_EQ(tuned.two_stage_score, preset.two_stage_score);
-    // Each half tracked with the parameters the other half chose: still past the release on both figures.
-    ASSERT_EQ(result.out_of_fold.size(), 1u);
-    EXPECT_GT(result.out_of_fold[0].samota, release.samota[c]);
-    EXPECT_GT(result.out_of_fold[0].hota, release.hota[c]);
-    // And past the baseline, kitti-2022 with the same (rigid) compensation, on both: a positive margin.
-    ASSERT_EQ(result.baseline.size(), 1u);
-    EXPECT_GT(result.out_of_fold[0].samota, result.baseline[0].samota);
-    EXPECT_GT(result.out_of_fold[0].hota, result.baseline[0].hota);
-    EXPECT_GT(result.out_of_fold[0].objective, 0.0);
-  }
+  const TuneResult result = tune_class(data, kClasses[c]);
+  const TrackerConfig& tuned = result.classes[0].config;
+  const TrackerConfig& preset = shipped->find(kClasses[c])->config;
+  EXPECT_EQ(tuned.min_hits, preset.min_hits);
+  EXPECT_EQ(tuned.max_age, preset.max_age);
+  EXPECT_EQ(tuned.score_decay, preset.score_decay);
+  EXPECT_EQ(tuned.min_report_score, preset.min_report_score);
+  EXPECT_EQ(tuned.two_stage_score, preset.two_stage_score);
+  // Each half tracked with the parameters the other half chose: still past the release on both figures.
+  ASSERT_EQ(result.out_of_fold.size(), 1u);
+  EXPECT_GT(result.out_of_fold[0].samota, release.samota[c]);
+  EXPECT_GT(result.out_of_fold[0].hota, release.hota[c]);
+  // And past the baseline, kitti-2022 with the same (rigid) compensation, on both: a positive margin.
+  ASSERT_EQ(result.baseline.size(), 1u);
+  EXPECT_GT(result.out_of_fold[0].samota, result.baseline[0].samota);
+  EXPECT_GT(result.out_of_fold[0].hota, result.baseline[0].hota);
+  EXPECT_GT(result.out_of_fold[0].objective, 0.0);
 }
+
+INSTANTIATE_TEST_SUITE_P(EveryClass,
+                         KittiMot3dEgoSearch,
+                         ::testing::Values(0u, 1u, 2u),
+                         [](const ::testing::TestParamInfo<std::size_t>& p) { return std::string(kClasses[p.param]); });
 
 TEST(KittiMot3dEgo, TheMarginObjectiveNeedsAKnownBaselineOfTheDataset) {
   MOT3D_REQUIRE_DATA(data);
