@@ -183,154 +183,59 @@ void interpolate(Scene& scene, bool compat) {
   }
 }
 
-/// One GT object's events, frame by frame.
-struct ObjectEvents {
-  std::vector<std::int64_t> frames;
-  std::vector<char> matched;  ///< MATCH or SWITCH (else MISS)
+/// One GT object's events so far (MATCH and SWITCH count as tracked, MISS not), folded as they come: what
+/// motmetrics' MT, ML, FRAG and the devkit's TID and LGD read from the object's event list, without keeping
+/// the list.
+struct ObjectTally {
+  std::int64_t events = 0, tracked = 0, frag = 0, gap = 0;
+  std::int64_t front = 0, back = 0;  ///< frames of its first and last event
+  std::int64_t first_hit = -1;       ///< frame of its first tracked event
+  std::int64_t last_hit = -1;        ///< last frame whose first event is tracked (the LGD's hits)
+  bool previous_tracked = false;     ///< the last event was tracked
+  bool pending_frag = false;         ///< tracked then not: a fragmentation if another tracked event comes
+
+  void add(std::int64_t frame, bool is_tracked) noexcept {
+    const bool new_frame = events == 0 || frame != back;
+    if (events == 0) front = frame;
+    ++events;
+    back = frame;
+    if (is_tracked) {
+      ++tracked;
+      if (first_hit < 0) first_hit = frame;
+      frag += pending_frag;
+      pending_frag = false;
+      // The longest run of frames without a hit: a frame is a hit when its first event is tracked.
+      if (new_frame) {
+        gap = std::max(gap, last_hit < 0 ? frame - front : frame - last_hit - 1);
+        last_hit = frame;
+      }
+    } else if (previous_tracked) {
+      pending_frag = true;
+    }
+    previous_tracked = is_tracked;
+  }
 };
 
 /// The figures of one threshold.
 struct Counts {
   std::int64_t frames = 0, matches = 0, switches = 0, fp = 0, misses = 0;
   double distance_sum = 0.0;
-  std::vector<ObjectEvents> objects;
-};
+  std::int64_t objects = 0, object_events = 0, mt = 0, ml = 0, frag = 0, tid_matched = 0;
+  double tid = 0.0, lgd = 0.0;
 
-/// Each box's ID of one class as a small integer, scene by scene: `frames[k][i]` for box i of frame k (-1
-/// for a box of another class), equal IDs of a scene having equal keys, `count` keys in all. The accumulator
-/// indexes and compares these where motmetrics hashes the ID strings: the same events, without a string
-/// copied or hashed per box and threshold.
-struct SceneKeys {
-  std::vector<std::vector<int>> frames;
-  int count = 0;
-};
-
-std::vector<SceneKeys> intern_ids(const std::vector<Scene>& scenes, int cls) {
-  std::vector<SceneKeys> out(scenes.size());
-  std::unordered_map<std::string_view, int> keys;
-  for (std::size_t s = 0; s < scenes.size(); ++s) {
-    keys.clear();
-    out[s].frames.resize(scenes[s].frames.size());
-    for (std::size_t k = 0; k < scenes[s].frames.size(); ++k) {
-      for (const FrameBox& b : scenes[s].frames[k]) {
-        const int key = b.cls == cls ? keys.try_emplace(b.id, static_cast<int>(keys.size())).first->second : -1;
-        out[s].frames[k].push_back(key);
-      }
-    }
-    out[s].count = static_cast<int>(keys.size());
+  void add(const ObjectTally& o) noexcept {
+    ++objects;
+    object_events += o.events;
+    const double ratio = static_cast<double>(o.tracked) / static_cast<double>(o.events);
+    mt += ratio >= 0.8;
+    ml += ratio < 0.2;
+    if (o.tracked == 0) return;
+    ++tid_matched;
+    frag += o.frag;
+    tid += static_cast<double>(o.first_hit - o.front) * 0.5;
+    const std::int64_t trailing = o.last_hit < 0 ? o.back - o.front + 1 : o.back - o.last_hit;
+    lgd += static_cast<double>(std::max(o.gap, trailing)) * 0.5;
   }
-  return out;
-}
-
-/// py-motmetrics' MOTAccumulator over one scene (update() frame after frame), on interned IDs.
-class Accumulator {
- public:
-  Accumulator(Counts& counts, int object_keys) : counts_(counts), last_(object_keys, -1), object_(object_keys, -1) {}
-
-  /// `d` is gt x pred, NaN for no pair (overwritten). Appends the predictions' keys matched (MATCH events).
-  void update(std::span<const int> oids,
-              std::span<const int> hids,
-              std::span<double> d,
-              std::int64_t frame,
-              std::vector<int>* match_hids) {
-    const std::size_t no = oids.size(), nh = hids.size();
-    om_.assign(no, 0);
-    hm_.assign(nh, 0);
-    const auto event = [&](std::size_t i, bool match, double dist) {
-      ObjectEvents& e = object(oids[i]);
-      e.frames.push_back(frame);
-      e.matched.push_back(1);
-      if (match) {
-        ++counts_.matches;
-      } else {
-        ++counts_.switches;
-      }
-      counts_.distance_sum += dist;
-    };
-    if (no * nh > 0) {
-      // 1. Last pairs that are still valid.
-      for (std::size_t i = 0; i < no; ++i) {
-        int& last = last_[static_cast<std::size_t>(oids[i])];
-        if (last < 0) continue;
-        std::size_t j = 0;
-        while (j < nh && (hm_[j] || hids[j] != last)) ++j;
-        if (j == nh) continue;
-        if (std::isfinite(d[i * nh + j])) {
-          om_[i] = hm_[j] = 1;
-          event(i, true, d[i * nh + j]);
-          if (match_hids != nullptr) match_hids->push_back(hids[j]);
-        }
-      }
-      // 2. The rest by scipy's assignment, unassignable pairs as motmetrics' expensive edges.
-      for (std::size_t i = 0; i < no; ++i) {
-        for (std::size_t j = 0; j < nh; ++j) {
-          if (om_[i] || hm_[j]) d[i * nh + j] = kNaN;
-        }
-      }
-      double c = 0.0;
-      bool any = false, all = true;
-      for (const double v : d) {
-        if (std::isfinite(v)) {
-          any = true;
-          c = std::max(c, std::abs(v));
-        } else {
-          all = false;
-        }
-      }
-      if (any) {
-        costs_.assign(d.begin(), d.end());
-        if (!all) {
-          const double large = 2.0 * static_cast<double>(std::min(no, nh)) * (c + 1.0) + 1.0;
-          for (double& v : costs_) {
-            if (!std::isfinite(v)) v = large;
-          }
-        }
-        row_to_col_.assign(no, -1);
-        solver_.solve({costs_.data(), static_cast<int>(no), static_cast<int>(nh)}, false, row_to_col_);
-        for (std::size_t i = 0; i < no; ++i) {
-          if (row_to_col_[i] < 0) continue;
-          const auto j = static_cast<std::size_t>(row_to_col_[i]);
-          const double dist = d[i * nh + j];
-          if (!std::isfinite(dist)) continue;
-          int& last = last_[static_cast<std::size_t>(oids[i])];
-          const bool is_switch = last >= 0 && last != hids[j];
-          event(i, !is_switch, dist);
-          if (!is_switch && match_hids != nullptr) match_hids->push_back(hids[j]);
-          om_[i] = hm_[j] = 1;
-          last = hids[j];
-        }
-      }
-    }
-    // 3. Misses, 4. false positives.
-    for (std::size_t i = 0; i < no; ++i) {
-      if (om_[i]) continue;
-      ObjectEvents& e = object(oids[i]);
-      e.frames.push_back(frame);
-      e.matched.push_back(0);
-      ++counts_.misses;
-    }
-    for (std::size_t j = 0; j < nh; ++j) {
-      if (!hm_[j]) ++counts_.fp;
-    }
-  }
-
- private:
-  ObjectEvents& object(int oid) {
-    int& index = object_[static_cast<std::size_t>(oid)];
-    if (index < 0) {
-      index = static_cast<int>(counts_.objects.size());
-      counts_.objects.emplace_back();
-    }
-    return counts_.objects[static_cast<std::size_t>(index)];
-  }
-
-  Counts& counts_;
-  std::vector<int> last_;    // by object key: the prediction key it was last matched to, or -1
-  std::vector<int> object_;  // by object key: its index in counts_.objects, or -1
-  std::vector<char> om_, hm_;
-  std::vector<double> costs_;
-  std::vector<int> row_to_col_;
-  LinearAssignmentSolver solver_;
 };
 
 /// sklearn's euclidean_distances between the boxes' x-y centres: sqrt(max(0, -2 x.y + |x|^2 + |y|^2)).
@@ -343,63 +248,255 @@ double sklearn_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) noex
   return std::sqrt(std::max(d, 0.0));
 }
 
+/// One class's boxes as the accumulator reads them, built once for every threshold: each box's ID as a
+/// small integer (equal IDs of a scene have equal keys; motmetrics hashes the ID strings instead), each
+/// prediction's score, and each frame's pairs closer than the matching distance with their distances (the
+/// other pairs are motmetrics' NaN at every threshold).
+struct PreparedClass {
+  struct Pair {
+    int gt = 0, pred = 0;  ///< indices within the frame
+    double distance = 0.0;
+  };
+  struct Frame {
+    std::size_t gt = 0, pred = 0, pairs = 0;  ///< where its boxes and pairs start
+    int gt_count = 0, pred_count = 0, pair_count = 0;
+  };
+  struct SceneSpan {
+    std::size_t first_frame = 0, frame_count = 0;
+    int object_keys = 0;
+  };
+  std::vector<int> oids, hids;
+  std::vector<double> scores;
+  std::vector<Pair> pairs;  ///< by frame, then by GT index, then by prediction index
+  std::vector<Frame> frames;
+  std::vector<SceneSpan> scenes;
+};
+
+PreparedClass prepare_class(const std::vector<Scene>& gt,
+                            const std::vector<Scene>& pred,
+                            int cls,
+                            double distance_threshold) {
+  PreparedClass out;
+  std::unordered_map<std::string_view, int> gt_keys, pred_keys;
+  std::vector<const FrameBox*> g, p;
+  for (std::size_t s = 0; s < gt.size(); ++s) {
+    gt_keys.clear();
+    pred_keys.clear();
+    out.scenes.push_back({out.frames.size(), gt[s].frames.size(), 0});
+    for (std::size_t k = 0; k < gt[s].frames.size(); ++k) {
+      g.clear();
+      p.clear();
+      for (const FrameBox& b : gt[s].frames[k]) {
+        if (b.cls == cls) g.push_back(&b);
+      }
+      for (const FrameBox& b : pred[s].frames[k]) {
+        if (b.cls == cls) p.push_back(&b);
+      }
+      PreparedClass::Frame& f = out.frames.emplace_back();
+      f.gt = out.oids.size();
+      f.pred = out.hids.size();
+      f.pairs = out.pairs.size();
+      f.gt_count = static_cast<int>(g.size());
+      f.pred_count = static_cast<int>(p.size());
+      for (const FrameBox* b : g)
+        out.oids.push_back(gt_keys.try_emplace(b->id, static_cast<int>(gt_keys.size())).first->second);
+      for (const FrameBox* b : p) {
+        out.hids.push_back(pred_keys.try_emplace(b->id, static_cast<int>(pred_keys.size())).first->second);
+        out.scores.push_back(b->score);
+      }
+      for (std::size_t i = 0; i < g.size(); ++i) {
+        for (std::size_t j = 0; j < p.size(); ++j) {
+          const double v = sklearn_distance(g[i]->translation, p[j]->translation);
+          if (v < distance_threshold) out.pairs.push_back({static_cast<int>(i), static_cast<int>(j), v});
+        }
+      }
+      f.pair_count = static_cast<int>(out.pairs.size() - f.pairs);
+    }
+    out.scenes.back().object_keys = static_cast<int>(gt_keys.size());
+  }
+  return out;
+}
+
+/// py-motmetrics' MOTAccumulator over one scene (update() frame after frame), on interned IDs and a frame's
+/// close pairs.
+class Accumulator {
+ public:
+  using Pair = PreparedClass::Pair;
+
+  explicit Accumulator(Counts& counts) : counts_(counts) {}
+
+  void start_scene(int object_keys) {
+    last_.assign(static_cast<std::size_t>(object_keys), -1);
+    objects_.assign(static_cast<std::size_t>(object_keys), ObjectTally{});
+  }
+
+  void end_scene() {
+    for (const ObjectTally& o : objects_) {
+      if (o.events > 0) counts_.add(o);
+    }
+  }
+
+  /// One frame: `oids` its GT keys, `hids` the kept predictions' keys, `pairs` the close pairs with `pred`
+  /// the prediction's column among the kept ones (sorted by GT, then column). Appends the keys of the
+  /// predictions matched (MATCH events) to `match_hids` when given.
+  void update(std::span<const int> oids,
+              std::span<const int> hids,
+              std::span<const Pair> pairs,
+              std::int64_t frame,
+              std::vector<int>* match_hids) {
+    const std::size_t no = oids.size(), nh = hids.size();
+    om_.assign(no, 0);
+    hm_.assign(nh, 0);
+    const auto event = [&](std::size_t i, bool match, double dist) {
+      objects_[static_cast<std::size_t>(oids[i])].add(frame, true);
+      if (match) {
+        ++counts_.matches;
+      } else {
+        ++counts_.switches;
+      }
+      counts_.distance_sum += dist;
+    };
+    if (!pairs.empty()) {
+      // Each GT's pairs: row_[i], row_[i + 1] bound them.
+      row_.assign(no + 1, 0);
+      for (const Pair& q : pairs) ++row_[static_cast<std::size_t>(q.gt) + 1];
+      for (std::size_t i = 0; i < no; ++i) row_[i + 1] += row_[i];
+      // 1. Last pairs that are still valid: the first free column with the last prediction's key, if
+      // that pair is close.
+      for (std::size_t i = 0; i < no; ++i) {
+        int& last = last_[static_cast<std::size_t>(oids[i])];
+        if (last < 0) continue;
+        std::size_t j = 0;
+        while (j < nh && (hm_[j] || hids[j] != last)) ++j;
+        if (j == nh) continue;
+        for (std::size_t q = row_[i]; q < row_[i + 1]; ++q) {
+          if (static_cast<std::size_t>(pairs[q].pred) != j) continue;
+          om_[i] = hm_[j] = 1;
+          event(i, true, pairs[q].distance);
+          if (match_hids != nullptr) match_hids->push_back(hids[j]);
+          break;
+        }
+      }
+      // 2. The rest by scipy's assignment over the pairs left. When no GT and no prediction has two of
+      // them, every optimal assignment takes each (motmetrics' expensive edges make the assignment take
+      // as many close pairs as it can), so the solver is needed only when some pairs share a side.
+      left_.clear();
+      row_degree_.assign(no, 0);
+      col_degree_.assign(nh, 0);
+      bool shared = false;
+      for (const Pair& q : pairs) {
+        const auto i = static_cast<std::size_t>(q.gt), j = static_cast<std::size_t>(q.pred);
+        if (om_[i] || hm_[j]) continue;
+        left_.push_back(q);
+        shared = shared || ++row_degree_[i] > 1 || ++col_degree_[j] > 1;
+      }
+      const auto assign = [&](std::size_t i, std::size_t j, double dist) {
+        int& last = last_[static_cast<std::size_t>(oids[i])];
+        const bool is_switch = last >= 0 && last != hids[j];
+        event(i, !is_switch, dist);
+        if (!is_switch && match_hids != nullptr) match_hids->push_back(hids[j]);
+        om_[i] = hm_[j] = 1;
+        last = hids[j];
+      };
+      if (!shared) {
+        for (const Pair& q : left_)
+          assign(static_cast<std::size_t>(q.gt), static_cast<std::size_t>(q.pred), q.distance);
+      } else {
+        // motmetrics' matrix: the pairs left, NaN elsewhere, NaN replaced by a cost above any assignment
+        // of close pairs.
+        d_.assign(no * nh, kNaN);
+        double c = 0.0;
+        for (const Pair& q : left_) {
+          d_[static_cast<std::size_t>(q.gt) * nh + static_cast<std::size_t>(q.pred)] = q.distance;
+          c = std::max(c, std::abs(q.distance));
+        }
+        costs_ = d_;
+        if (left_.size() < no * nh) {
+          const double large = 2.0 * static_cast<double>(std::min(no, nh)) * (c + 1.0) + 1.0;
+          for (double& v : costs_) {
+            if (std::isnan(v)) v = large;
+          }
+        }
+        row_to_col_.assign(no, -1);
+        solver_.solve({costs_.data(), static_cast<int>(no), static_cast<int>(nh)}, false, row_to_col_);
+        for (std::size_t i = 0; i < no; ++i) {
+          if (row_to_col_[i] < 0) continue;
+          const auto j = static_cast<std::size_t>(row_to_col_[i]);
+          const double dist = d_[i * nh + j];
+          if (!std::isnan(dist)) assign(i, j, dist);
+        }
+      }
+    }
+    // 3. Misses, 4. false positives.
+    for (std::size_t i = 0; i < no; ++i) {
+      if (om_[i]) continue;
+      objects_[static_cast<std::size_t>(oids[i])].add(frame, false);
+      ++counts_.misses;
+    }
+    for (std::size_t j = 0; j < nh; ++j) {
+      if (!hm_[j]) ++counts_.fp;
+    }
+  }
+
+ private:
+  Counts& counts_;
+  std::vector<int> last_;  // by object key: the prediction key it was last matched to, or -1
+  std::vector<ObjectTally> objects_;
+  std::vector<char> om_, hm_;
+  std::vector<std::size_t> row_;
+  std::vector<int> row_degree_, col_degree_;
+  std::vector<Pair> left_;
+  std::vector<double> d_, costs_;
+  std::vector<int> row_to_col_;
+  LinearAssignmentSolver solver_;
+};
+
 struct ClassData {
   std::vector<Scene> const* gt = nullptr;
   std::vector<Scene> const* pred = nullptr;
   int cls = 0;
-  // The class's interned IDs (intern_ids), set by evaluate_class for accumulate.
-  std::vector<SceneKeys> const* gt_keys = nullptr;
-  std::vector<SceneKeys> const* pred_keys = nullptr;
 };
 
 /// accumulate_threshold: every scene; with `scores`, the scores of the predictions matched (threshold none).
-Counts accumulate(
-    const ClassData& c, double threshold, bool all, const NuscenesDevkitOptions& o, std::vector<double>* scores) {
+Counts accumulate(const PreparedClass& c, double threshold, bool all, std::vector<double>* scores) {
   Counts counts;
-  std::vector<const FrameBox*> gt, pred;
-  std::vector<int> oids, hids, matched;
-  std::vector<double> d;
-  for (std::size_t s = 0; s < c.gt->size(); ++s) {
-    const Scene& g = (*c.gt)[s];
-    const Scene& p = (*c.pred)[s];
-    const SceneKeys& gk = (*c.gt_keys)[s];
-    const SceneKeys& pk = (*c.pred_keys)[s];
-    Accumulator acc(counts, gk.count);
+  Accumulator acc(counts);
+  std::vector<int> hids, column, matched;
+  std::vector<PreparedClass::Pair> pairs;
+  for (const PreparedClass::SceneSpan& scene : c.scenes) {
+    acc.start_scene(scene.object_keys);
     std::int64_t frame = 0;
-    for (std::size_t k = 0; k < g.frames.size(); ++k) {
-      gt.clear();
-      pred.clear();
-      oids.clear();
+    for (std::size_t k = scene.first_frame; k < scene.first_frame + scene.frame_count; ++k) {
+      const PreparedClass::Frame& f = c.frames[k];
+      // The predictions kept at this threshold, each given its column.
       hids.clear();
-      for (std::size_t i = 0; i < g.frames[k].size(); ++i) {
-        const FrameBox& b = g.frames[k][i];
-        if (b.cls != c.cls) continue;
-        gt.push_back(&b);
-        oids.push_back(gk.frames[k][i]);
+      column.assign(static_cast<std::size_t>(f.pred_count), -1);
+      for (int j = 0; j < f.pred_count; ++j) {
+        const std::size_t at = f.pred + static_cast<std::size_t>(j);
+        if (!(all || c.scores[at] >= threshold)) continue;
+        column[static_cast<std::size_t>(j)] = static_cast<int>(hids.size());
+        hids.push_back(c.hids[at]);
       }
-      for (std::size_t i = 0; i < p.frames[k].size(); ++i) {
-        const FrameBox& b = p.frames[k][i];
-        if (b.cls != c.cls || !(all || b.score >= threshold)) continue;
-        pred.push_back(&b);
-        hids.push_back(pk.frames[k][i]);
-      }
-      if (gt.empty() && pred.empty()) continue;
-      d.resize(gt.size() * pred.size());
-      for (std::size_t i = 0; i < gt.size(); ++i) {
-        for (std::size_t j = 0; j < pred.size(); ++j) {
-          const double v = sklearn_distance(gt[i]->translation, pred[j]->translation);
-          d[i * pred.size() + j] = v >= o.distance_threshold_m ? kNaN : v;
-        }
+      if (f.gt_count == 0 && hids.empty()) continue;
+      pairs.clear();
+      for (int q = 0; q < f.pair_count; ++q) {
+        PreparedClass::Pair p = c.pairs[f.pairs + static_cast<std::size_t>(q)];
+        p.pred = column[static_cast<std::size_t>(p.pred)];
+        if (p.pred >= 0) pairs.push_back(p);
       }
       matched.clear();
-      acc.update(oids, hids, d, counts.frames + frame, scores != nullptr ? &matched : nullptr);
+      acc.update({c.oids.data() + f.gt, static_cast<std::size_t>(f.gt_count)}, hids, pairs, frame,
+                 scores != nullptr ? &matched : nullptr);
       if (scores != nullptr) {
-        for (std::size_t j = 0; j < pred.size(); ++j) {
-          if (std::find(matched.begin(), matched.end(), hids[j]) != matched.end()) scores->push_back(pred[j]->score);
+        for (std::size_t j = 0; j < hids.size(); ++j) {
+          if (std::find(matched.begin(), matched.end(), hids[j]) != matched.end()) {
+            scores->push_back(c.scores[f.pred + j]);  // `all`: column j is prediction j
+          }
         }
       }
       ++frame;
     }
+    acc.end_scene();
     counts.frames += frame;
   }
   return counts;
@@ -430,42 +527,10 @@ enum Metric : std::size_t {
 std::array<double, kNuscenesDetailMetrics.size()> metrics_of(const Counts& c) {
   std::array<double, kNuscenesDetailMetrics.size()> m;
   m.fill(kNaN);
-  std::int64_t objects = 0;
-  double mt = 0, ml = 0, frag = 0, tid = 0, lgd = 0;
-  std::int64_t tid_matched = 0;
-  for (const ObjectEvents& e : c.objects) {
-    const auto n = static_cast<std::int64_t>(e.frames.size());
-    objects += n;
-    std::int64_t tracked = 0;
-    for (const char x : e.matched) tracked += x;
-    const double ratio = static_cast<double>(tracked) / static_cast<double>(n);
-    if (ratio >= 0.8) ++mt;
-    if (ratio < 0.2) ++ml;
-    if (tracked == 0) continue;
-    ++tid_matched;
-    std::size_t first = 0, last = e.matched.size() - 1;
-    while (!e.matched[first]) ++first;
-    while (!e.matched[last]) --last;
-    for (std::size_t i = first + 1; i <= last; ++i) {
-      if (!e.matched[i] && e.matched[i - 1]) ++frag;
-    }
-    tid += static_cast<double>(e.frames[first] - e.frames.front()) * 0.5;
-    // Longest run of frames (present or not) without a match between the object's first and last event.
-    std::int64_t gap = 0, cur = 0;
-    std::size_t q = 0;
-    for (std::int64_t f = e.frames.front(); f <= e.frames.back(); ++f) {
-      while (q < e.frames.size() && e.frames[q] < f) ++q;
-      const bool hit = q < e.frames.size() && e.frames[q] == f && e.matched[q];
-      if (hit) {
-        gap = std::max(gap, cur);
-        cur = 0;
-      } else {
-        ++cur;
-      }
-    }
-    gap = std::max(gap, cur);
-    lgd += static_cast<double>(gap) * 0.5;
-  }
+  const std::int64_t objects = c.object_events;
+  const auto mt = static_cast<double>(c.mt), ml = static_cast<double>(c.ml), frag = static_cast<double>(c.frag);
+  const double tid = c.tid, lgd = c.lgd;
+  const std::int64_t tid_matched = c.tid_matched;
   const auto P = static_cast<double>(objects);
   const auto tp = static_cast<double>(c.matches);
   const double detections = tp + static_cast<double>(c.switches);
@@ -486,7 +551,7 @@ std::array<double, kNuscenesDetailMetrics.size()> metrics_of(const Counts& c) {
   m[kMota] = std::max(0.0, 1. - static_cast<double>(c.misses + c.switches + c.fp) / P);
   m[kMotp] = detections == 0 ? kNaN : c.distance_sum / detections;
   m[kTid] = tid_matched == 0 ? kNaN : tid / static_cast<double>(tid_matched);
-  m[kLgd] = c.objects.empty() ? kNaN : (tid_matched == 0 ? kNaN : lgd / static_cast<double>(tid_matched));
+  m[kLgd] = c.objects == 0 ? kNaN : (tid_matched == 0 ? kNaN : lgd / static_cast<double>(tid_matched));
   return m;
 }
 
@@ -546,7 +611,7 @@ void add_hota_idf1(const ClassData& c, const NuscenesDevkitOptions& o, NuscenesC
   r.IDP = i.IDP;
 }
 
-NuscenesClassResult evaluate_class(ClassData c, std::string name, const NuscenesDevkitOptions& o) {
+NuscenesClassResult evaluate_class(const ClassData& c, std::string name, const NuscenesDevkitOptions& o) {
   NuscenesClassResult r;
   r.HOTA = r.DetA = r.AssA = r.LocA = r.IDF1 = r.IDR = r.IDP = kNaN;
   r.name = std::move(name);
@@ -565,13 +630,11 @@ NuscenesClassResult evaluate_class(ClassData c, std::string name, const Nuscenes
     }
   }
   if (gt_boxes == 0) return r;  // every figure NaN
-  const std::vector<SceneKeys> gt_keys = intern_ids(*c.gt, c.cls), pred_keys = intern_ids(*c.pred, c.cls);
-  c.gt_keys = &gt_keys;
-  c.pred_keys = &pred_keys;
   add_hota_idf1(c, o, r);
+  const PreparedClass prepared = prepare_class(*c.gt, *c.pred, c.cls, o.distance_threshold_m);
   // compute_thresholds
   std::vector<double> scores;
-  (void)accumulate(c, 0.0, true, o, &scores);
+  (void)accumulate(prepared, 0.0, true, &scores);
   std::vector<double> thresholds(n, kNaN), recalls(n, kNaN);
   if (!scores.empty()) {
     std::sort(scores.begin(), scores.end(), std::greater<>());
@@ -604,7 +667,7 @@ NuscenesClassResult evaluate_class(ClassData c, std::string name, const Nuscenes
       }
       continue;
     }
-    const auto figures = metrics_of(accumulate(c, thresholds[t], false, o, nullptr));
+    const auto figures = metrics_of(accumulate(prepared, thresholds[t], false, nullptr));
     for (std::size_t m = 0; m < r.details.size(); ++m) {
       if (m != kConfidence && m != kRecallHypo) r.details[m][t] = figures[m];
     }

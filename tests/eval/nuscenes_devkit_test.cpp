@@ -227,3 +227,53 @@ TEST(NuscenesDevkit, NumpysArithmeticIsReproduced) {
 
 }  // namespace
 }  // namespace mot3d::eval
+
+namespace mot3d::eval {
+namespace {
+
+// One car followed by hand, ten frames: found in 0-1, a far box in 2-4 (three misses, three false
+// positives), found in 5, found by another ID in 6 (a switch), no box in 7, that other ID in 8-9. By
+// motmetrics' definitions: 5 matches, 1 switch, 4 misses, 3 FP; tracked 6 of 10 (neither MT nor ML); FRAG
+// 2 (tracked then lost at 2 and at 7, found again after each); TID 0 (found at once); LGD 3 frames (2-4)
+// of 0.5 s. A second scene holds two cars 1 m apart with two boxes near both, which the assignment pairs
+// the short way (0.4 + 0.2 m, not 1.0 + 1.2 m): two more matches, MOTP over all eight.
+TEST(NuscenesDevkit, EventsOfOneObjectGiveMotmetricsFragTidAndLgd) {
+  using nuscenes_detail::FrameBox;
+  using nuscenes_detail::Scene;
+  const auto box = [](double x, std::string id) { return FrameBox{Eigen::Vector3d(x, 0, 0), std::move(id), 0, 1.0}; };
+  Scene g, p;
+  for (int k = 0; k < 10; ++k) {
+    g.timestamps.push_back(500'000 * k);
+    p.timestamps.push_back(500'000 * k);
+    g.frames.push_back({box(10.0 * k, "car")});
+    std::vector<FrameBox> f;
+    if (k <= 1 || k == 5) f.push_back(box(10.0 * k + 0.5, "a"));
+    if (k >= 2 && k <= 4) f.push_back(box(10.0 * k + 5.0, "a"));
+    if (k == 6 || k >= 8) f.push_back(box(10.0 * k + 0.5, "b"));
+    p.frames.push_back(std::move(f));
+  }
+  NuscenesDevkitOptions o;
+  const NuscenesClassResult one = nuscenes_detail::evaluate_scenes({g}, {p}, 0, "car", o);
+  EXPECT_EQ(one.label_metric("tp"), 5);
+  EXPECT_EQ(one.label_metric("ids"), 1);
+  EXPECT_EQ(one.label_metric("fn"), 4);
+  EXPECT_EQ(one.label_metric("fp"), 3);
+  EXPECT_EQ(one.label_metric("mt"), 0);
+  EXPECT_EQ(one.label_metric("ml"), 0);
+  EXPECT_EQ(one.label_metric("frag"), 2);
+  EXPECT_EQ(one.label_metric("tid"), 0.0);
+  EXPECT_EQ(one.label_metric("lgd"), 1.5);
+  EXPECT_NEAR(one.label_metric("motp"), 0.5, 1e-12);
+
+  Scene g2, p2;
+  g2.timestamps = p2.timestamps = {0};
+  g2.frames.push_back({box(0.0, "B"), box(1.0, "C")});
+  p2.frames.push_back({box(0.4, "b"), box(1.2, "c")});
+  const NuscenesClassResult two = nuscenes_detail::evaluate_scenes({g, g2}, {p, p2}, 0, "car", o);
+  EXPECT_EQ(two.label_metric("tp"), 7);
+  EXPECT_EQ(two.label_metric("ids"), 1);
+  EXPECT_NEAR(two.label_metric("motp"), (6 * 0.5 + 0.4 + 0.2) / 8.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace mot3d::eval
