@@ -248,14 +248,17 @@ double sklearn_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) noex
   return std::sqrt(std::max(d, 0.0));
 }
 
-/// One class's boxes as the accumulator reads them, built once for every threshold: each box's ID as a
-/// small integer (equal IDs of a scene have equal keys; motmetrics hashes the ID strings instead), each
-/// prediction's score, and each frame's pairs closer than the matching distance with their distances (the
-/// other pairs are motmetrics' NaN at every threshold).
+/// One class's boxes as the accumulator and TrackEval's metrics read them, built once for every threshold:
+/// each box's ID as a small integer (equal IDs of a scene have equal keys, numbered in order of first
+/// appearance as TrackEval relabels them; motmetrics hashes the ID strings instead), each prediction's
+/// score, and each frame's pairs closer than the matching distance by either side's measure (the other
+/// pairs are motmetrics' NaN at every threshold and TrackEval's similarity 0).
 struct PreparedClass {
   struct Pair {
-    int gt = 0, pred = 0;  ///< indices within the frame
-    double distance = 0.0;
+    int gt = 0, pred = 0;     ///< indices within the frame
+    double distance = 0.0;    ///< sklearn's distance (the devkit's)
+    double similarity = 0.0;  ///< 1 - hypot / threshold when positive (TrackEval's), else 0
+    bool close = false;       ///< distance below the threshold: a pair for motmetrics
   };
   struct Frame {
     std::size_t gt = 0, pred = 0, pairs = 0;  ///< where its boxes and pairs start
@@ -263,7 +266,7 @@ struct PreparedClass {
   };
   struct SceneSpan {
     std::size_t first_frame = 0, frame_count = 0;
-    int object_keys = 0;
+    int object_keys = 0, hypothesis_keys = 0;
   };
   std::vector<int> oids, hids;
   std::vector<double> scores;
@@ -282,7 +285,7 @@ PreparedClass prepare_class(const std::vector<Scene>& gt,
   for (std::size_t s = 0; s < gt.size(); ++s) {
     gt_keys.clear();
     pred_keys.clear();
-    out.scenes.push_back({out.frames.size(), gt[s].frames.size(), 0});
+    out.scenes.push_back({out.frames.size(), gt[s].frames.size(), 0, 0});
     for (std::size_t k = 0; k < gt[s].frames.size(); ++k) {
       g.clear();
       p.clear();
@@ -306,13 +309,20 @@ PreparedClass prepare_class(const std::vector<Scene>& gt,
       }
       for (std::size_t i = 0; i < g.size(); ++i) {
         for (std::size_t j = 0; j < p.size(); ++j) {
-          const double v = sklearn_distance(g[i]->translation, p[j]->translation);
-          if (v < distance_threshold) out.pairs.push_back({static_cast<int>(i), static_cast<int>(j), v});
+          const Eigen::Vector3d& a = g[i]->translation;
+          const Eigen::Vector3d& b = p[j]->translation;
+          const double v = sklearn_distance(a, b);
+          const double h = std::hypot(a.x() - b.x(), a.y() - b.y());
+          const double similarity = h < distance_threshold ? 1.0 - h / distance_threshold : 0.0;
+          if (v < distance_threshold || similarity > 0.0) {
+            out.pairs.push_back({static_cast<int>(i), static_cast<int>(j), v, similarity, v < distance_threshold});
+          }
         }
       }
       f.pair_count = static_cast<int>(out.pairs.size() - f.pairs);
     }
     out.scenes.back().object_keys = static_cast<int>(gt_keys.size());
+    out.scenes.back().hypothesis_keys = static_cast<int>(pred_keys.size());
   }
   return out;
 }
@@ -482,7 +492,7 @@ Counts accumulate(const PreparedClass& c, double threshold, bool all, std::vecto
       for (int q = 0; q < f.pair_count; ++q) {
         PreparedClass::Pair p = c.pairs[f.pairs + static_cast<std::size_t>(q)];
         p.pred = column[static_cast<std::size_t>(p.pred)];
-        if (p.pred >= 0) pairs.push_back(p);
+        if (p.close && p.pred >= 0) pairs.push_back(p);
       }
       matched.clear();
       acc.update({c.oids.data() + f.gt, static_cast<std::size_t>(f.gt_count)}, hids, pairs, frame,
@@ -555,48 +565,44 @@ std::array<double, kNuscenesDetailMetrics.size()> metrics_of(const Counts& c) {
   return m;
 }
 
-/// The class's boxes of one scene as TrackEval's input: IDs relabelled, similarity 1 - d / T for d < T.
-MatchedSequence matched_scene(const Scene& g, const Scene& p, int cls, double threshold) {
+/// One scene of the class as TrackEval's input: IDs relabelled, similarity 1 - d / T for d < T.
+MatchedSequence matched_scene(const PreparedClass& c, const PreparedClass::SceneSpan& scene) {
   MatchedSequence m;
-  m.num_timesteps = static_cast<int>(g.frames.size());
-  std::unordered_map<std::string, int> gt_ids, trk_ids;
-  std::vector<const FrameBox*> gt, pred;
-  for (std::size_t k = 0; k < g.frames.size(); ++k) {
-    gt.clear();
-    pred.clear();
-    for (const FrameBox& b : g.frames[k]) {
-      if (b.cls == cls) gt.push_back(&b);
+  m.num_timesteps = static_cast<int>(scene.frame_count);
+  m.num_gt_ids = scene.object_keys;
+  m.num_tracker_ids = scene.hypothesis_keys;
+  for (std::size_t k = scene.first_frame; k < scene.first_frame + scene.frame_count; ++k) {
+    const PreparedClass::Frame& f = c.frames[k];
+    const auto at = [](const std::vector<int>& v, std::size_t first, int n) {
+      return std::vector<int>(v.begin() + static_cast<std::ptrdiff_t>(first),
+                              v.begin() + static_cast<std::ptrdiff_t>(first) + n);
+    };
+    m.gt_ids.push_back(at(c.oids, f.gt, f.gt_count));
+    m.tracker_ids.push_back(at(c.hids, f.pred, f.pred_count));
+    SparseSimilarity& sim = m.similarity.emplace_back();
+    sim.rows = f.gt_count;
+    sim.cols = f.pred_count;
+    sim.row_begin.assign(static_cast<std::size_t>(f.gt_count) + 1, 0);
+    for (int q = 0; q < f.pair_count; ++q) {
+      const PreparedClass::Pair& p = c.pairs[f.pairs + static_cast<std::size_t>(q)];
+      if (p.similarity <= 0.0) continue;
+      ++sim.row_begin[static_cast<std::size_t>(p.gt) + 1];
+      sim.col.push_back(p.pred);
+      sim.value.push_back(p.similarity);
     }
-    for (const FrameBox& b : p.frames[k]) {
-      if (b.cls == cls) pred.push_back(&b);
-    }
-    std::vector<int>& gi = m.gt_ids.emplace_back();
-    std::vector<int>& ti = m.tracker_ids.emplace_back();
-    for (const FrameBox* b : gt) gi.push_back(gt_ids.emplace(b->id, static_cast<int>(gt_ids.size())).first->second);
-    for (const FrameBox* b : pred) ti.push_back(trk_ids.emplace(b->id, static_cast<int>(trk_ids.size())).first->second);
-    std::vector<double> dense(gt.size() * pred.size(), 0.0);
-    for (std::size_t i = 0; i < gt.size(); ++i) {
-      for (std::size_t j = 0; j < pred.size(); ++j) {
-        const double d = std::hypot(gt[i]->translation.x() - pred[j]->translation.x(),
-                                    gt[i]->translation.y() - pred[j]->translation.y());
-        dense[i * pred.size() + j] = d < threshold ? 1.0 - d / threshold : 0.0;
-      }
-    }
-    m.similarity.push_back(
-        SparseSimilarity::from_dense(static_cast<int>(gt.size()), static_cast<int>(pred.size()), dense));
-    m.num_gt_dets += static_cast<std::int64_t>(gt.size());
-    m.num_tracker_dets += static_cast<std::int64_t>(pred.size());
+    for (int i = 0; i < f.gt_count; ++i)
+      sim.row_begin[static_cast<std::size_t>(i) + 1] += sim.row_begin[static_cast<std::size_t>(i)];
+    m.num_gt_dets += f.gt_count;
+    m.num_tracker_dets += f.pred_count;
   }
-  m.num_gt_ids = static_cast<int>(gt_ids.size());
-  m.num_tracker_ids = static_cast<int>(trk_ids.size());
   return m;
 }
 
-void add_hota_idf1(const ClassData& c, const NuscenesDevkitOptions& o, NuscenesClassResult& r) {
+void add_hota_idf1(const PreparedClass& c, NuscenesClassResult& r) {
   std::vector<HotaResult> hotas;
   std::vector<IdentityResult> ids;
-  for (std::size_t s = 0; s < c.gt->size(); ++s) {
-    const MatchedSequence m = matched_scene((*c.gt)[s], (*c.pred)[s], c.cls, o.distance_threshold_m);
+  for (const PreparedClass::SceneSpan& scene : c.scenes) {
+    const MatchedSequence m = matched_scene(c, scene);
     hotas.push_back(hota(m));
     ids.push_back(identity(m, 1e-9));
   }
@@ -619,19 +625,14 @@ NuscenesClassResult evaluate_class(const ClassData& c, std::string name, const N
   for (auto& v : r.details) v.assign(n, kNaN);
   r.label.fill(kNaN);
   std::int64_t gt_boxes = 0;
-  std::unordered_set<std::string> gt_ids;
   for (const Scene& s : *c.gt) {
     for (const Frame& f : s.frames) {
-      for (const FrameBox& b : f) {
-        if (b.cls != c.cls) continue;
-        ++gt_boxes;
-        gt_ids.insert(b.id);
-      }
+      for (const FrameBox& b : f) gt_boxes += b.cls == c.cls;
     }
   }
   if (gt_boxes == 0) return r;  // every figure NaN
-  add_hota_idf1(c, o, r);
   const PreparedClass prepared = prepare_class(*c.gt, *c.pred, c.cls, o.distance_threshold_m);
+  add_hota_idf1(prepared, r);
   // compute_thresholds
   std::vector<double> scores;
   (void)accumulate(prepared, 0.0, true, &scores);
@@ -681,6 +682,14 @@ NuscenesClassResult evaluate_class(const ClassData& c, std::string name, const N
     set(kMotp, o.distance_threshold_m);  // the worst MOTP is the matching distance (the devkit's 2 m at 2 m)
     set(kRecall, 0.0);
     set(kMt, 0.0);
+    std::unordered_set<std::string_view> gt_ids;
+    for (const Scene& s : *c.gt) {
+      for (const Frame& f : s.frames) {
+        for (const FrameBox& b : f) {
+          if (b.cls == c.cls) gt_ids.insert(b.id);
+        }
+      }
+    }
     set(kMl, static_cast<double>(gt_ids.size()));
     set(kFaf, 500);
     set(kGt, static_cast<double>(gt_boxes));

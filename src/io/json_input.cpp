@@ -1,26 +1,69 @@
 #include "json_input.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 #include <vector>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 
 namespace mot3d::io::detail {
 
+namespace {
+
+/// Maps `size` bytes of `fd` followed by at least simdjson's padding of zeros: an anonymous zeroed region
+/// reserved first, the file mapped over its start. Null when the system refuses (the caller reads instead).
+void* map_padded(int fd, std::size_t size, std::size_t& mapped) {
+  const auto page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+  mapped = (size + simdjson::SIMDJSON_PADDING + page - 1) / page * page;
+  void* base = mmap(nullptr, mapped, PROT_READ, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (base == MAP_FAILED) return nullptr;
+  // MAP_POPULATE: the page cache's pages mapped in one call, not one fault each.
+  if (mmap(base, size, PROT_READ, MAP_PRIVATE | MAP_FIXED | MAP_POPULATE, fd, 0) == MAP_FAILED) {
+    munmap(base, mapped);
+    return nullptr;
+  }
+  return base;
+}
+
+}  // namespace
+
+JsonFile::Mapping::~Mapping() {
+  if (base != nullptr) munmap(base, size);
+}
+
 JsonFile::JsonFile(const std::filesystem::path& path, std::string display)
     : name_(display.empty() ? path.string() : std::move(display)) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw ParseError(name_, 0, 0, "no such file");
-  if (const auto error = simdjson::padded_string::load(path.string()).get(text_); error != simdjson::SUCCESS) {
-    throw ParseError(name_, 0, 0, fmt::format("cannot read: {}", simdjson::error_message(error)));
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw ParseError(name_, 0, 0, fmt::format("cannot read: {}", std::strerror(errno)));
+  struct stat st {};
+  const std::size_t size = fstat(fd, &st) == 0 ? static_cast<std::size_t>(st.st_size) : 0;
+  if (size > 0) mapping_.base = map_padded(fd, size, mapping_.size);
+  close(fd);
+  if (mapping_.base != nullptr) {
+    text_ = simdjson::padded_string_view(static_cast<const char*>(mapping_.base), size, mapping_.size);
+  } else {
+    if (const auto error = simdjson::padded_string::load(path.string()).get(owned_); error != simdjson::SUCCESS) {
+      throw ParseError(name_, 0, 0, fmt::format("cannot read: {}", simdjson::error_message(error)));
+    }
+    text_ = owned_;
   }
   start();
 }
 
-JsonFile::JsonFile(std::string_view text, std::string name) : name_(std::move(name)), text_(text) { start(); }
+JsonFile::JsonFile(std::string_view text, std::string name) : name_(std::move(name)), owned_(text), text_(owned_) {
+  start();
+}
 
 void JsonFile::start() {
   if (const auto error = parser_.iterate(text_).get(doc_); error != simdjson::SUCCESS) {
@@ -66,6 +109,18 @@ std::string Where::str() const {
   return key.empty() ? fmt::format("{} {}", kind, index) : fmt::format("{} {}: '{}'", kind, index, key);
 }
 
+std::string_view key_of(JsonFile& file, simdjson::ondemand::field& field, const Where& where) {
+  // The key's bytes as the file has them (no copy): a key with an escape is compared unescaped.
+  const char* raw = field.key().raw();
+  std::size_t len = 0;
+  while (raw[len] != '"' && raw[len] != '\\') ++len;
+  std::string_view key(raw, len);
+  if (raw[len] == '\\' && field.unescaped_key().get(key) != simdjson::SUCCESS) {
+    file.fail(fmt::format("{}: a key is not a string", where.str()));
+  }
+  return key;
+}
+
 void check_unique_keys(JsonFile& file, simdjson::ondemand::object& object, const Where& where) {
   // Records have a dozen keys: a linear scan over those seen beats hashing them.
   std::array<std::string_view, 24> small{};
@@ -74,14 +129,7 @@ void check_unique_keys(JsonFile& file, simdjson::ondemand::object& object, const
   for (auto f : object) {
     simdjson::ondemand::field field;
     if (std::move(f).get(field) != simdjson::SUCCESS) file.fail(fmt::format("{}: a key is not a string", where.str()));
-    // The key's bytes as the file has them (no copy): a key with an escape is compared unescaped.
-    const char* raw = field.key().raw();
-    std::size_t len = 0;
-    while (raw[len] != '"' && raw[len] != '\\') ++len;
-    std::string_view key(raw, len);
-    if (raw[len] == '\\' && field.unescaped_key().get(key) != simdjson::SUCCESS) {
-      file.fail(fmt::format("{}: a key is not a string", where.str()));
-    }
+    const std::string_view key = key_of(file, field, where);
     const auto same = [&](std::string_view k) { return k == key; };
     if (std::any_of(small.begin(), small.begin() + static_cast<std::ptrdiff_t>(std::min(n, small.size())), same) ||
         std::any_of(more.begin(), more.end(), same)) {

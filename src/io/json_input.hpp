@@ -1,13 +1,17 @@
 #pragma once
 /// \file
-/// Reading large JSON files with simdjson's on-demand parser (no DOM: memory is the file plus simdjson's
-/// padding and index), with errors as ParseError at the line and column where the parser stood.
+/// Reading large JSON files with simdjson's on-demand parser (no DOM: memory is the file, mapped rather
+/// than copied, plus simdjson's index), with errors as ParseError at the line and column where the parser stood.
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <simdjson.h>
 
@@ -45,8 +49,20 @@ class JsonFile {
  private:
   void start();
 
+  /// The file's pages mapped read-only with zeroed padding after them (no copy of the text), or empty.
+  struct Mapping {
+    void* base = nullptr;
+    std::size_t size = 0;
+    Mapping() = default;
+    Mapping(const Mapping&) = delete;
+    Mapping& operator=(const Mapping&) = delete;
+    ~Mapping();
+  };
+
   std::string name_;
-  simdjson::padded_string text_;
+  Mapping mapping_;
+  simdjson::padded_string owned_;  ///< the text when not mapped
+  simdjson::padded_string_view text_;
   simdjson::ondemand::parser parser_;
   simdjson::ondemand::document doc_;
 };
@@ -64,6 +80,50 @@ struct Where {
 /// value and simdjson's lookups find the first, so such a file has no one meaning. Leaves `object` reset
 /// for lookups.
 void check_unique_keys(JsonFile& file, simdjson::ondemand::object& object, const Where& where);
+
+/// A field's key as the file spells it (no copy), unescaped (into the parser's buffer, valid until the next
+/// string is read) when it holds an escape.
+std::string_view key_of(JsonFile& file, simdjson::ondemand::field& field, const Where& where);
+
+/// Reads an object in one pass: fn(i, value) for each field whose key is keys[i] (up to 64 keys), the other
+/// fields skipped; ParseError naming `where` when any key, known or not, is given twice (what
+/// check_unique_keys and a lookup a field would do, in one walk). Returns the keys given, bit i for keys[i].
+template <typename Fn>
+std::uint64_t read_fields(JsonFile& file,
+                          simdjson::ondemand::object& object,
+                          const Where& where,
+                          std::span<const std::string_view> keys,
+                          Fn&& fn) {
+  std::uint64_t seen = 0;
+  // Unknown keys, as views into the text or the parser's string buffer (both live as long as the document).
+  std::array<std::string_view, 16> few{};
+  std::vector<std::string_view> more;
+  std::size_t others = 0;
+  for (auto f : object) {
+    simdjson::ondemand::field field;
+    if (std::move(f).get(field) != simdjson::SUCCESS) file.fail(where.str() + ": a key is not a string");
+    const std::string_view key = key_of(file, field, where);
+    std::size_t i = 0;
+    while (i < keys.size() && keys[i] != key) ++i;
+    if (i < keys.size()) {
+      if ((seen >> i & 1U) != 0) file.fail(where.str() + ": key '" + std::string(key) + "' is given twice");
+      seen |= std::uint64_t{1} << i;
+      fn(i, field.value());
+    } else {
+      const auto last = few.begin() + static_cast<std::ptrdiff_t>(std::min(others, few.size()));
+      if (std::find(few.begin(), last, key) != last || std::find(more.begin(), more.end(), key) != more.end()) {
+        file.fail(where.str() + ": key '" + std::string(key) + "' is given twice");
+      }
+      if (others < few.size()) {
+        few[others] = key;
+      } else {
+        more.push_back(key);
+      }
+      ++others;
+    }
+  }
+  return seen;
+}
 
 /// A finite number (integers too); ParseError naming `where` otherwise.
 double finite_number(JsonFile& file, simdjson::ondemand::value value, const Where& where);

@@ -44,18 +44,47 @@ value field(JsonFile& file, object& record, std::size_t k, std::string_view key)
   return v;
 }
 
-std::string string_field(JsonFile& file, object& record, std::size_t k, std::string_view key) {
-  value v = field(file, record, k, key);
+// Readers of a value already found (read_fields hands them out).
+std::string_view string_value(JsonFile& file, value v, std::size_t k, std::string_view key) {
   std::string_view s;
   if (v.get_string().get(s) != simdjson::SUCCESS) file.fail(fmt::format("record {}: '{}' must be a string", k, key));
-  return std::string(s);
+  return s;
 }
 
-std::int64_t int_field(JsonFile& file, object& record, std::size_t k, std::string_view key) {
-  value v = field(file, record, k, key);
+std::int64_t int_value(JsonFile& file, value v, std::size_t k, std::string_view key) {
   std::int64_t x = 0;
   if (v.get_int64().get(x) != simdjson::SUCCESS) file.fail(fmt::format("record {}: '{}' must be an integer", k, key));
   return x;
+}
+
+/// A quaternion (w, x, y, z) within `tolerance` of unit length, normalised.
+Eigen::Quaterniond quaternion_value(JsonFile& file, value v, std::size_t k, std::string_view key, double tolerance) {
+  const auto q = detail::number_array<4>(file, v, {"record", k, key});
+  const Eigen::Quaterniond out(q[0], q[1], q[2], q[3]);
+  const double norm = out.norm();
+  if (!(std::abs(norm - 1.0) <= tolerance)) {
+    file.fail(fmt::format("record {}: '{}' is not a unit quaternion (norm {})", k, key, norm));
+  }
+  return out.normalized();
+}
+
+Eigen::Vector3d vector3_value(JsonFile& file, value v, std::size_t k, std::string_view key) {
+  const auto a = detail::number_array<3>(file, v, {"record", k, key});
+  return {a[0], a[1], a[2]};
+}
+
+Eigen::Vector3d size_value(JsonFile& file, value v, std::size_t k, std::string_view key) {
+  const Eigen::Vector3d s = vector3_value(file, v, k, key);
+  if ((s.array() < 0.0).any()) file.fail(fmt::format("record {}: '{}' has a negative size", k, key));
+  return s;
+}
+
+std::string string_field(JsonFile& file, object& record, std::size_t k, std::string_view key) {
+  return std::string(string_value(file, field(file, record, k, key), k, key));
+}
+
+std::int64_t int_field(JsonFile& file, object& record, std::size_t k, std::string_view key) {
+  return int_value(file, field(file, record, k, key), k, key);
 }
 
 bool bool_field(JsonFile& file, object& record, std::size_t k, std::string_view key) {
@@ -65,32 +94,32 @@ bool bool_field(JsonFile& file, object& record, std::size_t k, std::string_view 
   return x;
 }
 
-/// A quaternion (w, x, y, z) within `tolerance` of unit length, normalised.
 Eigen::Quaterniond quaternion_field(
     JsonFile& file, object& record, std::size_t k, std::string_view key, double tolerance) {
-  const auto q = detail::number_array<4>(file, field(file, record, k, key), {"record", k, key});
-  const Eigen::Quaterniond out(q[0], q[1], q[2], q[3]);
-  const double norm = out.norm();
-  if (!(std::abs(norm - 1.0) <= tolerance)) {
-    file.fail(fmt::format("record {}: '{}' is not a unit quaternion (norm {})", k, key, norm));
-  }
-  return out.normalized();
+  return quaternion_value(file, field(file, record, k, key), k, key, tolerance);
 }
 
 Eigen::Vector3d vector3_field(JsonFile& file, object& record, std::size_t k, std::string_view key) {
-  const auto v = detail::number_array<3>(file, field(file, record, k, key), {"record", k, key});
-  return {v[0], v[1], v[2]};
+  return vector3_value(file, field(file, record, k, key), k, key);
 }
 
-Eigen::Vector3d size_field(JsonFile& file, object& record, std::size_t k, std::string_view key) {
-  const Eigen::Vector3d s = vector3_field(file, record, k, key);
-  if ((s.array() < 0.0).any()) file.fail(fmt::format("record {}: '{}' has a negative size", k, key));
-  return s;
+/// ParseError naming the first of `keys` whose bit is not in `given`.
+void require_fields(JsonFile& file,
+                    std::span<const std::string_view> keys,
+                    std::uint64_t required,
+                    std::uint64_t given,
+                    std::string_view kind,
+                    std::size_t k) {
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if ((required >> i & 1U) != 0 && (given >> i & 1U) == 0) {
+      file.fail(fmt::format("{} {}: missing field '{}'", kind, k, keys[i]));
+    }
+  }
 }
 
 /// Calls fn(record, k) for every record of a table (a JSON array of objects). simdjson's own errors
 /// (malformed JSON, a wrong type) come out as ParseError at the parser's position.
-template <typename Fn>
+template <bool check_keys = true, typename Fn>
 void for_each_record(JsonFile& file, Fn&& fn) {
   std::size_t k = 0;
   try {
@@ -102,7 +131,7 @@ void for_each_record(JsonFile& file, Fn&& fn) {
       object record;
       if (element.get_object().get(record) != simdjson::SUCCESS)
         file.fail(fmt::format("record {}: expected an object", k));
-      detail::check_unique_keys(file, record, {"record", k, {}});
+      if constexpr (check_keys) detail::check_unique_keys(file, record, {"record", k, {}});
       fn(record, k);
       ++k;
     }
@@ -307,65 +336,109 @@ NuscenesDataset read_tables(const TableSource& source, std::string_view version)
     }
   }
 
-  // Annotations, grouped by sample in scene order (table order within a sample, as the devkit's 'anns').
-  struct Located {
-    NuscenesSampleRef at;
-    NuscenesAnnotation annotation;
-  };
-  std::vector<Located> located;
+  // Annotations, grouped by sample in scene order (table order within a sample, as the devkit's 'anns'):
+  // read in table order, then each moved to its place (no second copy of the table).
+  std::vector<NuscenesAnnotation> annotations;
+  std::vector<NuscenesSampleRef> located;
   {
     const std::unique_ptr<JsonFile> opened = source.open("sample_annotation");
     JsonFile& file = *opened;
-    for_each_record(file, [&](object& r, std::size_t k) {
-      Located a;
-      NuscenesAnnotation& n = a.annotation;
-      n.token = string_field(file, r, k, "token");
-      const std::string sample = string_field(file, r, k, "sample_token");
-      const auto at = out.sample_index.find(sample);
-      if (at == out.sample_index.end()) {
-        file.fail(fmt::format("record {}: sample_token '{}' is not a sample of any scene", k, sample));
-      }
-      a.at = at->second;
-      n.instance_token = string_field(file, r, k, "instance_token");
-      const auto category = category_of_instance.find(n.instance_token);
-      if (category == category_of_instance.end()) {
-        file.fail(fmt::format("record {}: instance_token '{}' is not in the dataset", k, n.instance_token));
-      }
-      n.category = category->second;
-      simdjson::ondemand::array tokens;
-      if (field(file, r, k, "attribute_tokens").get_array().get(tokens) != simdjson::SUCCESS) {
-        file.fail(fmt::format("record {}: 'attribute_tokens' must be an array", k));
-      }
-      for (value t : tokens) {
-        const std::string token = detail::string_of(t);
-        const auto name = attributes.find(token);
-        if (name == attributes.end())
-          file.fail(fmt::format("record {}: attribute token '{}' is not in the dataset", k, token));
-        n.attributes.push_back(name->second);
-      }
-      n.translation = vector3_field(file, r, k, "translation");
-      n.size = size_field(file, r, k, "size");
-      n.rotation = quaternion_field(file, r, k, "rotation", 1e-6);
-      const std::int64_t lidar = int_field(file, r, k, "num_lidar_pts");
-      const std::int64_t radar = int_field(file, r, k, "num_radar_pts");
-      if (lidar < 0 || radar < 0 || lidar > INT32_MAX || radar > INT32_MAX) {
-        file.fail(fmt::format("record {}: point counts must be in [0, 2^31)", k));
-      }
-      n.num_lidar_pts = static_cast<int>(lidar);
-      n.num_radar_pts = static_cast<int>(radar);
-      located.push_back(std::move(a));
+    static constexpr std::array<std::string_view, 9> kKeys{
+        "token", "sample_token", "instance_token", "attribute_tokens", "translation",
+        "size",  "rotation",     "num_lidar_pts",  "num_radar_pts"};
+    for_each_record<false>(file, [&](object& r, std::size_t k) {
+      NuscenesAnnotation n;
+      NuscenesSampleRef at;
+      const std::uint64_t given = detail::read_fields(file, r, {"record", k, {}}, kKeys, [&](std::size_t i, value v) {
+        switch (i) {
+          case 0:
+            n.token = string_value(file, v, k, kKeys[i]);
+            break;
+          case 1: {
+            const std::string_view sample = string_value(file, v, k, kKeys[i]);
+            const auto it = out.sample_index.find(std::string(sample));
+            if (it == out.sample_index.end()) {
+              file.fail(fmt::format("record {}: sample_token '{}' is not a sample of any scene", k, sample));
+            }
+            at = it->second;
+            break;
+          }
+          case 2: {
+            n.instance_token = string_value(file, v, k, kKeys[i]);
+            const auto category = category_of_instance.find(n.instance_token);
+            if (category == category_of_instance.end()) {
+              file.fail(fmt::format("record {}: instance_token '{}' is not in the dataset", k, n.instance_token));
+            }
+            n.category = category->second;
+            break;
+          }
+          case 3: {
+            simdjson::ondemand::array tokens;
+            if (v.get_array().get(tokens) != simdjson::SUCCESS) {
+              file.fail(fmt::format("record {}: 'attribute_tokens' must be an array", k));
+            }
+            for (value t : tokens) {
+              const std::string token = detail::string_of(t);
+              const auto name = attributes.find(token);
+              if (name == attributes.end())
+                file.fail(fmt::format("record {}: attribute token '{}' is not in the dataset", k, token));
+              n.attributes.push_back(name->second);
+            }
+            break;
+          }
+          case 4:
+            n.translation = vector3_value(file, v, k, kKeys[i]);
+            break;
+          case 5:
+            n.size = size_value(file, v, k, kKeys[i]);
+            break;
+          case 6:
+            n.rotation = quaternion_value(file, v, k, kKeys[i], 1e-6);
+            break;
+          default: {
+            const std::int64_t points = int_value(file, v, k, kKeys[i]);
+            if (points < 0 || points > INT32_MAX)
+              file.fail(fmt::format("record {}: point counts must be in [0, 2^31)", k));
+            (i == 7 ? n.num_lidar_pts : n.num_radar_pts) = static_cast<int>(points);
+          }
+        }
+      });
+      require_fields(file, kKeys, (std::uint64_t{1} << kKeys.size()) - 1, given, "record", k);
+      annotations.push_back(std::move(n));
+      located.push_back(at);
     });
   }
-  std::stable_sort(located.begin(), located.end(), [](const Located& a, const Located& b) {
-    return a.at.scene != b.at.scene ? a.at.scene < b.at.scene : a.at.index < b.at.index;
-  });
-  out.annotations.reserve(located.size());
-  for (std::size_t i = 0; i < located.size(); ++i) {
-    NuscenesSample& sample = out.scenes[located[i].at.scene].samples[located[i].at.index];
-    if (sample.annotation_count == 0) sample.first_annotation = i;
-    ++sample.annotation_count;
-    out.annotations.push_back(std::move(located[i].annotation));
+  // Each sample's first place: samples in scene order, counted.
+  for (const NuscenesSampleRef& at : located) ++out.scenes[at.scene].samples[at.index].annotation_count;
+  std::size_t next = 0;
+  for (NuscenesScene& scene : out.scenes) {
+    for (NuscenesSample& sample : scene.samples) {
+      sample.first_annotation = sample.annotation_count == 0 ? 0 : next;
+      next += sample.annotation_count;
+    }
   }
+  // Record i's place (table order kept within a sample), then the records moved there cycle by cycle.
+  std::vector<std::size_t> place(located.size());
+  {
+    std::vector<std::size_t> first_of_scene(out.scenes.size() + 1, 0);
+    for (std::size_t s = 0; s < out.scenes.size(); ++s)
+      first_of_scene[s + 1] = first_of_scene[s] + out.scenes[s].samples.size();
+    std::vector<std::size_t> cursor(first_of_scene.back());
+    for (std::size_t s = 0; s < out.scenes.size(); ++s) {
+      for (std::size_t i = 0; i < out.scenes[s].samples.size(); ++i) {
+        cursor[first_of_scene[s] + i] = out.scenes[s].samples[i].first_annotation;
+      }
+    }
+    for (std::size_t r = 0; r < located.size(); ++r)
+      place[r] = cursor[first_of_scene[located[r].scene] + located[r].index]++;
+  }
+  for (std::size_t r = 0; r < place.size(); ++r) {
+    while (place[r] != r) {
+      std::swap(annotations[r], annotations[place[r]]);
+      std::swap(place[r], place[place[r]]);
+    }
+  }
+  out.annotations = std::move(annotations);
   return out;
 }
 
@@ -475,60 +548,83 @@ std::span<const NuscenesBox> NuscenesSubmission::boxes_of(std::string_view sampl
 
 namespace {
 
+constexpr std::array<std::string_view, 9> kDetectionBoxKeys{"sample_token",    "translation", "size",
+                                                            "rotation",        "velocity",    "detection_name",
+                                                            "detection_score", "num_pts",     "attribute_name"};
+constexpr std::array<std::string_view, 9> kTrackingBoxKeys{"sample_token",   "translation", "size",
+                                                           "rotation",       "velocity",    "tracking_name",
+                                                           "tracking_score", "num_pts",     "tracking_id"};
+
+/// One box of a submission, its fields read in one pass.
 NuscenesBox read_box(JsonFile& file, object& r, std::size_t k, NuscenesSubmissionKind kind) {
   NuscenesBox b;
-  b.sample_token = string_field(file, r, k, "sample_token");
-  b.translation = vector3_field(file, r, k, "translation");
-  b.size = size_field(file, r, k, "size");
-  b.rotation = quaternion_field(file, r, k, "rotation", 1e-3);
   const bool detection = kind == NuscenesSubmissionKind::kDetection;
-  // Tracking never uses the velocity, and a submission made from ground truth has NaN ones (Python's json
-  // writes them as NaN): a tracking submission may hold them. A detector's velocity may be tracked with.
-  const auto v = detection ? detail::number_array<2>(file, field(file, r, k, "velocity"), {"box", k, "velocity"})
-                           : detail::number_array<2, true>(file, field(file, r, k, "velocity"), {"box", k, "velocity"});
-  b.velocity = {v[0], v[1]};
-  b.name = string_field(file, r, k, detection ? "detection_name" : "tracking_name");
-  if (!is_one_of(detection ? nuscenes_detection_classes() : nuscenes_tracking_classes(), b.name)) {
-    file.fail(fmt::format("box {}: unknown {} '{}'", k, detection ? "detection_name" : "tracking_name", b.name));
-  }
-  const char* score_key = detection ? "detection_score" : "tracking_score";
-  b.score = detail::finite_number(file, field(file, r, k, score_key), {"box", k, score_key});
-  value pts;
-  if (optional_field(file, r, k, "num_pts", pts)) {
-    std::int64_t n = 0;
-    if (pts.get_int64().get(n) != simdjson::SUCCESS || n < -1 || n > INT32_MAX) {
-      file.fail(fmt::format("box {}: 'num_pts' must be an integer >= -1", k));
+  const std::span<const std::string_view> keys = detection ? kDetectionBoxKeys : kTrackingBoxKeys;
+  const std::uint64_t given = detail::read_fields(file, r, {"box", k, {}}, keys, [&](std::size_t i, value v) {
+    const std::string_view key = keys[i];
+    switch (i) {
+      case 0:
+        b.sample_token = string_value(file, v, k, key);
+        break;
+      case 1:
+        b.translation = vector3_value(file, v, k, key);
+        break;
+      case 2:
+        b.size = size_value(file, v, k, key);
+        break;
+      case 3:
+        b.rotation = quaternion_value(file, v, k, key, 1e-3);
+        break;
+      case 4: {
+        // Tracking never uses the velocity, and a submission made from ground truth has NaN ones (Python's
+        // json writes them as NaN): a tracking submission may hold them. A detector's velocity may be
+        // tracked with.
+        const auto vel = detection ? detail::number_array<2>(file, v, {"box", k, key})
+                                   : detail::number_array<2, true>(file, v, {"box", k, key});
+        b.velocity = {vel[0], vel[1]};
+        break;
+      }
+      case 5:
+        b.name = string_value(file, v, k, key);
+        if (!is_one_of(detection ? nuscenes_detection_classes() : nuscenes_tracking_classes(), b.name)) {
+          file.fail(fmt::format("box {}: unknown {} '{}'", k, key, b.name));
+        }
+        break;
+      case 6:
+        b.score = detail::finite_number(file, v, {"box", k, key});
+        break;
+      case 7: {
+        std::int64_t n = 0;
+        if (v.get_int64().get(n) != simdjson::SUCCESS || n < -1 || n > INT32_MAX) {
+          file.fail(fmt::format("box {}: 'num_pts' must be an integer >= -1", k));
+        }
+        b.num_pts = static_cast<int>(n);
+        break;
+      }
+      default:
+        if (detection) {
+          std::string_view name;
+          if (v.get_string().get(name) != simdjson::SUCCESS)
+            file.fail(fmt::format("box {}: 'attribute_name' must be a string", k));
+          b.attribute = std::string(name);
+        } else {
+          std::string_view id;
+          std::int64_t n = 0;
+          const auto as_string = v.get_string().get(id);
+          if (as_string == simdjson::SUCCESS) {
+            b.tracking_id = std::string(id);
+          } else if (as_string == simdjson::INCORRECT_TYPE && v.get_int64().get(n) == simdjson::SUCCESS) {
+            b.tracking_id = std::to_string(n);
+          } else {
+            file.fail(fmt::format("box {}: 'tracking_id' must be a string or an integer", k));
+          }
+        }
     }
-    b.num_pts = static_cast<int>(n);
-  }
-  if (detection) {
-    value a;
-    if (optional_field(file, r, k, "attribute_name", a)) {
-      std::string_view name;
-      if (a.get_string().get(name) != simdjson::SUCCESS)
-        file.fail(fmt::format("box {}: 'attribute_name' must be a string", k));
-      b.attribute = std::string(name);
-    }
-  } else {
-    value id = field(file, r, k, "tracking_id");
-    std::string_view s;
-    std::int64_t n = 0;
-    const auto as_string = id.get_string().get(s);
-    if (as_string == simdjson::SUCCESS) {
-      b.tracking_id = std::string(s);
-    } else if (as_string == simdjson::INCORRECT_TYPE && id.get_int64().get(n) == simdjson::SUCCESS) {
-      b.tracking_id = std::to_string(n);
-    } else {
-      file.fail(fmt::format("box {}: 'tracking_id' must be a string or an integer", k));
-    }
-  }
+  });
+  // Required: all but num_pts, and attribute_name in the detection format.
+  require_fields(file, keys, detection ? 0x7f : 0x17f, given, "record", k);
   return b;
 }
-
-}  // namespace
-
-namespace {
-
 NuscenesSubmission read_submission(JsonFile& file, NuscenesSubmissionKind kind);
 
 }  // namespace
@@ -580,7 +676,6 @@ NuscenesSubmission read_submission(JsonFile& file, NuscenesSubmissionKind kind) 
             object box;
             if (element.get_object().get(box) != simdjson::SUCCESS)
               file.fail(fmt::format("box {}: expected an object", k));
-            detail::check_unique_keys(file, box, {"box", k, {}});
             NuscenesBox b = read_box(file, box, k, kind);
             if (b.sample_token != token) {
               file.fail(fmt::format("box {}: sample_token '{}' under sample '{}'", k, b.sample_token, token));

@@ -326,6 +326,21 @@ TEST(NuscenesDataset, RefusesContentAfterTheTableAndDuplicateKeys) {
     EXPECT_NE(e.find("v1.0-mini/sample_annotation.json:"), std::string::npos) << e;
     EXPECT_NE(e.find("record 0: key 'translation' is given twice"), std::string::npos) << e;
   }
+  {
+    MiniRoot root;  // a key the reader does not use, given twice, is refused all the same
+    root.tables["sample_annotation"] =
+        R"([{"token": "x1", "sample_token": "p1", "instance_token": "i1", "attribute_tokens": [], "prev": "",
+            "translation": [4, 6, 0.8], "size": [1.8, 4.4, 1.5], "rotation": [1, 0, 0, 0], "num_lidar_pts": 0,
+            "num_radar_pts": 2, "prev": "x0"}])";
+    EXPECT_NE(root.error().find("record 0: key 'prev' is given twice"), std::string::npos) << root.error();
+  }
+  {
+    MiniRoot root;  // every field is still required
+    root.tables["sample_annotation"] =
+        R"([{"token": "x1", "sample_token": "p1", "instance_token": "i1", "attribute_tokens": [],
+            "translation": [4, 6, 0.8], "size": [1.8, 4.4, 1.5], "num_lidar_pts": 0, "num_radar_pts": 2}])";
+    EXPECT_NE(root.error().find("record 0: missing field 'rotation'"), std::string::npos) << root.error();
+  }
 }
 
 /// A submission file around the given box JSON (one sample, "p1").
@@ -401,6 +416,10 @@ TEST(NuscenesSubmission, RefusesContentAfterTheSubmissionAndDuplicateKeys) {
   twice.replace(twice.find("\"tracking_score\""), 0, R"("translation": [40, 60, 0.8], )");
   EXPECT_NE(error_of(submission(twice)).find("box 0: key 'translation' is given twice"), std::string::npos)
       << error_of(submission(twice));
+  std::string unknown = trk_box();  // a key the reader does not use counts too
+  unknown.replace(unknown.find("\"tracking_score\""), 0, R"("extra": 1, "extra": 2, )");
+  EXPECT_NE(error_of(submission(unknown)).find("box 0: key 'extra' is given twice"), std::string::npos)
+      << error_of(submission(unknown));
   std::string escaped = trk_box();  // the same key spelled with an escape is the same key
   escaped.replace(escaped.find("\"tracking_score\""), 0, R"("\u0074ranslation": [40, 60, 0.8], )");
   EXPECT_NE(error_of(submission(escaped)).find("key 'translation' is given twice"), std::string::npos)
