@@ -124,7 +124,9 @@ bool point_in_box(const Eigen::Vector3d& p, const io::NuscenesAnnotation& box) {
   return 0 <= iv && iv <= i.dot(i) && 0 <= jv && jv <= j.dot(j) && 0 <= kv && kv <= k.dot(k);
 }
 
-/// filter_eval_boxes' rules for one box of a sample.
+bool is_bicycle_rack(const io::NuscenesAnnotation& a) { return a.category == "static_object.bicycle_rack"; }
+
+/// filter_eval_boxes' rules for one box of a sample (`annotations` the sample's, or its bicycle racks).
 bool kept(const Eigen::Vector3d& translation,
           std::string_view name,
           int num_pts,
@@ -136,7 +138,7 @@ bool kept(const Eigen::Vector3d& translation,
   if (num_pts == 0) return false;
   if (name == "bicycle" || name == "motorcycle") {
     for (const io::NuscenesAnnotation& a : annotations) {
-      if (a.category == "static_object.bicycle_rack" && point_in_box(translation, a)) return false;
+      if (is_bicycle_rack(a) && point_in_box(translation, a)) return false;
     }
   }
   return true;
@@ -831,37 +833,10 @@ std::string NuscenesTrackingResult::hota_idf1_json() const {
   return out;
 }
 
-NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dataset,
-                                                  std::span<const io::NuscenesScene* const> scenes,
-                                                  const io::NuscenesSubmission& tracks,
-                                                  const NuscenesDevkitOptions& o) {
-  std::vector<Scene> gt(scenes.size()), pred(scenes.size());
-  for (std::size_t s = 0; s < scenes.size(); ++s) {
-    const io::NuscenesScene& scene = *scenes[s];
-    Scene& g = gt[s];
-    Scene& p = pred[s];
-    for (const io::NuscenesSample& sample : scene.samples) {
-      g.timestamps.push_back(sample.timestamp_us);
-      p.timestamps.push_back(sample.timestamp_us);
-      const auto annotations = dataset.annotations_of(sample);
-      Frame gf, pf;
-      for (const io::NuscenesAnnotation& a : annotations) {
-        const std::string_view name = io::nuscenes_tracking_class(a.category);
-        if (name.empty()) continue;
-        if (!kept(a.translation, name, a.num_lidar_pts + a.num_radar_pts, sample, annotations)) continue;
-        gf.push_back({a.translation, a.instance_token, class_index(name), -1.0});
-      }
-      for (const io::NuscenesBox& b : tracks.boxes_of(sample.token)) {
-        if (!kept(b.translation, b.name, b.num_pts, sample, annotations)) continue;
-        pf.push_back({b.translation, b.tracking_id, class_index(b.name), b.score});
-      }
-      g.frames.push_back(std::move(gf));
-      p.frames.push_back(std::move(pf));
-    }
-    nuscenes_detail::average_track_scores(p);
-    interpolate(g, o.compat_interpolation);
-    interpolate(p, o.compat_interpolation);
-  }
+namespace {
+
+/// The classes options.classes selects (every one when empty), as indices into kClasses in their order.
+std::vector<std::size_t> selected_classes(const NuscenesDevkitOptions& o) {
   for (const std::string& name : o.classes) {
     if (std::find(kClasses.begin(), kClasses.end(), name) == kClasses.end()) {
       throw std::invalid_argument(fmt::format(
@@ -871,51 +846,148 @@ NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dat
       throw std::invalid_argument(fmt::format("class \"{}\" given twice", name));
     }
   }
-  NuscenesTrackingResult result;
-  result.meta_json = tracks.meta_json;
   std::vector<std::size_t> selected;
   for (std::size_t c = 0; c < kClasses.size(); ++c) {
     if (o.classes.empty() || std::find(o.classes.begin(), o.classes.end(), kClasses[c]) != o.classes.end()) {
       selected.push_back(c);
     }
   }
-  // The class's boxes alone, so that the 40 passes over them do not walk the other classes' too.
-  const auto of_class = [](const std::vector<Scene>& all, std::size_t c) {
-    std::vector<Scene> out(all.size());
-    for (std::size_t s = 0; s < all.size(); ++s) {
-      out[s].timestamps = all[s].timestamps;
-      out[s].frames.resize(all[s].frames.size());
-      for (std::size_t k = 0; k < all[s].frames.size(); ++k) {
-        for (const FrameBox& b : all[s].frames[k]) {
-          if (b.cls == static_cast<int>(c)) out[s].frames[k].push_back(b);
-        }
+  return selected;
+}
+
+}  // namespace
+
+namespace {
+
+/// Moves each box of `all` (scene s, every class) to its class's scenes; `slot` maps a class to its entry.
+void distribute(Scene& all,
+                std::size_t s,
+                const std::array<int, kClasses.size()>& slot,
+                std::vector<std::vector<Scene>>& by_class) {
+  for (std::vector<Scene>& c : by_class) {
+    c[s].timestamps = all.timestamps;
+    c[s].frames.resize(all.frames.size());
+  }
+  for (std::size_t k = 0; k < all.frames.size(); ++k) {
+    for (FrameBox& b : all.frames[k]) {
+      const int at = slot[static_cast<std::size_t>(b.cls)];
+      if (at >= 0) by_class[static_cast<std::size_t>(at)][s].frames[k].push_back(std::move(b));
+    }
+  }
+  all = Scene();
+}
+
+std::array<int, kClasses.size()> slots_of(const std::vector<std::size_t>& classes) {
+  std::array<int, kClasses.size()> slot;
+  slot.fill(-1);
+  for (std::size_t i = 0; i < classes.size(); ++i) slot[classes[i]] = static_cast<int>(i);
+  return slot;
+}
+
+}  // namespace
+
+NuscenesPreparedScenes prepare_nuscenes_ground_truth(const io::NuscenesDataset& dataset,
+                                                     std::span<const io::NuscenesScene* const> scenes,
+                                                     const NuscenesDevkitOptions& o) {
+  NuscenesPreparedScenes out;
+  out.classes = selected_classes(o);
+  const auto slot = slots_of(out.classes);
+  out.gt.assign(out.classes.size(), std::vector<Scene>(scenes.size()));
+  out.bicycle_racks.resize(scenes.size());
+  for (std::size_t s = 0; s < scenes.size(); ++s) {
+    const io::NuscenesScene& scene = *scenes[s];
+    Scene g;
+    for (const io::NuscenesSample& sample : scene.samples) {
+      g.timestamps.push_back(sample.timestamp_us);
+      const auto annotations = dataset.annotations_of(sample);
+      std::vector<io::NuscenesAnnotation>& racks = out.bicycle_racks[s].emplace_back();
+      std::copy_if(annotations.begin(), annotations.end(), std::back_inserter(racks), is_bicycle_rack);
+      Frame& gf = g.frames.emplace_back();
+      for (const io::NuscenesAnnotation& a : annotations) {
+        const std::string_view name = io::nuscenes_tracking_class(a.category);
+        if (name.empty()) continue;
+        if (!kept(a.translation, name, a.num_lidar_pts + a.num_radar_pts, sample, racks)) continue;
+        gf.push_back({a.translation, a.instance_token, class_index(name), -1.0});
       }
     }
-    return out;
-  };
+    interpolate(g, o.compat_interpolation);
+    distribute(g, s, slot, out.gt);
+  }
+  return out;
+}
+
+void add_nuscenes_tracks(NuscenesPreparedScenes& prepared,
+                         std::span<const io::NuscenesScene* const> scenes,
+                         const io::NuscenesSubmission& tracks,
+                         const NuscenesDevkitOptions& o) {
+  if (prepared.bicycle_racks.size() != scenes.size()) {
+    throw std::invalid_argument("add_nuscenes_tracks: the scenes are not those the ground truth was prepared on");
+  }
+  prepared.meta_json = tracks.meta_json;
+  const auto slot = slots_of(prepared.classes);
+  prepared.pred.assign(prepared.classes.size(), std::vector<Scene>(scenes.size()));
+  for (std::size_t s = 0; s < scenes.size(); ++s) {
+    const io::NuscenesScene& scene = *scenes[s];
+    Scene p;
+    for (std::size_t k = 0; k < scene.samples.size(); ++k) {
+      const io::NuscenesSample& sample = scene.samples[k];
+      p.timestamps.push_back(sample.timestamp_us);
+      Frame& pf = p.frames.emplace_back();
+      for (const io::NuscenesBox& b : tracks.boxes_of(sample.token)) {
+        if (!kept(b.translation, b.name, b.num_pts, sample, prepared.bicycle_racks[s][k])) continue;
+        pf.push_back({b.translation, b.tracking_id, class_index(b.name), b.score});
+      }
+    }
+    // Scores and gaps over every class's boxes (a track's ID is its own across classes, as in the
+    // devkit's create_tracks), then each box moved to its class's scenes.
+    nuscenes_detail::average_track_scores(p);
+    interpolate(p, o.compat_interpolation);
+    distribute(p, s, slot, prepared.pred);
+  }
+}
+
+NuscenesPreparedScenes prepare_nuscenes_scenes(const io::NuscenesDataset& dataset,
+                                               std::span<const io::NuscenesScene* const> scenes,
+                                               const io::NuscenesSubmission& tracks,
+                                               const NuscenesDevkitOptions& o) {
+  NuscenesPreparedScenes out = prepare_nuscenes_ground_truth(dataset, scenes, o);
+  add_nuscenes_tracks(out, scenes, tracks, o);
+  return out;
+}
+
+NuscenesTrackingResult evaluate_nuscenes_tracking(NuscenesPreparedScenes prepared, const NuscenesDevkitOptions& o) {
+  (void)selected_classes(o);  // the options' classes checked as the first step did
+  NuscenesTrackingResult result;
+  result.meta_json = std::move(prepared.meta_json);
   // Classes are independent: `threads` workers take them largest first (by boxes); each result lands at
-  // its class's place, so the output does not depend on the thread count.
-  std::vector<std::uintmax_t> boxes(selected.size(), 0);
-  for (const std::vector<Scene>* side : {&gt, &pred}) {
-    for (const Scene& sc : *side) {
-      for (const Frame& f : sc.frames) {
-        for (const FrameBox& b : f) {
-          const auto at = std::find(selected.begin(), selected.end(), static_cast<std::size_t>(b.cls));
-          if (at != selected.end()) ++boxes[static_cast<std::size_t>(at - selected.begin())];
-        }
+  // its class's place, so the output does not depend on the thread count. A class's boxes are freed when
+  // it is done.
+  const std::size_t n = prepared.classes.size();
+  std::vector<std::uintmax_t> boxes(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const auto* side : {&prepared.gt[i], &prepared.pred[i]}) {
+      for (const Scene& sc : *side) {
+        for (const Frame& f : sc.frames) boxes[i] += f.size();
       }
     }
   }
-  std::vector<NuscenesClassResult> classes(selected.size());
+  std::vector<NuscenesClassResult> classes(n);
   detail::parallel_for(detail::largest_first(boxes), o.threads, [&] {
     return [&](std::size_t i) {
-      const std::size_t c = selected[i];
-      const std::vector<Scene> gt_c = of_class(gt, c), pred_c = of_class(pred, c);
-      classes[i] = evaluate_class({&gt_c, &pred_c, static_cast<int>(c)}, std::string(kClasses[c]), o);
+      const std::size_t c = prepared.classes[i];
+      const std::vector<Scene> gt = std::move(prepared.gt[i]), pred = std::move(prepared.pred[i]);
+      classes[i] = evaluate_class({&gt, &pred, static_cast<int>(c)}, std::string(kClasses[c]), o);
     };
   });
   result.classes = std::move(classes);
   return result;
+}
+
+NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dataset,
+                                                  std::span<const io::NuscenesScene* const> scenes,
+                                                  const io::NuscenesSubmission& tracks,
+                                                  const NuscenesDevkitOptions& o) {
+  return evaluate_nuscenes_tracking(prepare_nuscenes_scenes(dataset, scenes, tracks, o), o);
 }
 
 namespace nuscenes_detail {

@@ -25,15 +25,55 @@ class JsonFile {
  public:
   /// Loads `path`; ParseError naming the file when it cannot be read. `display` names it in messages
   /// (e.g. "v1.0-trainval/sample.json"); empty: the path.
-  explicit JsonFile(const std::filesystem::path& path, std::string display = {});
+  /// A text longer than `piece_bytes` may be read in pieces (array_pieces, object_outline).
+  explicit JsonFile(const std::filesystem::path& path, std::string display = {}, std::size_t piece_bytes = kPieceBytes);
   /// Parses `text` (copied) named `name` in messages.
-  JsonFile(std::string_view text, std::string name);
+  JsonFile(std::string_view text, std::string name, std::size_t piece_bytes = kPieceBytes);
 
   JsonFile(const JsonFile&) = delete;
   JsonFile& operator=(const JsonFile&) = delete;
 
-  simdjson::ondemand::document& document() noexcept { return doc_; }
+  /// The whole text as one document (parsed on the first call).
+  simdjson::ondemand::document& document();
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
+
+  /// How much text a piece holds at least (the last one excepted): big enough that a piece's parse costs
+  /// nothing against its records, small enough that its text and simdjson's index of it are a MB or two.
+  static constexpr std::size_t kPieceBytes = std::size_t{1} << 20;
+
+  /// A run of whole values cut out of the text: `first` is the byte before the first value (the
+  /// container's opening bracket or a comma), `last` the byte after the last (a comma or the container's
+  /// closing bracket). parse_piece reads it as a container of its own.
+  struct Piece {
+    std::size_t first = 0, last = 0;
+  };
+
+  /// The elements of the root array in pieces of about piece_bytes, found by an outline of the text
+  /// (brackets, commas and strings, no values parsed), so that memory holds one piece and its index, not
+  /// the whole text and its index. Empty when the text is no longer than one piece or its outline is not
+  /// one root array with only whitespace around it: then document() reads it whole, and reports whatever
+  /// is wrong as it always did.
+  [[nodiscard]] std::vector<Piece> array_pieces();
+
+  /// The members of the root object, and the members of its member `inner` (an object) in pieces.
+  struct ObjectOutline {
+    struct Member {
+      std::string_view key;         ///< as spelled (no escape in it)
+      std::size_t value_first = 0;  ///< the value's first byte
+      std::size_t value_last = 0;   ///< its last
+    };
+    std::vector<Member> members;
+    std::vector<Piece> inner_pieces;  ///< in order; none when `inner` is empty
+  };
+  /// Empty (no members) when the text is no longer than one piece or its outline is not one root object
+  /// with unique keys without escapes, `inner` among them with an object value, and only whitespace
+  /// around: then document() reads it whole.
+  [[nodiscard]] ObjectOutline object_outline(std::string_view inner);
+
+  /// Parses text [first, last] as a document, `first` and `last` replaced by `open` and `close` (a piece
+  /// as an array or an object) or kept (one value, `open` 0). The pages of text before `first` are
+  /// given back to the system: a piece read is not read again.
+  simdjson::ondemand::document& parse_piece(Piece piece, char open = 0, char close = 0);
 
   /// ParseError at what follows when the document holds more than one JSON value (`[...] [...]`,
   /// `{...}{...}`): Python's json.load refuses such a file ("Extra data"), so a reader that stopped at the
@@ -47,9 +87,8 @@ class JsonFile {
   [[nodiscard]] std::array<int, 2> line_column(std::size_t offset) const noexcept;
 
  private:
-  void start();
-
-  /// The file's pages mapped read-only with zeroed padding after them (no copy of the text), or empty.
+  /// The file's pages mapped privately (writes stay ours) with zeroed padding after them (no copy of the
+  /// text), or empty.
   struct Mapping {
     void* base = nullptr;
     std::size_t size = 0;
@@ -59,12 +98,22 @@ class JsonFile {
     ~Mapping();
   };
 
+  /// Puts back the bytes the last parse_piece replaced.
+  void restore_piece();
+
   std::string name_;
+  std::size_t piece_bytes_ = kPieceBytes;
   Mapping mapping_;
   simdjson::padded_string owned_;  ///< the text when not mapped
   simdjson::padded_string_view text_;
+  char* writable_ = nullptr;  ///< text_'s bytes, writable (a private mapping, or owned_)
   simdjson::ondemand::parser parser_;
   simdjson::ondemand::document doc_;
+  bool whole_ = false;        ///< doc_ is the whole text
+  std::size_t released_ = 0;  ///< text before this offset given back (page-aligned)
+  Piece replaced_{};          ///< the last piece's bytes replaced, and what they were
+  char replaced_first_ = 0, replaced_last_ = 0;
+  bool has_replaced_ = false;
 };
 
 /// Names a value in messages ("record 17: 'size'"), formatted only when a message needs it: readers of

@@ -123,19 +123,25 @@ template <bool check_keys = true, typename Fn>
 void for_each_record(JsonFile& file, Fn&& fn) {
   std::size_t k = 0;
   try {
-    simdjson::ondemand::array records;
-    if (const auto error = file.document().get_array().get(records); error != simdjson::SUCCESS) {
-      file.fail(fmt::format("not a JSON array of records: {}", simdjson::error_message(error)));
-    }
-    for (auto element : records) {
-      object record;
-      if (element.get_object().get(record) != simdjson::SUCCESS)
-        file.fail(fmt::format("record {}: expected an object", k));
-      if constexpr (check_keys) detail::check_unique_keys(file, record, {"record", k, {}});
-      fn(record, k);
-      ++k;
-    }
-    file.expect_end();
+    const auto records_of = [&](simdjson::ondemand::document& doc) {
+      simdjson::ondemand::array records;
+      if (const auto error = doc.get_array().get(records); error != simdjson::SUCCESS) {
+        file.fail(fmt::format("not a JSON array of records: {}", simdjson::error_message(error)));
+      }
+      for (auto element : records) {
+        object record;
+        if (element.get_object().get(record) != simdjson::SUCCESS)
+          file.fail(fmt::format("record {}: expected an object", k));
+        if constexpr (check_keys) detail::check_unique_keys(file, record, {"record", k, {}});
+        fn(record, k);
+        ++k;
+      }
+      file.expect_end();
+    };
+    // A large table in pieces of whole records (memory for one piece, not the table), a small one whole.
+    const std::vector<JsonFile::Piece> pieces = file.array_pieces();
+    if (pieces.empty()) records_of(file.document());
+    for (const JsonFile::Piece& piece : pieces) records_of(file.parse_piece(piece, '[', ']'));
   } catch (const simdjson::simdjson_error& e) {
     file.fail(fmt::format("record {}: {}", k, e.what()));
   }
@@ -648,54 +654,84 @@ NuscenesSubmission read_submission(JsonFile& file, NuscenesSubmissionKind kind) 
   out.kind = kind;
   bool have_meta = false, have_results = false;
   std::size_t k = 0;
-  try {
-    object top;
-    if (file.document().get_object().get(top) != simdjson::SUCCESS) file.fail("expected a JSON object");
-    for (auto member : top) {
-      const std::string_view key = member.unescaped_key();
-      value v = member.value();
-      if ((key == "meta" && have_meta) || (key == "results" && have_results)) {
-        file.fail(fmt::format("key '{}' is given twice", key));
+  // The members of "results": sample token -> its boxes.
+  const auto read_results = [&](object& results) {
+    for (auto sample : results) {
+      std::string token(std::string_view(sample.unescaped_key()));
+      const std::size_t first = out.boxes.size();
+      simdjson::ondemand::array boxes;
+      if (sample.value().get_array().get(boxes) != simdjson::SUCCESS) {
+        file.fail(fmt::format("sample '{}': expected an array of boxes", token));
       }
-      if (key == "meta") {
-        std::string_view raw;
-        if (simdjson::to_json_string(v).get(raw) != simdjson::SUCCESS) file.fail("'meta' is not valid JSON");
-        out.meta_json = std::string(raw);
-        have_meta = true;
-      } else if (key == "results") {
-        object results;
-        if (v.get_object().get(results) != simdjson::SUCCESS) file.fail("'results' must be an object of samples");
-        for (auto sample : results) {
-          std::string token(std::string_view(sample.unescaped_key()));
-          const std::size_t first = out.boxes.size();
-          simdjson::ondemand::array boxes;
-          if (sample.value().get_array().get(boxes) != simdjson::SUCCESS) {
-            file.fail(fmt::format("sample '{}': expected an array of boxes", token));
+      for (auto element : boxes) {
+        object box;
+        if (element.get_object().get(box) != simdjson::SUCCESS) file.fail(fmt::format("box {}: expected an object", k));
+        NuscenesBox b = read_box(file, box, k, kind);
+        if (b.sample_token != token) {
+          file.fail(fmt::format("box {}: sample_token '{}' under sample '{}'", k, b.sample_token, token));
+        }
+        out.boxes.push_back(std::move(b));
+        ++k;
+      }
+      const std::size_t count = out.boxes.size() - first;
+      if (count > kNuscenesMaxBoxesPerSample) {
+        file.fail(fmt::format("sample '{}' has {} boxes; the devkit allows at most {}", token, count,
+                              kNuscenesMaxBoxesPerSample));
+      }
+      if (!out.samples.emplace(token, std::pair{first, count}).second) {
+        file.fail(fmt::format("sample '{}' is listed twice", token));
+      }
+    }
+    have_results = true;
+  };
+  const auto read_meta = [&](value v) {
+    std::string_view raw;
+    if (simdjson::to_json_string(v).get(raw) != simdjson::SUCCESS) file.fail("'meta' is not valid JSON");
+    out.meta_json = std::string(raw);
+    have_meta = true;
+  };
+  try {
+    // A large file in pieces: its outline gives the top-level members and "results" in pieces of whole
+    // samples (memory for one piece, not the file); a small one, or one whose outline is not plain, whole.
+    const JsonFile::ObjectOutline outline = file.object_outline("results");
+    for (const JsonFile::ObjectOutline::Member& member : outline.members) {
+      if (member.key == "meta") {
+        simdjson::ondemand::document& doc = file.parse_piece({member.value_first, member.value_last});
+        value v;
+        if (doc.get_value().get(v) != simdjson::SUCCESS) file.fail("'meta' is not valid JSON");
+        read_meta(v);
+        file.expect_end();
+      } else if (member.key == "results") {
+        for (const JsonFile::Piece& piece : outline.inner_pieces) {
+          object results;
+          if (file.parse_piece(piece, '{', '}').get_object().get(results) != simdjson::SUCCESS) {
+            file.fail("'results' must be an object of samples");
           }
-          for (auto element : boxes) {
-            object box;
-            if (element.get_object().get(box) != simdjson::SUCCESS)
-              file.fail(fmt::format("box {}: expected an object", k));
-            NuscenesBox b = read_box(file, box, k, kind);
-            if (b.sample_token != token) {
-              file.fail(fmt::format("box {}: sample_token '{}' under sample '{}'", k, b.sample_token, token));
-            }
-            out.boxes.push_back(std::move(b));
-            ++k;
-          }
-          const std::size_t count = out.boxes.size() - first;
-          if (count > kNuscenesMaxBoxesPerSample) {
-            file.fail(fmt::format("sample '{}' has {} boxes; the devkit allows at most {}", token, count,
-                                  kNuscenesMaxBoxesPerSample));
-          }
-          if (!out.samples.emplace(token, std::pair{first, count}).second) {
-            file.fail(fmt::format("sample '{}' is listed twice", token));
-          }
+          read_results(results);
+          file.expect_end();
         }
         have_results = true;
       }
     }
-    file.expect_end();
+    if (outline.members.empty()) {
+      object top;
+      if (file.document().get_object().get(top) != simdjson::SUCCESS) file.fail("expected a JSON object");
+      for (auto member : top) {
+        const std::string_view key = member.unescaped_key();
+        value v = member.value();
+        if ((key == "meta" && have_meta) || (key == "results" && have_results)) {
+          file.fail(fmt::format("key '{}' is given twice", key));
+        }
+        if (key == "meta") {
+          read_meta(v);
+        } else if (key == "results") {
+          object results;
+          if (v.get_object().get(results) != simdjson::SUCCESS) file.fail("'results' must be an object of samples");
+          read_results(results);
+        }
+      }
+      file.expect_end();
+    }
   } catch (const simdjson::simdjson_error& e) {
     file.fail(fmt::format("box {}: {}", k, e.what()));
   }

@@ -25,45 +25,53 @@ NuscenesEvalRun run_nuscenes_evaluation(const NuscenesEvalRequest& r) {
     }
   }
   if (r.threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", r.threads));
-  // With a second thread the submission is read while the tables are; its error, if any, is reported only
-  // after the dataset's and the split's, as a one-thread run would.
-  std::optional<io::NuscenesSubmission> early;
-  std::exception_ptr early_error;
-  std::jthread reader;
-  if (r.threads > 1) {
-    reader = std::jthread([&] {
-      try {
-        early = io::read_nuscenes_submission(r.results, io::NuscenesSubmissionKind::kTracking);
-      } catch (...) {
-        early_error = std::current_exception();
-      }
-    });
-  }
-  const io::NuscenesDataset dataset = io::read_nuscenes_dataset(r.dataroot, r.version);
-  const std::vector<const io::NuscenesScene*> scenes = io::scenes_in_split(dataset, r.split);
-  std::size_t annotations = 0;
-  for (const io::NuscenesScene* scene : scenes) {
-    for (const io::NuscenesSample& sample : scene->samples) annotations += sample.annotation_count;
-  }
-  if (annotations == 0) {
-    throw std::invalid_argument(fmt::format(
-        "{} {}: the split's {} scenes hold no annotation (sample_annotation.json has none of them): there is no "
-        "ground truth to evaluate against (the test split's annotations are not public)",
-        r.version, r.split, scenes.size()));
-  }
-  if (reader.joinable()) reader.join();
-  if (early_error) std::rethrow_exception(early_error);
-  const io::NuscenesSubmission tracks =
-      early ? std::move(*early) : io::read_nuscenes_submission(r.results, io::NuscenesSubmissionKind::kTracking);
-  io::check_submission_covers(tracks, r.results, dataset, scenes);
   NuscenesEvalRun run;
   eval::NuscenesDevkitOptions options;
   options.compat_interpolation = r.compat_devkit;
   options.classes = r.classes;
   options.threads = r.threads;
-  run.result = eval::evaluate_nuscenes_tracking(dataset, scenes, tracks, options);
-  run.scenes = scenes.size();
-  for (const io::NuscenesScene* s : scenes) run.samples += s->samples.size();
+  eval::NuscenesPreparedScenes prepared;
+  {
+    // With a second thread the submission is read while the tables are; its error, if any, is reported
+    // only after the dataset's and the split's, as a one-thread run would.
+    std::optional<io::NuscenesSubmission> early;
+    std::exception_ptr early_error;
+    std::jthread reader;
+    if (r.threads > 1) {
+      reader = std::jthread([&] {
+        try {
+          early = io::read_nuscenes_submission(r.results, io::NuscenesSubmissionKind::kTracking);
+        } catch (...) {
+          early_error = std::current_exception();
+        }
+      });
+    }
+    io::NuscenesDataset dataset = io::read_nuscenes_dataset(r.dataroot, r.version);
+    const std::vector<const io::NuscenesScene*> scenes = io::scenes_in_split(dataset, r.split);
+    std::size_t annotations = 0;
+    for (const io::NuscenesScene* scene : scenes) {
+      for (const io::NuscenesSample& sample : scene->samples) annotations += sample.annotation_count;
+    }
+    if (annotations == 0) {
+      throw std::invalid_argument(fmt::format(
+          "{} {}: the split's {} scenes hold no annotation (sample_annotation.json has none of them): there is no "
+          "ground truth to evaluate against (the test split's annotations are not public)",
+          r.version, r.split, scenes.size()));
+    }
+    prepared = eval::prepare_nuscenes_ground_truth(dataset, scenes, options);
+    // The annotations are done with (the ground truth holds what the evaluation reads of them): freed
+    // before the submission is read, so the two are not held at once. Only the samples are read from here.
+    std::vector<io::NuscenesAnnotation>().swap(dataset.annotations);
+    if (reader.joinable()) reader.join();
+    if (early_error) std::rethrow_exception(early_error);
+    const io::NuscenesSubmission tracks =
+        early ? std::move(*early) : io::read_nuscenes_submission(r.results, io::NuscenesSubmissionKind::kTracking);
+    io::check_submission_covers(tracks, r.results, dataset, scenes);
+    run.scenes = scenes.size();
+    for (const io::NuscenesScene* s : scenes) run.samples += s->samples.size();
+    eval::add_nuscenes_tracks(prepared, scenes, tracks, options);
+  }  // the dataset and the submission freed: the evaluation holds only the boxes it reads
+  run.result = eval::evaluate_nuscenes_tracking(std::move(prepared), options);
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (r.out) {
     std::filesystem::create_directories(*r.out);

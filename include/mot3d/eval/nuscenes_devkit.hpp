@@ -88,12 +88,6 @@ struct NuscenesTrackingResult {
   [[nodiscard]] std::string hota_idf1_json() const;
 };
 
-/// Evaluates a tracking submission over the scenes of a split (the submission checked to cover them).
-[[nodiscard]] NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dataset,
-                                                                std::span<const io::NuscenesScene* const> scenes,
-                                                                const io::NuscenesSubmission& tracks,
-                                                                const NuscenesDevkitOptions& options = {});
-
 namespace nuscenes_detail {
 /// A box as the evaluation sees it once loaded: its centre (x, y used), its track's ID, its class (an
 /// index the caller chooses) and its score (-1 for GT).
@@ -108,6 +102,45 @@ struct Scene {
   std::vector<std::int64_t> timestamps;
   std::vector<std::vector<FrameBox>> frames;
 };
+}  // namespace nuscenes_detail
+
+/// What the evaluation needs of a dataset and a submission, apart from both (which may then be freed):
+/// each selected class's boxes scene by scene, filtered, scores averaged per track and gaps filled as the
+/// devkit's create_tracks does.
+struct NuscenesPreparedScenes {
+  std::vector<std::size_t> classes;                           ///< indices into the tracking classes, in their order
+  std::vector<std::vector<nuscenes_detail::Scene>> gt, pred;  ///< by entry of `classes`
+  std::string meta_json;
+  /// Each sample's bicycle racks (scene, then sample), which filter the submission's bicycles and
+  /// motorcycles: what the tracks' step needs of the annotations.
+  std::vector<std::vector<std::vector<io::NuscenesAnnotation>>> bicycle_racks;
+};
+
+/// The ground truth's step: the annotations of the scenes (the dataset's annotations may be freed after).
+/// std::invalid_argument for an unknown class or one given twice in options.classes.
+[[nodiscard]] NuscenesPreparedScenes prepare_nuscenes_ground_truth(const io::NuscenesDataset& dataset,
+                                                                   std::span<const io::NuscenesScene* const> scenes,
+                                                                   const NuscenesDevkitOptions& options = {});
+/// The submission's step, on the same scenes (their samples are read, not their annotations).
+void add_nuscenes_tracks(NuscenesPreparedScenes& prepared,
+                         std::span<const io::NuscenesScene* const> scenes,
+                         const io::NuscenesSubmission& tracks,
+                         const NuscenesDevkitOptions& options = {});
+/// Both steps: the first part of evaluate_nuscenes_tracking.
+[[nodiscard]] NuscenesPreparedScenes prepare_nuscenes_scenes(const io::NuscenesDataset& dataset,
+                                                             std::span<const io::NuscenesScene* const> scenes,
+                                                             const io::NuscenesSubmission& tracks,
+                                                             const NuscenesDevkitOptions& options = {});
+/// The second: every figure of every prepared class (each class's boxes freed once it is done).
+[[nodiscard]] NuscenesTrackingResult evaluate_nuscenes_tracking(NuscenesPreparedScenes prepared,
+                                                                const NuscenesDevkitOptions& options = {});
+/// Evaluates a tracking submission over the scenes of a split (the submission checked to cover them).
+[[nodiscard]] NuscenesTrackingResult evaluate_nuscenes_tracking(const io::NuscenesDataset& dataset,
+                                                                std::span<const io::NuscenesScene* const> scenes,
+                                                                const io::NuscenesSubmission& tracks,
+                                                                const NuscenesDevkitOptions& options = {});
+
+namespace nuscenes_detail {
 /// create_tracks' steps: each track's score replaced by its mean, and gaps filled (compat: the devkit's
 /// swapped weights).
 void average_track_scores(Scene& scene);
