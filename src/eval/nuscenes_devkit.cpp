@@ -335,16 +335,17 @@ class Accumulator {
  public:
   using Pair = PreparedClass::Pair;
 
-  explicit Accumulator(Counts& counts) : counts_(counts) {}
-
-  void start_scene(int object_keys) {
+  /// A scene's events go to `counts`.
+  void start_scene(Counts& counts, int object_keys, int hypothesis_keys) {
+    counts_ = &counts;
     last_.assign(static_cast<std::size_t>(object_keys), -1);
     objects_.assign(static_cast<std::size_t>(object_keys), ObjectTally{});
+    first_column_.assign(static_cast<std::size_t>(hypothesis_keys), -1);
   }
 
   void end_scene() {
     for (const ObjectTally& o : objects_) {
-      if (o.events > 0) counts_.add(o);
+      if (o.events > 0) counts_->add(o);
     }
   }
 
@@ -362,11 +363,11 @@ class Accumulator {
     const auto event = [&](std::size_t i, bool match, double dist) {
       objects_[static_cast<std::size_t>(oids[i])].add(frame, true);
       if (match) {
-        ++counts_.matches;
+        ++counts_->matches;
       } else {
-        ++counts_.switches;
+        ++counts_->switches;
       }
-      counts_.distance_sum += dist;
+      counts_->distance_sum += dist;
     };
     if (!pairs.empty()) {
       // Each GT's pairs: row_[i], row_[i + 1] bound them.
@@ -374,13 +375,21 @@ class Accumulator {
       for (const Pair& q : pairs) ++row_[static_cast<std::size_t>(q.gt) + 1];
       for (std::size_t i = 0; i < no; ++i) row_[i + 1] += row_[i];
       // 1. Last pairs that are still valid: the first free column with the last prediction's key, if
-      // that pair is close.
+      // that pair is close. Each key's columns in order: its first, then a chain.
+      next_column_.resize(nh);
+      for (std::size_t j = nh; j-- > 0;) {
+        int& first = first_column_[static_cast<std::size_t>(hids[j])];
+        next_column_[j] = first;
+        first = static_cast<int>(j);
+      }
       for (std::size_t i = 0; i < no; ++i) {
         int& last = last_[static_cast<std::size_t>(oids[i])];
         if (last < 0) continue;
-        std::size_t j = 0;
-        while (j < nh && (hm_[j] || hids[j] != last)) ++j;
-        if (j == nh) continue;
+        int column = first_column_[static_cast<std::size_t>(last)];
+        while (column >= 0 && hm_[static_cast<std::size_t>(column)])
+          column = next_column_[static_cast<std::size_t>(column)];
+        if (column < 0) continue;
+        const auto j = static_cast<std::size_t>(column);
         for (std::size_t q = row_[i]; q < row_[i + 1]; ++q) {
           if (static_cast<std::size_t>(pairs[q].pred) != j) continue;
           om_[i] = hm_[j] = 1;
@@ -389,6 +398,7 @@ class Accumulator {
           break;
         }
       }
+      for (std::size_t j = 0; j < nh; ++j) first_column_[static_cast<std::size_t>(hids[j])] = -1;
       // 2. The rest by scipy's assignment over the pairs left. When no GT and no prediction has two of
       // them, every optimal assignment takes each (motmetrics' expensive edges make the assignment take
       // as many close pairs as it can), so the solver is needed only when some pairs share a side.
@@ -443,16 +453,18 @@ class Accumulator {
     for (std::size_t i = 0; i < no; ++i) {
       if (om_[i]) continue;
       objects_[static_cast<std::size_t>(oids[i])].add(frame, false);
-      ++counts_.misses;
+      ++counts_->misses;
     }
     for (std::size_t j = 0; j < nh; ++j) {
-      if (!hm_[j]) ++counts_.fp;
+      if (!hm_[j]) ++counts_->fp;
     }
   }
 
  private:
-  Counts& counts_;
-  std::vector<int> last_;  // by object key: the prediction key it was last matched to, or -1
+  Counts* counts_ = nullptr;
+  std::vector<int> last_;          // by object key: the prediction key it was last matched to, or -1
+  std::vector<int> first_column_;  // by prediction key: its first column in the frame, or -1 (kept all -1)
+  std::vector<int> next_column_;   // by column: the next column with its key, or -1
   std::vector<ObjectTally> objects_;
   std::vector<char> om_, hm_;
   std::vector<std::size_t> row_;
@@ -469,47 +481,55 @@ struct ClassData {
   int cls = 0;
 };
 
-/// accumulate_threshold: every scene; with `scores`, the scores of the predictions matched (threshold none).
-Counts accumulate(const PreparedClass& c, double threshold, bool all, std::vector<double>* scores) {
-  Counts counts;
-  Accumulator acc(counts);
+/// accumulate_threshold at each of `thresholds` (NaN: all predictions, the scores of the predictions
+/// matched appended to `scores` when given). Scene by scene, every threshold run on a scene while its
+/// frames are in cache; each threshold's counts gather the scenes in order, as the devkit's do.
+std::vector<Counts> accumulate(const PreparedClass& c,
+                               std::span<const double> thresholds,
+                               std::vector<double>* scores) {
+  std::vector<Counts> counts(thresholds.size());
+  Accumulator acc;
   std::vector<int> hids, column, matched;
   std::vector<PreparedClass::Pair> pairs;
   for (const PreparedClass::SceneSpan& scene : c.scenes) {
-    acc.start_scene(scene.object_keys);
-    std::int64_t frame = 0;
-    for (std::size_t k = scene.first_frame; k < scene.first_frame + scene.frame_count; ++k) {
-      const PreparedClass::Frame& f = c.frames[k];
-      // The predictions kept at this threshold, each given its column.
-      hids.clear();
-      column.assign(static_cast<std::size_t>(f.pred_count), -1);
-      for (int j = 0; j < f.pred_count; ++j) {
-        const std::size_t at = f.pred + static_cast<std::size_t>(j);
-        if (!(all || c.scores[at] >= threshold)) continue;
-        column[static_cast<std::size_t>(j)] = static_cast<int>(hids.size());
-        hids.push_back(c.hids[at]);
-      }
-      if (f.gt_count == 0 && hids.empty()) continue;
-      pairs.clear();
-      for (int q = 0; q < f.pair_count; ++q) {
-        PreparedClass::Pair p = c.pairs[f.pairs + static_cast<std::size_t>(q)];
-        p.pred = column[static_cast<std::size_t>(p.pred)];
-        if (p.close && p.pred >= 0) pairs.push_back(p);
-      }
-      matched.clear();
-      acc.update({c.oids.data() + f.gt, static_cast<std::size_t>(f.gt_count)}, hids, pairs, frame,
-                 scores != nullptr ? &matched : nullptr);
-      if (scores != nullptr) {
-        for (std::size_t j = 0; j < hids.size(); ++j) {
-          if (std::find(matched.begin(), matched.end(), hids[j]) != matched.end()) {
-            scores->push_back(c.scores[f.pred + j]);  // `all`: column j is prediction j
+    for (std::size_t t = 0; t < thresholds.size(); ++t) {
+      const double threshold = thresholds[t];
+      const bool all = std::isnan(threshold);
+      acc.start_scene(counts[t], scene.object_keys, scene.hypothesis_keys);
+      std::int64_t frame = 0;
+      for (std::size_t k = scene.first_frame; k < scene.first_frame + scene.frame_count; ++k) {
+        const PreparedClass::Frame& f = c.frames[k];
+        // The predictions kept at this threshold, each given its column.
+        hids.clear();
+        column.assign(static_cast<std::size_t>(f.pred_count), -1);
+        for (int j = 0; j < f.pred_count; ++j) {
+          const std::size_t at = f.pred + static_cast<std::size_t>(j);
+          if (!(all || c.scores[at] >= threshold)) continue;
+          column[static_cast<std::size_t>(j)] = static_cast<int>(hids.size());
+          hids.push_back(c.hids[at]);
+        }
+        if (f.gt_count == 0 && hids.empty()) continue;
+        pairs.clear();
+        for (int q = 0; q < f.pair_count; ++q) {
+          PreparedClass::Pair p = c.pairs[f.pairs + static_cast<std::size_t>(q)];
+          p.pred = column[static_cast<std::size_t>(p.pred)];
+          if (p.close && p.pred >= 0) pairs.push_back(p);
+        }
+        matched.clear();
+        std::vector<int>* match_hids = all && scores != nullptr ? &matched : nullptr;
+        acc.update({c.oids.data() + f.gt, static_cast<std::size_t>(f.gt_count)}, hids, pairs, frame, match_hids);
+        if (match_hids != nullptr) {
+          for (std::size_t j = 0; j < hids.size(); ++j) {
+            if (std::find(matched.begin(), matched.end(), hids[j]) != matched.end()) {
+              scores->push_back(c.scores[f.pred + j]);  // `all`: column j is prediction j
+            }
           }
         }
+        ++frame;
       }
-      ++frame;
+      acc.end_scene();
+      counts[t].frames += frame;
     }
-    acc.end_scene();
-    counts.frames += frame;
   }
   return counts;
 }
@@ -637,7 +657,7 @@ NuscenesClassResult evaluate_class(const ClassData& c, std::string name, const N
   add_hota_idf1(prepared, r);
   // compute_thresholds
   std::vector<double> scores;
-  (void)accumulate(prepared, 0.0, true, &scores);
+  (void)accumulate(prepared, std::array{kNaN}, &scores);
   std::vector<double> thresholds(n, kNaN), recalls(n, kNaN);
   if (!scores.empty()) {
     std::sort(scores.begin(), scores.end(), std::greater<>());
@@ -653,28 +673,23 @@ NuscenesClassResult evaluate_class(const ClassData& c, std::string name, const N
   }
   r.details[kConfidence] = thresholds;
   r.details[kRecallHypo] = recalls;
-  // accumulate: each distinct threshold once.
-  bool any = false;
+  // accumulate: each distinct threshold once, all in one walk over the scenes.
+  std::vector<double> distinct;
+  std::vector<std::size_t> which(n, 0);
   for (std::size_t t = 0; t < n; ++t) {
     if (std::isnan(thresholds[t])) continue;
-    std::size_t same = t;
-    for (std::size_t u = 0; u < t; ++u) {
-      if (thresholds[u] == thresholds[t]) {
-        same = u;
-        break;
-      }
-    }
-    if (same != t) {
-      for (std::size_t m = 0; m < r.details.size(); ++m) {
-        if (m != kConfidence && m != kRecallHypo) r.details[m][t] = r.details[m][same];
-      }
-      continue;
-    }
-    const auto figures = metrics_of(accumulate(prepared, thresholds[t], false, nullptr));
+    const auto at = std::find(distinct.begin(), distinct.end(), thresholds[t]);
+    which[t] = static_cast<std::size_t>(at - distinct.begin());
+    if (at == distinct.end()) distinct.push_back(thresholds[t]);
+  }
+  const std::vector<Counts> counts = accumulate(prepared, distinct, nullptr);
+  const bool any = !distinct.empty();
+  for (std::size_t t = 0; t < n; ++t) {
+    if (std::isnan(thresholds[t])) continue;
+    const auto figures = metrics_of(counts[which[t]]);
     for (std::size_t m = 0; m < r.details.size(); ++m) {
       if (m != kConfidence && m != kRecallHypo) r.details[m][t] = figures[m];
     }
-    any = true;
   }
   if (!any) {
     // No threshold reached: the worst values.
