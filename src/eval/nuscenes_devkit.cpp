@@ -147,18 +147,22 @@ bool kept(const Eigen::Vector3d& translation,
 /// interpolate_tracks: gaps in each track filled linearly, boxes appended to the frames in the devkit's
 /// order (frames in time order, tracks in order of first appearance).
 void interpolate(Scene& scene, bool compat) {
+  // Each track's frames and its box's place in each (indices: the boxes appended below do not move the
+  // ones read, which are in other frames).
   struct Track {
     std::vector<std::size_t> frames;
-    std::vector<FrameBox> boxes;
+    std::vector<std::size_t> boxes;
   };
   std::vector<Track> tracks;
-  std::unordered_map<std::string, std::size_t> slot;
-  for (std::size_t k = 0; k < scene.frames.size(); ++k) {
-    for (const FrameBox& b : scene.frames[k]) {
-      const auto [it, added] = slot.emplace(b.id, tracks.size());
-      if (added) tracks.emplace_back();
-      tracks[it->second].frames.push_back(k);
-      tracks[it->second].boxes.push_back(b);
+  {
+    std::unordered_map<std::string_view, std::size_t> slot;
+    for (std::size_t k = 0; k < scene.frames.size(); ++k) {
+      for (std::size_t i = 0; i < scene.frames[k].size(); ++i) {
+        const auto [it, added] = slot.emplace(scene.frames[k][i].id, tracks.size());
+        if (added) tracks.emplace_back();
+        tracks[it->second].frames.push_back(k);
+        tracks[it->second].boxes.push_back(i);
+      }
     }
   }
   for (std::size_t k = 0; k < scene.frames.size(); ++k) {
@@ -173,8 +177,8 @@ void interpolate(Scene& scene, bool compat) {
       // The devkit gives the right box the weight of the left one (issue #1141).
       const double ratio = compat ? static_cast<double>(tr - ts) / static_cast<double>(tr - tl)
                                   : static_cast<double>(ts - tl) / static_cast<double>(tr - tl);
-      const FrameBox& a = t.boxes[left];
-      const FrameBox& b = t.boxes[right];
+      const FrameBox& a = scene.frames[t.frames[left]][t.boxes[left]];
+      const FrameBox& b = scene.frames[t.frames[right]][t.boxes[right]];
       FrameBox box;
       for (int d = 0; d < 3; ++d) box.translation[d] = (1.0 - ratio) * a.translation[d] + ratio * b.translation[d];
       box.score = (1.0 - ratio) * a.score + ratio * b.score;
@@ -1009,11 +1013,11 @@ namespace nuscenes_detail {
 
 void average_track_scores(Scene& scene) {
   // The scores in the devkit's order (frames, then boxes) for its np.mean.
-  std::unordered_map<std::string, std::vector<double>> by_id;
+  std::unordered_map<std::string_view, std::vector<double>> by_id;
   for (const Frame& f : scene.frames) {
     for (const FrameBox& b : f) by_id[b.id].push_back(b.score);
   }
-  std::unordered_map<std::string, double> mean;
+  std::unordered_map<std::string_view, double> mean;
   for (const auto& [id, v] : by_id) mean[id] = numpy_sum(v) / static_cast<double>(v.size());
   for (Frame& f : scene.frames) {
     for (FrameBox& b : f) b.score = mean.at(b.id);
