@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """What a user's run costs: whole `mot3d` processes, cold, on files, beside the warm benchmarks.
 
-    bench/whole_process.py [BUILD_DIR] [--runs N] [--quick]
+    bench/whole_process.py [BUILD_DIR] [--runs N] [--quick] [--write]
 
 Cases (each process run N times, default 11; medians):
   track-kitti   `mot3d track` KITTI val Car, kitti-2020, --threads 1: wall, user, system, peak memory
@@ -16,13 +16,16 @@ Cases (each process run N times, default 11; medians):
 
 Needs a Release build with the benchmarks (scripts/build.sh), hyperfine (apt-get install -y hyperfine) and the
 shared data (MOT3D_DATA, default ../shared/data). Prints a Markdown table with the date and the machine's
-load; run it on a quiet machine, and compare figures within one run.
+load; run it on a quiet machine, and compare figures within one run. With --write (a full run only) the table
+also goes into README.md and docs/speed-and-scale.md, between their <!-- whole-process:begin --> and
+<!-- whole-process:end --> markers.
 """
 
 import argparse
 import datetime
 import json
 import os
+import re
 import pathlib
 import shutil
 import statistics
@@ -35,6 +38,8 @@ parser = argparse.ArgumentParser(description="Whole mot3d processes beside the w
 parser.add_argument("build", nargs="?", default=str(ROOT / "build"), help="build folder (default build/)")
 parser.add_argument("--runs", type=int, default=11, help="runs of each process (default 11)")
 parser.add_argument("--quick", action="store_true", help="skip the 4,000-car and nuScenes cases")
+parser.add_argument("--write", action="store_true",
+                    help="write the table into README.md and docs/speed-and-scale.md (not with --quick)")
 OPTIONS = parser.parse_args()
 RUNS = OPTIONS.runs
 QUICK = OPTIONS.quick
@@ -120,13 +125,23 @@ def main():
                          f"{annotations:,} annotations: wall / user / system, peak",
                          f"{wall:.2f} / {user:.2f} / {system:.2f} s, {peak_mb(cmd):.0f} MB", ""))
     load = os.getloadavg()
-    print(f"{datetime.date.today().isoformat()}, {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} "
-          f"{load[2]:.2f}, {BUILD}; medians of {RUNS} runs\n")
-    print("| case | whole process / through the CLI | warm benchmark |")
-    print("|---|---|---|")
-    for case, cold, warm in rows:
-        print(f"| {case} | {cold} | {warm} |")
+    lines = [f"Measured {datetime.date.today().isoformat()} on {os.cpu_count()} cores (load average {load[0]:.2f} "
+             f"{load[1]:.2f} {load[2]:.2f} at the end), Release build, medians of {RUNS} runs, by "
+             f"`bench/whole_process.py{' --write' if OPTIONS.write else ''}`.", "",
+             "| case | whole process / through the CLI | warm benchmark |", "|---|---|---|"]
+    lines += [f"| {case} | {cold} | {warm} |" for case, cold, warm in rows]
+    print("\n".join(lines))
     shutil.rmtree(TMP)
+    if OPTIONS.write:
+        if QUICK:
+            sys.exit("whole_process.py: --write needs a full run (not --quick)")
+        for page in (ROOT / "README.md", ROOT / "docs" / "speed-and-scale.md"):
+            text = page.read_text()
+            new, n = re.subn(r"(<!-- whole-process:begin -->\n).*?(<!-- whole-process:end -->)",
+                             lambda m: m.group(1) + "\n".join(lines) + "\n" + m.group(2), text, flags=re.S)
+            if n != 1:
+                sys.exit(f"whole_process.py: {page} has no <!-- whole-process:begin --> ... end block")
+            page.write_text(new)
 
 
 if __name__ == "__main__":
