@@ -61,6 +61,11 @@ DevkitRun evaluate(const std::filesystem::path& root, const std::string& results
   return r;
 }
 
+/// Each (metric, value) of the class's label metrics, exactly (counts and halves of frames).
+void expect_label_metrics(const NuscenesClassResult& r, std::initializer_list<std::pair<const char*, double>> want) {
+  for (const auto& [metric, value] : want) EXPECT_EQ(r.label_metric(metric), value) << metric;
+}
+
 void expect_summary(const NuscenesTrackingResult& result, const nlohmann::json& ref) {
   for (const char* m : kNuscenesSummaryMetrics) {
     for (const NuscenesClassResult& c : result.classes) {
@@ -168,14 +173,8 @@ TEST(NuscenesDevkit, AGapOfTwoKeyFramesIsFilledCorrectlyByDefaultAndMirroredInCo
   const io::NuscenesSubmission tracks = gap_tracks();
   const NuscenesClassResult right = evaluate_nuscenes_tracking(d, scenes, tracks).classes[2];
   ASSERT_EQ(right.name, "car");
-  EXPECT_EQ(right.label_metric("gt"), 4);
-  EXPECT_EQ(right.label_metric("tp"), 4);
-  EXPECT_EQ(right.label_metric("fp"), 0);
-  EXPECT_EQ(right.label_metric("fn"), 0);
-  EXPECT_EQ(right.label_metric("frag"), 0);
-  EXPECT_EQ(right.label_metric("mota"), 1.0);
-  EXPECT_EQ(right.label_metric("motp"), 0.0);
-  EXPECT_EQ(right.label_metric("lgd"), 0.0);
+  expect_label_metrics(right,
+                       {{"gt", 4}, {"tp", 4}, {"fp", 0}, {"fn", 0}, {"frag", 0}, {"mota", 1}, {"motp", 0}, {"lgd", 0}});
   EXPECT_DOUBLE_EQ(right.label_metric("amota"), 1.0);  // every threshold 0.9, MOTAR 1
   // Tracked exactly: HOTA and IDF1 are 1 too.
   EXPECT_DOUBLE_EQ(right.HOTA, 1.0);
@@ -254,15 +253,8 @@ TEST(NuscenesDevkit, EventsOfOneObjectGiveMotmetricsFragTidAndLgd) {
   }
   NuscenesDevkitOptions o;
   const NuscenesClassResult one = nuscenes_detail::evaluate_scenes({g}, {p}, 0, "car", o);
-  EXPECT_EQ(one.label_metric("tp"), 5);
-  EXPECT_EQ(one.label_metric("ids"), 1);
-  EXPECT_EQ(one.label_metric("fn"), 4);
-  EXPECT_EQ(one.label_metric("fp"), 3);
-  EXPECT_EQ(one.label_metric("mt"), 0);
-  EXPECT_EQ(one.label_metric("ml"), 0);
-  EXPECT_EQ(one.label_metric("frag"), 2);
-  EXPECT_EQ(one.label_metric("tid"), 0.0);
-  EXPECT_EQ(one.label_metric("lgd"), 1.5);
+  expect_label_metrics(
+      one, {{"tp", 5}, {"ids", 1}, {"fn", 4}, {"fp", 3}, {"mt", 0}, {"ml", 0}, {"frag", 2}, {"tid", 0}, {"lgd", 1.5}});
   EXPECT_NEAR(one.label_metric("motp"), 0.5, 1e-12);
 
   Scene g2, p2;
