@@ -4,7 +4,7 @@
 set(MOT3D_FUZZ_ENGINE "standalone" CACHE STRING "libfuzzer or standalone")
 
 foreach(target detections kitti_tracking seqmap config_yaml nuscenes_submission nuscenes_tables kitti_calib poses
-        json_pieces)
+        json_pieces waymo_objects waymo_frame)
   if(MOT3D_FUZZ_ENGINE STREQUAL "libfuzzer")
     add_executable(${target}_fuzz ${target}_fuzz.cpp)
     target_compile_options(${target}_fuzz PRIVATE -fsanitize=fuzzer)

@@ -7,7 +7,8 @@ pybind11_add_module(mot3d_python MODULE NO_EXTRAS
   src/module.cpp
   src/geometry.cpp
   src/track.cpp
-  src/eval.cpp)
+  src/eval.cpp
+  src/waymo.cpp)
 set_target_properties(mot3d_python PROPERTIES OUTPUT_NAME _mot3d
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/mot3d)
 target_link_libraries(mot3d_python PRIVATE mot3d fmt::fmt mot3d_warnings)

@@ -7,6 +7,7 @@ set -euo pipefail
 packages=(
   cmake g++ make pkg-config
   libeigen3-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libsimdjson-dev libfmt-dev libcairo2-dev libpng-dev
+  libprotobuf-dev protobuf-compiler
   ffmpeg
 )
 [ "${1:-}" = "--cli" ] || packages+=(

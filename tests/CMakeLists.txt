@@ -23,14 +23,16 @@ mot3d_test(track_test support/alloc_counter.cpp track/tracker_test.cpp track/pre
            track/sparse_association_test.cpp track/tracker_extensions_test.cpp track/config_fields_test.cpp
            track/smoother_test.cpp)
 mot3d_test(io_test io/detections_test.cpp io/kitti_tracking_test.cpp io/seqmap_test.cpp io/config_yaml_test.cpp
-           io/atomic_file_test.cpp io/nuscenes_test.cpp io/kitti_calib_test.cpp io/json_input_test.cpp)
+           io/atomic_file_test.cpp io/nuscenes_test.cpp io/kitti_calib_test.cpp io/json_input_test.cpp
+           io/waymo_test.cpp)
 # json_input_test reads a detail of the library (src/io/json_input.hpp), simdjson's types in its interface.
 target_link_libraries(io_test PRIVATE simdjson::simdjson)
 mot3d_test(eval_test eval/hota_test.cpp eval/nuscenes_devkit_test.cpp eval/nuscenes_protocol_test.cpp eval/kitti_eval_test.cpp eval/reference_eval_test.cpp report/eval_report_test.cpp
            report/viewer_test.cpp)
 mot3d_test(pipeline_test pipeline/track_sequences_test.cpp pipeline/nuscenes_track_test.cpp pipeline/parallel_for_test.cpp pipeline/reference_test.cpp
            sim/scenario_test.cpp sim/nuscenes_scenario_test.cpp pipeline/ego_motion_test.cpp pipeline/tune_test.cpp
-           pipeline/kitti_mot3d_test.cpp pipeline/paper_rows_test.cpp pipeline/paper_test.cpp pipeline/ab3dmot_2022_test.cpp)
+           pipeline/kitti_mot3d_test.cpp pipeline/paper_rows_test.cpp pipeline/paper_test.cpp pipeline/ab3dmot_2022_test.cpp
+           pipeline/waymo_convert_test.cpp)
 mot3d_test(render_test render/render_test.cpp)
 if(TARGET mot3d_cli)
   mot3d_test(cli_test cli/cli_test.cpp cli/cli_contracts_test.cpp cli/cli_review_test.cpp)

@@ -35,5 +35,6 @@ Action add_eval_command(CLI::App& app);
 Action add_render_command(CLI::App& app);
 Action add_tune_command(CLI::App& app);
 Action add_paper_command(CLI::App& app);
+Action add_convert_command(CLI::App& app);
 
 }  // namespace mot3d::cli

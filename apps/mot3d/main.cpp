@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   const cli::Action render = cli::add_render_command(app);
   const cli::Action tune = cli::add_tune_command(app);
   const cli::Action paper = cli::add_paper_command(app);
+  const cli::Action convert = cli::add_convert_command(app);
   if (argc > 1 && argv[1][0] != '-') {  // CLI11 would only say that a subcommand is required
     std::string known;
     bool found = false;
@@ -67,6 +68,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("render")) return finish(render());
     if (app.got_subcommand("tune")) return finish(tune());
     if (app.got_subcommand("paper")) return finish(paper());
+    if (app.got_subcommand("convert")) return finish(convert());
   } catch (const io::ParseError& e) {
     print_error(e.what());
     return 2;

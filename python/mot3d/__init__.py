@@ -47,8 +47,11 @@ __all__ = [
     "iou_bev_matrix",
     "linear_assignment",
     "presets",
+    "convert_waymo",
+    "read_waymo_objects",
     "track_nuscenes",
     "track_sequences",
+    "write_waymo_objects",
 ]
 
 __version__ = "0.1.0"
@@ -220,3 +223,54 @@ def evaluate_nuscenes(
     result = _json.loads(summary)
     result["hota_idf1"] = _json.loads(extra)
     return result
+
+
+def read_waymo_objects(path: PathLike) -> dict:
+    """Reads a Waymo Open Dataset ``Objects`` file (ground truth or predictions, as the official metrics
+    read them) into columns: ``boxes`` (N, 7) float64 ``center_x, center_y, center_z, length, width,
+    height, heading`` in each frame's vehicle frame, ``timestamp_micros`` int64, ``type`` int32
+    (Label.Type: 1 vehicle, 2 pedestrian, 3 sign, 4 cyclist), ``score`` float32 (1.0 when unset),
+    ``overlap_with_nlz`` bool, ``tracking_difficulty``, ``detection_difficulty`` and ``num_lidar_points``
+    int32, and ``context_name`` and ``id`` lists of str. Raises ParseError for a file that is not one or a
+    box that is not a box (non-finite, non-positive size, unknown type)."""
+    return _mot3d._read_waymo_objects(_os.fspath(path))
+
+
+def write_waymo_objects(
+    path: PathLike,
+    context_name: Sequence[str],
+    timestamp_micros,
+    boxes,
+    type,
+    id: Sequence[str],
+    score=None,
+    overlap_with_nlz=None,
+    tracking_difficulty=None,
+) -> None:
+    """Writes boxes as a Waymo ``Objects`` file (atomically), the columns of read_waymo_objects. score
+    defaults to 1.0, overlap_with_nlz to False, tracking_difficulty to 0 (unset)."""
+    import numpy as _np
+
+    n = len(context_name)
+    _mot3d._write_waymo_objects(
+        _os.fspath(path),
+        list(context_name),
+        timestamp_micros,
+        boxes,
+        type,
+        list(id),
+        _np.ones(n) if score is None else score,
+        _np.zeros(n) if overlap_with_nlz is None else _np.asarray(overlap_with_nlz, dtype=bool).astype(float),
+        _np.zeros(n) if tracking_difficulty is None else tracking_difficulty,
+    )
+
+
+def convert_waymo(
+    tfrecords: Union[PathLike, Sequence[PathLike]], out: PathLike, poses: Optional[PathLike] = None
+) -> dict:
+    """``mot3d convert --format waymo``: the laser labels of Waymo segment files (TFRecords of Frame
+    records, no TensorFlow) into the ground-truth ``Objects`` file ``out`` and, with poses, one pose file a
+    context. Returns the counts (files, frames, contexts, boxes)."""
+    files = [tfrecords] if isinstance(tfrecords, (str, _os.PathLike)) else list(tfrecords)
+    return _mot3d._convert_waymo([_os.fspath(f) for f in files], _os.fspath(out),
+                                 None if poses is None else _os.fspath(poses))

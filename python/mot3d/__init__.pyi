@@ -127,3 +127,19 @@ def evaluate_nuscenes(
     out: Optional[PathLike] = ...,
     threads: int = ...,
 ) -> dict: ...
+
+def read_waymo_objects(path: PathLike) -> Dict[str, Any]: ...
+def write_waymo_objects(
+    path: PathLike,
+    context_name: Sequence[str],
+    timestamp_micros: Any,
+    boxes: Any,
+    type: Any,
+    id: Sequence[str],
+    score: Any = ...,
+    overlap_with_nlz: Any = ...,
+    tracking_difficulty: Any = ...,
+) -> None: ...
+def convert_waymo(
+    tfrecords: Union[PathLike, Sequence[PathLike]], out: PathLike, poses: Optional[PathLike] = ...
+) -> dict: ...

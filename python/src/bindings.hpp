@@ -11,6 +11,7 @@ namespace py = pybind11;
 void bind_geometry(py::module_& m);
 void bind_track(py::module_& m);
 void bind_eval(py::module_& m);
+void bind_waymo(py::module_& m);
 
 /// A float64 C-contiguous view of any real array (float32, float64, strided, ...): one copy at most.
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;

@@ -58,5 +58,6 @@ PYBIND11_MODULE(_mot3d, m) {
   });
   mot3d::python::bind_geometry(m);
   mot3d::python::bind_track(m);
+  mot3d::python::bind_waymo(m);
   mot3d::python::bind_eval(m);
 }

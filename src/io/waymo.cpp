@@ -1,0 +1,366 @@
+#include "mot3d/io/waymo.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/wire_format_lite.h>
+
+#include "mot3d/io/atomic_file.hpp"
+#include "mot3d/io/parse_error.hpp"
+#include "waymo_open_dataset.pb.h"
+
+namespace mot3d::io {
+
+namespace pb = waymo::open_dataset;
+
+std::string_view waymo_type_name(WaymoType type) noexcept {
+  switch (type) {
+    case WaymoType::kVehicle:
+      return "TYPE_VEHICLE";
+    case WaymoType::kPedestrian:
+      return "TYPE_PEDESTRIAN";
+    case WaymoType::kSign:
+      return "TYPE_SIGN";
+    case WaymoType::kCyclist:
+      return "TYPE_CYCLIST";
+    case WaymoType::kUnknown:
+      break;
+  }
+  return "TYPE_UNKNOWN";
+}
+
+namespace {
+
+/// A Label as a WaymoObject (context, time and score left to the caller); ParseError when it is not a box.
+/// `what` names it ("box 17").
+WaymoObject from_label(const pb::Label& label, const std::string& file, const std::string& what) {
+  const auto fail = [&](const std::string& message) { throw ParseError(file, 0, 0, what + ": " + message); };
+  // A value outside an enum lands in the unknown fields (proto2): the field looks unset.
+  for (int i = 0; i < label.unknown_fields().field_count(); ++i) {
+    const int number = label.unknown_fields().field(i).number();
+    if (number == 3) fail(fmt::format("type {} is not a Label.Type (0-4)", label.unknown_fields().field(i).varint()));
+    if (number == 5 || number == 6) {
+      fail(fmt::format("{} {} is not a difficulty level (0-2)",
+                       number == 5 ? "detection_difficulty_level" : "tracking_difficulty_level",
+                       label.unknown_fields().field(i).varint()));
+    }
+  }
+  if (!label.has_box()) fail("no box");
+  WaymoObject o;
+  const pb::Label::Box& b = label.box();
+  o.center_x = b.center_x();
+  o.center_y = b.center_y();
+  o.center_z = b.center_z();
+  o.length = b.length();
+  o.width = b.width();
+  o.height = b.height();
+  o.heading = b.heading();
+  for (const auto& [name, v] : {std::pair{"center_x", o.center_x},
+                                {"center_y", o.center_y},
+                                {"center_z", o.center_z},
+                                {"heading", o.heading}}) {
+    if (!std::isfinite(v)) fail(fmt::format("{} is {}", name, v));
+  }
+  for (const auto& [name, v] : {std::pair{"length", o.length}, {"width", o.width}, {"height", o.height}}) {
+    if (!(std::isfinite(v) && v > 0.0)) fail(fmt::format("{} is {}: a size must be positive and finite", name, v));
+  }
+  if (label.has_metadata() && (label.metadata().has_speed_x() || label.metadata().has_speed_y())) {
+    o.speed = std::array{label.metadata().speed_x(), label.metadata().speed_y()};
+    if (!std::isfinite((*o.speed)[0]) || !std::isfinite((*o.speed)[1])) fail("the speed is not finite");
+  }
+  o.type = static_cast<WaymoType>(label.type());
+  o.id = label.id();
+  o.detection_difficulty = label.detection_difficulty_level();
+  o.tracking_difficulty = label.tracking_difficulty_level();
+  o.num_lidar_points = label.num_lidar_points_in_box();
+  return o;
+}
+
+void to_label(const WaymoObject& o, pb::Label& label) {
+  if (!pb::Label::Type_IsValid(static_cast<int>(o.type))) {
+    throw std::invalid_argument(fmt::format("type {} is not a Label.Type (0-4)", static_cast<int>(o.type)));
+  }
+  for (const int level : {o.detection_difficulty, o.tracking_difficulty}) {
+    if (!pb::Label::DifficultyLevel_IsValid(level)) {
+      throw std::invalid_argument(fmt::format("difficulty level {} is not one (0-2)", level));
+    }
+  }
+  pb::Label::Box& b = *label.mutable_box();
+  b.set_center_x(o.center_x);
+  b.set_center_y(o.center_y);
+  b.set_center_z(o.center_z);
+  b.set_length(o.length);
+  b.set_width(o.width);
+  b.set_height(o.height);
+  b.set_heading(o.heading);
+  if (o.speed) {
+    label.mutable_metadata()->set_speed_x((*o.speed)[0]);
+    label.mutable_metadata()->set_speed_y((*o.speed)[1]);
+  }
+  label.set_type(static_cast<pb::Label::Type>(o.type));
+  if (!o.id.empty()) label.set_id(o.id);
+  if (o.detection_difficulty != 0) {
+    label.set_detection_difficulty_level(static_cast<pb::Label::DifficultyLevel>(o.detection_difficulty));
+  }
+  if (o.tracking_difficulty != 0) {
+    label.set_tracking_difficulty_level(static_cast<pb::Label::DifficultyLevel>(o.tracking_difficulty));
+  }
+  if (o.num_lidar_points != 0) label.set_num_lidar_points_in_box(o.num_lidar_points);
+}
+
+std::string read_all(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw ParseError(path.string(), 0, 0, "no such file");
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw ParseError(path.string(), 0, 0, "cannot read");
+  return bytes;
+}
+
+// CRC-32C, reflected polynomial 0x82f63b78, eight bytes a step (slicing by 8).
+struct Crc32cTables {
+  std::array<std::array<std::uint32_t, 256>, 8> t{};
+  constexpr Crc32cTables() {
+    for (std::uint32_t i = 0; i < 256; ++i) {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1U) != 0 ? (c >> 1) ^ 0x82f63b78U : c >> 1;
+      t[0][i] = c;
+    }
+    for (std::size_t i = 0; i < 256; ++i) {
+      for (std::size_t s = 1; s < 8; ++s) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xffU];
+    }
+  }
+};
+constexpr Crc32cTables kCrc;
+
+std::uint32_t crc32c(std::string_view bytes) noexcept {
+  std::uint32_t c = 0xffffffffU;
+  const auto* p = reinterpret_cast<const unsigned char*>(bytes.data());
+  std::size_t n = bytes.size();
+  for (; n >= 8; n -= 8, p += 8) {
+    std::uint32_t lo = 0, hi = 0;
+    std::memcpy(&lo, p, 4);
+    std::memcpy(&hi, p + 4, 4);
+    lo ^= c;  // little-endian words (x86, ARM as Debian builds them)
+    c = kCrc.t[7][lo & 0xffU] ^ kCrc.t[6][(lo >> 8) & 0xffU] ^ kCrc.t[5][(lo >> 16) & 0xffU] ^ kCrc.t[4][lo >> 24] ^
+        kCrc.t[3][hi & 0xffU] ^ kCrc.t[2][(hi >> 8) & 0xffU] ^ kCrc.t[1][(hi >> 16) & 0xffU] ^ kCrc.t[0][hi >> 24];
+  }
+  for (; n > 0; --n, ++p) c = (c >> 8) ^ kCrc.t[0][(c ^ *p) & 0xffU];
+  return ~c;
+}
+
+std::uint64_t load_le64(const char* p) noexcept {
+  std::uint64_t v = 0;
+  for (int i = 7; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(p[i]);
+  return v;
+}
+
+std::uint32_t load_le32(const char* p) noexcept {
+  std::uint32_t v = 0;
+  for (int i = 3; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(p[i]);
+  return v;
+}
+
+void store_le(std::string& out, std::uint64_t v, int bytes) {
+  for (int i = 0; i < bytes; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xffU));
+}
+
+}  // namespace
+
+std::vector<WaymoObject> parse_waymo_objects(std::string_view bytes, const std::string& name) {
+  pb::Objects objects;
+  if (bytes.size() > static_cast<std::size_t>(INT32_MAX) ||
+      !objects.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
+    throw ParseError(
+        name, 0, 0,
+        fmt::format("not a serialized waymo.open_dataset.Objects ({} bytes): truncated or corrupt", bytes.size()));
+  }
+  std::vector<WaymoObject> out;
+  out.reserve(static_cast<std::size_t>(objects.objects_size()));
+  for (int i = 0; i < objects.objects_size(); ++i) {
+    const pb::Object& o = objects.objects(i);
+    const std::string what = fmt::format("box {}", i);
+    if (!o.has_object()) throw ParseError(name, 0, 0, what + ": no label");
+    WaymoObject w = from_label(o.object(), name, what);
+    if (!o.has_context_name() || o.context_name().empty()) throw ParseError(name, 0, 0, what + ": no context_name");
+    if (!o.has_frame_timestamp_micros()) throw ParseError(name, 0, 0, what + ": no frame_timestamp_micros");
+    if (!std::isfinite(o.score())) throw ParseError(name, 0, 0, fmt::format("{}: score is {}", what, o.score()));
+    w.context_name = o.context_name();
+    w.timestamp_micros = o.frame_timestamp_micros();
+    w.score = o.score();  // the default, 1.0, when unset
+    w.overlap_with_nlz = o.overlap_with_nlz();
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+std::vector<WaymoObject> read_waymo_objects(const std::filesystem::path& path) {
+  return parse_waymo_objects(read_all(path), path.string());
+}
+
+void append_waymo_object(std::string& objects, const WaymoObject& w) {
+  pb::Object o;
+  to_label(w, *o.mutable_object());
+  o.set_score(w.score);
+  if (w.overlap_with_nlz) o.set_overlap_with_nlz(true);
+  o.set_context_name(w.context_name);
+  o.set_frame_timestamp_micros(w.timestamp_micros);
+  const std::string bytes = o.SerializeAsString();
+  // Objects.objects is field 1, length-delimited: its tag, the length as a varint, the bytes.
+  objects.push_back(static_cast<char>(1 << 3 | 2));
+  for (std::size_t v = bytes.size();; v >>= 7) {
+    if (v < 0x80) {
+      objects.push_back(static_cast<char>(v));
+      break;
+    }
+    objects.push_back(static_cast<char>((v & 0x7fU) | 0x80U));
+  }
+  objects += bytes;
+}
+
+std::string serialize_waymo_objects(std::span<const WaymoObject> objects) {
+  std::string out;
+  for (const WaymoObject& w : objects) append_waymo_object(out, w);
+  return out;
+}
+
+void write_waymo_objects(const std::filesystem::path& path, std::span<const WaymoObject> objects) {
+  write_file_atomic(path, serialize_waymo_objects(objects));
+}
+
+// ---- TFRecord ------------------------------------------------------------------------------------------
+
+std::uint32_t tfrecord_masked_crc(std::string_view bytes) noexcept {
+  const std::uint32_t c = crc32c(bytes);
+  return ((c >> 15) | (c << 17)) + 0xa282ead8U;
+}
+
+void append_tfrecord(std::string& out, std::string_view record) {
+  std::string length;
+  store_le(length, record.size(), 8);
+  out += length;
+  store_le(out, tfrecord_masked_crc(length), 4);
+  out += record;
+  store_le(out, tfrecord_masked_crc(record), 4);
+}
+
+void for_each_tfrecord(const std::filesystem::path& path,
+                       const std::function<void(std::string_view record, std::size_t index)>& fn) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw ParseError(path.string(), 0, 0, "no such file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParseError(path.string(), 0, 0, "cannot read");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  std::string record;
+  std::uint64_t offset = 0;
+  for (std::size_t index = 0;; ++index) {
+    char header[12];
+    in.read(header, sizeof header);
+    const auto got = static_cast<std::size_t>(in.gcount());
+    if (got == 0) return;
+    const auto fail = [&](const std::string& message) {
+      throw ParseError(path.string(), 0, 0, fmt::format("record {} at byte {}: {}", index, offset, message));
+    };
+    if (got < sizeof header) fail(fmt::format("truncated: {} of the header's 12 bytes", got));
+    if (load_le32(header + 8) != tfrecord_masked_crc(std::string_view(header, 8))) {
+      fail("the length's checksum does not match: not a TFRecord file, or a corrupt one");
+    }
+    const std::uint64_t length = load_le64(header);
+    if (length > size - std::min<std::uintmax_t>(size, offset + 16)) {
+      fail(fmt::format("truncated: the record says {} bytes, the file holds {} after its header", length,
+                       size - std::min<std::uintmax_t>(size, offset + 12)));
+    }
+    record.resize(static_cast<std::size_t>(length));
+    in.read(record.data(), static_cast<std::streamsize>(length));
+    char footer[4];
+    in.read(footer, sizeof footer);
+    if (!in) fail("truncated");
+    if (load_le32(footer) != tfrecord_masked_crc(record)) fail("the data's checksum does not match: a corrupt record");
+    fn(record, index);
+    offset += 16 + length;
+  }
+}
+
+// ---- Frames ---------------------------------------------------------------------------------------------
+
+WaymoFrame parse_waymo_frame(std::string_view record, const std::string& name, std::size_t index) {
+  using google::protobuf::internal::WireFormatLite;
+  const auto fail = [&](const std::string& message) {
+    throw ParseError(name, 0, 0, fmt::format("frame {}: {}", index, message));
+  };
+  if (record.size() > static_cast<std::size_t>(INT32_MAX)) fail("larger than 2 GB");
+  WaymoFrame out;
+  // The Frame's fields walked one by one: those mot3d reads parsed, the rest (images, lasers) skipped.
+  google::protobuf::io::CodedInputStream in(reinterpret_cast<const std::uint8_t*>(record.data()),
+                                            static_cast<int>(record.size()));
+  in.SetTotalBytesLimit(INT32_MAX);
+  std::vector<pb::Label> labels;
+  bool have_context = false, have_time = false;
+  const auto sub_message = [&](google::protobuf::MessageLite& m, const char* what) {
+    std::uint32_t length = 0;
+    if (!in.ReadVarint32(&length)) fail(fmt::format("truncated {}", what));
+    const auto limit = in.PushLimit(static_cast<int>(length));
+    if (!m.ParseFromCodedStream(&in) || !in.ConsumedEntireMessage()) fail(fmt::format("a corrupt {}", what));
+    in.PopLimit(limit);
+  };
+  for (std::uint32_t tag = in.ReadTag(); tag != 0; tag = in.ReadTag()) {
+    const int field = static_cast<int>(WireFormatLite::GetTagFieldNumber(tag));
+    const auto type = WireFormatLite::GetTagWireType(tag);
+    const bool delimited = type == WireFormatLite::WIRETYPE_LENGTH_DELIMITED;
+    if (field == 1 && delimited) {
+      pb::Context context;
+      sub_message(context, "context");
+      out.context_name = context.name();
+      have_context = true;
+    } else if (field == 2 && type == WireFormatLite::WIRETYPE_VARINT) {
+      std::uint64_t t = 0;
+      if (!in.ReadVarint64(&t)) fail("truncated timestamp_micros");
+      out.timestamp_micros = static_cast<std::int64_t>(t);
+      have_time = true;
+    } else if (field == 3 && delimited) {
+      pb::Transform pose;
+      sub_message(pose, "pose");
+      if (pose.transform_size() != 16) fail(fmt::format("a pose of {} numbers, not 16", pose.transform_size()));
+      std::array<double, 16> m{};
+      for (int i = 0; i < 16; ++i) {
+        m[static_cast<std::size_t>(i)] = pose.transform(i);
+        if (!std::isfinite(m[static_cast<std::size_t>(i)])) fail("the pose is not finite");
+      }
+      out.pose = m;
+    } else if (field == 6 && delimited) {
+      sub_message(labels.emplace_back(), "laser label");
+    } else if (!WireFormatLite::SkipField(&in, tag)) {
+      fail("truncated or corrupt");
+    }
+  }
+  if (!in.ConsumedEntireMessage() || in.CurrentPosition() != static_cast<int>(record.size())) {
+    fail("truncated or corrupt");
+  }
+  if (!have_context || out.context_name.empty()) fail("no context name");
+  if (!have_time) fail("no timestamp_micros");
+  out.laser_labels.reserve(labels.size());
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    WaymoObject o = from_label(labels[i], name, fmt::format("frame {}, laser label {}", index, i));
+    o.context_name = out.context_name;
+    o.timestamp_micros = out.timestamp_micros;
+    out.laser_labels.push_back(std::move(o));
+  }
+  return out;
+}
+
+std::string serialize_waymo_frame(const WaymoFrame& frame) {
+  pb::Frame out;
+  out.mutable_context()->set_name(frame.context_name);
+  out.set_timestamp_micros(frame.timestamp_micros);
+  if (frame.pose) {
+    for (const double v : *frame.pose) out.mutable_pose()->add_transform(v);
+  }
+  for (const WaymoObject& o : frame.laser_labels) to_label(o, *out.add_laser_labels());
+  return out.SerializeAsString();
+}
+
+}  // namespace mot3d::io
