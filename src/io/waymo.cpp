@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 #include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/unknown_field_set.h>
 #include <google/protobuf/wire_format_lite.h>
 
 #include "mot3d/io/atomic_file.hpp"
@@ -40,14 +41,15 @@ namespace {
 WaymoObject from_label(const pb::Label& label, const std::string& file, const std::string& what) {
   const auto fail = [&](const std::string& message) { throw ParseError(file, 0, 0, what + ": " + message); };
   // A value outside an enum lands in the unknown fields (proto2): the field looks unset.
+  // A field of the right number but another wire type lands there too (fuzzing found it): not a varint.
   for (int i = 0; i < label.unknown_fields().field_count(); ++i) {
-    const int number = label.unknown_fields().field(i).number();
-    if (number == 3) fail(fmt::format("type {} is not a Label.Type (0-4)", label.unknown_fields().field(i).varint()));
-    if (number == 5 || number == 6) {
-      fail(fmt::format("{} {} is not a difficulty level (0-2)",
-                       number == 5 ? "detection_difficulty_level" : "tracking_difficulty_level",
-                       label.unknown_fields().field(i).varint()));
-    }
+    const google::protobuf::UnknownField& u = label.unknown_fields().field(i);
+    const int number = u.number();
+    if (number != 3 && number != 5 && number != 6) continue;
+    const char* field = number == 3 ? "type" : number == 5 ? "detection_difficulty_level" : "tracking_difficulty_level";
+    if (u.type() != google::protobuf::UnknownField::TYPE_VARINT) fail(fmt::format("{} is not an enum value", field));
+    if (number == 3) fail(fmt::format("type {} is not a Label.Type (0-4)", u.varint()));
+    fail(fmt::format("{} {} is not a difficulty level (0-2)", field, u.varint()));
   }
   if (!label.has_box()) fail("no box");
   WaymoObject o;

@@ -234,6 +234,16 @@ TEST(WaymoObjects, ABoxThatIsNotABoxIsRefusedWithItsIndex) {
   EXPECT_NE(by_hand(3, 7).find("box 0: type 7 is not a Label.Type"), std::string::npos) << by_hand(3, 7);
   EXPECT_NE(by_hand(6, 3).find("box 0: tracking_difficulty_level 3 is not a difficulty level"), std::string::npos);
   EXPECT_NE(by_hand(5, 9).find("box 0: detection_difficulty_level 9 is not a difficulty level"), std::string::npos);
+  // The type's number with another wire type (bytes, not a varint), which fuzzing found: refused too.
+  {
+    std::string label, object, objects;
+    field(label, 3, "xy");
+    field(object, 1, label);
+    field(object, 4, "ctx");
+    field(objects, 1, object);
+    EXPECT_NE(error_of([&] { (void)parse_waymo_objects(objects, "gt.bin"); }).find("box 0: type is not an enum value"),
+              std::string::npos);
+  }
   std::vector<WaymoObject> unknown_type = {car(1.0, "a")};
   unknown_type[0].type = static_cast<WaymoType>(7);
   EXPECT_THROW((void)serialize_waymo_objects(unknown_type), std::invalid_argument);
