@@ -7,6 +7,7 @@
 
 #include "mot3d/pipeline/eval_run.hpp"
 #include "mot3d/pipeline/nuscenes_eval.hpp"
+#include "mot3d/pipeline/waymo_eval.hpp"
 #include "mot3d/report/eval_report.hpp"
 
 namespace mot3d::cli {
@@ -19,7 +20,7 @@ struct EvalArgs {
   double threshold = 0.0;
   std::string compat, protocol = "kitti";
   std::string json, curves, plots, ab3dmot_text, report, detections, title;
-  bool verbose = false, per_sequence = false, quiet = false;
+  bool verbose = false, per_sequence = false, quiet = false, table = false;
   int threads = 1;
   std::string format = "kitti", dataroot, version = "v1.0-trainval", split = "val", out;
   // The options whose presence matters (given at all, whatever the value).
@@ -55,6 +56,7 @@ EvalRequest request_of(const EvalArgs& a) {
 
 int run_nuscenes_eval(const EvalArgs& a) {
   if (a.dataroot.empty()) throw std::invalid_argument("--format nuscenes needs --dataroot");
+  if (a.table) throw std::invalid_argument("--table is for --format waymo");
   if (!a.gt.empty()) throw std::invalid_argument("--format nuscenes reads the ground truth from --dataroot, not --gt");
   if (a.compat_opt->count() > 0 && a.compat != "nuscenes-devkit") {
     throw std::invalid_argument("--format nuscenes takes --compat nuscenes-devkit only");
@@ -82,8 +84,31 @@ int run_nuscenes_eval(const EvalArgs& a) {
   return 0;
 }
 
+int run_waymo_eval(const EvalArgs& a) {
+  if (a.gt.empty()) throw std::invalid_argument("--format waymo needs --gt (the ground truth, a serialized Objects)");
+  if (a.compat_opt->count() > 0 && a.compat != "waymo")
+    throw std::invalid_argument("--format waymo takes --compat waymo only");
+  for (const char* unused : {"--seqmap", "--mode", "--threshold", "--curves", "--plots", "--ab3dmot-report", "--report",
+                             "--detections", "--title", "--per-sequence", "--protocol", "--verbose", "--classes",
+                             "--dataroot", "--out", "--version", "--split"}) {
+    if (a.command->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is not for --format waymo", unused));
+  }
+  WaymoEvalRequest r;
+  r.ground_truth = a.gt;
+  r.results = a.results;
+  r.compat_waymo = a.compat == "waymo";
+  r.json = path_if(a.json);
+  r.threads = a.threads;
+  const WaymoEvalRun run = run_waymo_evaluation(r);
+  if (a.quiet) return 0;
+  fmt::print("{}", a.table ? waymo_eval_table(run) : eval::waymo_official_printout(run.breakdowns));
+  return 0;
+}
+
 int run_eval(const EvalArgs& a) {
   if (a.format == "nuscenes") return run_nuscenes_eval(a);
+  if (a.format == "waymo") return run_waymo_eval(a);
+  if (a.table) throw std::invalid_argument("--table is for --format waymo");
   if (a.gt.empty()) throw std::invalid_argument("--gt is required (KITTI tracking labels)");
   for (const char* unused : {"--dataroot", "--out", "--version", "--split", "--threads"}) {
     if (a.command->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is for --format nuscenes", unused));
@@ -122,20 +147,23 @@ Action add_eval_command(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("eval", "Evaluate tracking results in 3D (CLEAR MOT, sAMOTA, AMOTA, AMOTP, HOTA, IDF1)");
   a->command = cmd;
-  cmd->add_option("--gt", a->gt, "Folder of KITTI tracking labels <seq>.txt (label_02); required for --format kitti");
+  cmd->add_option("--gt", a->gt,
+                  "kitti: folder of KITTI tracking labels <seq>.txt (label_02), required; waymo: the ground truth (a "
+                  "serialized Objects, as `mot3d convert --format waymo` writes it)");
   cmd->add_option("--results", a->results,
                   "kitti: folder of results <seq>.txt, or what `mot3d track --out` wrote; nuscenes: the tracking "
-                  "submission (JSON)")
+                  "submission (JSON); waymo: the predictions (a serialized Objects with track IDs)")
       ->required();
   cmd->add_option("--format", a->format,
-                  "kitti (KITTI labels and results) or nuscenes (a dataset root and a tracking submission, evaluated "
-                  "as the nuScenes devkit does)")
-      ->check(CLI::IsMember({"kitti", "nuscenes"}))
+                  "kitti (KITTI labels and results), nuscenes (a dataset root and a tracking submission, evaluated "
+                  "as the nuScenes devkit does) or waymo (Objects files, scored as the Waymo Open Dataset's official "
+                  "tool does; it prints that tool's 32 lines)")
+      ->check(CLI::IsMember({"kitti", "nuscenes", "waymo"}))
       ->capture_default_str();
   cmd->add_option("--dataroot", a->dataroot, "nuscenes: the dataset root (holding VERSION/*.json)");
   cmd->add_option("--threads,-j", a->threads,
-                  "nuscenes: worker threads (the submission read beside the tables, classes side by side); the "
-                  "figures do not depend on it")
+                  "nuscenes, waymo: worker threads (nuscenes: the submission read beside the tables, classes side "
+                  "by side; waymo: contexts side by side); the figures do not depend on it")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   cmd->add_option("--version", a->version, "nuscenes: the dataset version")->capture_default_str();
@@ -157,8 +185,9 @@ Action add_eval_command(CLI::App& app) {
   a->compat_opt =
       cmd->add_option("--compat", a->compat,
                       "Reproduce a reference exactly: ab3dmot-2020 (kitti), nuscenes-devkit (nuscenes: keep "
-                      "the devkit's gap interpolation defect, issue #1141)")
-          ->check(CLI::IsMember({"ab3dmot-2020", "nuscenes-devkit"}));
+                      "the devkit's gap interpolation defect, issue #1141), waymo (waymo: score contexts missing "
+                      "from the ground truth as false positives instead of refusing them)")
+          ->check(CLI::IsMember({"ab3dmot-2020", "nuscenes-devkit", "waymo"}));
   cmd->add_option("--json", a->json, "Write every figure per class as JSON");
   cmd->add_option("--curves", a->curves, "Write each recall point's figures and the HOTA-alpha curves as CSV");
   cmd->add_option("--plots", a->plots, "Draw the recall and HOTA curves as PNG files into this folder");
@@ -176,6 +205,9 @@ Action add_eval_command(CLI::App& app) {
       ->check(CLI::IsMember({"kitti", "nuscenes"}))
       ->capture_default_str();
   cmd->add_flag("--verbose,-v", a->verbose, "Print every recall point, in AB3DMOT's layout");
+  cmd->add_flag("--table", a->table,
+                "waymo: print a table (figures, the chosen score cutoff and the counts there) instead of the official "
+                "tool's printout");
   cmd->add_flag("--quiet,-q", a->quiet, "Print nothing on success (outputs are still written)");
   return [a] { return run_eval(*a); };
 }

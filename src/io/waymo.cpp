@@ -114,15 +114,6 @@ void to_label(const WaymoObject& o, pb::Label& label) {
   if (o.num_lidar_points != 0) label.set_num_lidar_points_in_box(o.num_lidar_points);
 }
 
-std::string read_all(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw ParseError(path.string(), 0, 0, "no such file");
-  std::ifstream in(path, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw ParseError(path.string(), 0, 0, "cannot read");
-  return bytes;
-}
-
 // CRC-32C, reflected polynomial 0x82f63b78, eight bytes a step (slicing by 8).
 struct Crc32cTables {
   std::array<std::array<std::uint32_t, 256>, 8> t{};
@@ -173,35 +164,143 @@ void store_le(std::string& out, std::uint64_t v, int bytes) {
 
 }  // namespace
 
-std::vector<WaymoObject> parse_waymo_objects(std::string_view bytes, const std::string& name) {
-  pb::Objects objects;
-  if (bytes.size() > static_cast<std::size_t>(INT32_MAX) ||
-      !objects.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
-    throw ParseError(
-        name, 0, 0,
-        fmt::format("not a serialized waymo.open_dataset.Objects ({} bytes): truncated or corrupt", bytes.size()));
+namespace {
+
+/// The top level of serialized `Objects` bytes walked record by record (`objects` is field 1; any other
+/// field is skipped, as protobuf keeps it as an unknown field). Reads what `bytes` holds whole and returns
+/// how much of it that was; `at_end` says no more bytes follow (a record cut short is then an error).
+/// `offset` is where `bytes` starts in the file, `index` counts the boxes read so far.
+class ObjectsWalker {
+ public:
+  ObjectsWalker(const std::string& name, const std::function<void(WaymoObject&&, std::size_t)>& fn)
+      : name_(name), fn_(fn) {}
+
+  std::size_t walk(std::string_view bytes, std::uint64_t offset, bool at_end) {
+    std::size_t pos = 0;
+    while (pos < bytes.size()) {
+      const std::size_t start = pos;
+      const auto truncated = [&]() -> std::size_t {
+        if (!at_end) return start;
+        throw ParseError(
+            name_, 0, 0,
+            fmt::format("not a serialized waymo.open_dataset.Objects: truncated or corrupt at byte {} (box {})",
+                        offset + start, index_));
+      };
+      std::uint64_t tag = 0;
+      if (!varint(bytes, pos, tag)) return truncated();
+      const auto wire = static_cast<int>(tag & 7U);
+      std::uint64_t length = 0;
+      switch (wire) {
+        case 0: {  // varint
+          std::uint64_t ignored = 0;
+          if (!varint(bytes, pos, ignored)) return truncated();
+          continue;
+        }
+        case 1:  // fixed64
+          length = 8;
+          break;
+        case 5:  // fixed32
+          length = 4;
+          break;
+        case 2:
+          if (!varint(bytes, pos, length)) return truncated();
+          break;
+        default:
+          throw ParseError(name_, 0, 0,
+                           fmt::format("not a serialized waymo.open_dataset.Objects: wire type {} at byte {} (box {}): "
+                                       "truncated or corrupt",
+                                       wire, offset + start, index_));
+      }
+      if (length > bytes.size() - pos) return truncated();
+      if (tag >> 3 == 1 && wire == 2) box(bytes.substr(pos, static_cast<std::size_t>(length)), offset + start);
+      pos += static_cast<std::size_t>(length);
+    }
+    return pos;
   }
-  std::vector<WaymoObject> out;
-  out.reserve(static_cast<std::size_t>(objects.objects_size()));
-  for (int i = 0; i < objects.objects_size(); ++i) {
-    const pb::Object& o = objects.objects(i);
-    const std::string what = fmt::format("box {}", i);
-    if (!o.has_object()) throw ParseError(name, 0, 0, what + ": no label");
-    WaymoObject w = from_label(o.object(), name, what);
-    if (!o.has_context_name() || o.context_name().empty()) throw ParseError(name, 0, 0, what + ": no context_name");
-    if (!o.has_frame_timestamp_micros()) throw ParseError(name, 0, 0, what + ": no frame_timestamp_micros");
-    if (!std::isfinite(o.score())) throw ParseError(name, 0, 0, fmt::format("{}: score is {}", what, o.score()));
+
+  [[nodiscard]] std::size_t boxes() const noexcept { return index_; }
+
+ private:
+  static bool varint(std::string_view bytes, std::size_t& pos, std::uint64_t& v) {
+    v = 0;
+    for (int shift = 0; pos < bytes.size() && shift < 64; shift += 7) {
+      const auto b = static_cast<unsigned char>(bytes[pos++]);
+      v |= static_cast<std::uint64_t>(b & 0x7fU) << shift;
+      if ((b & 0x80U) == 0) return true;
+    }
+    return false;
+  }
+
+  void box(std::string_view record, std::uint64_t at) {
+    const std::string what = fmt::format("box {}", index_);
+    if (!object_.ParseFromArray(record.data(), static_cast<int>(record.size()))) {
+      throw ParseError(name_, 0, 0, fmt::format("{} (byte {}): not a waymo.open_dataset.Object: corrupt", what, at));
+    }
+    const pb::Object& o = object_;
+    if (!o.has_object()) throw ParseError(name_, 0, 0, what + ": no label");
+    WaymoObject w = from_label(o.object(), name_, what);
+    if (!o.has_context_name() || o.context_name().empty()) throw ParseError(name_, 0, 0, what + ": no context_name");
+    if (!o.has_frame_timestamp_micros()) throw ParseError(name_, 0, 0, what + ": no frame_timestamp_micros");
+    if (!std::isfinite(o.score())) throw ParseError(name_, 0, 0, fmt::format("{}: score is {}", what, o.score()));
     w.context_name = o.context_name();
     w.timestamp_micros = o.frame_timestamp_micros();
     w.score = o.score();  // the default, 1.0, when unset
     w.overlap_with_nlz = o.overlap_with_nlz();
-    out.push_back(std::move(w));
+    fn_(std::move(w), index_++);
   }
+
+  const std::string& name_;
+  const std::function<void(WaymoObject&&, std::size_t)>& fn_;
+  pb::Object object_;  // reused: its strings keep their buffers from box to box
+  std::size_t index_ = 0;
+};
+
+}  // namespace
+
+void for_each_waymo_object(std::string_view bytes,
+                           const std::string& name,
+                           const std::function<void(WaymoObject&&, std::size_t)>& fn) {
+  ObjectsWalker walker(name, fn);
+  walker.walk(bytes, 0, true);
+}
+
+void for_each_waymo_object(const std::filesystem::path& path,
+                           const std::function<void(WaymoObject&&, std::size_t)>& fn) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw ParseError(path.string(), 0, 0, "no such file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParseError(path.string(), 0, 0, "cannot read");
+  const std::string name = path.string();
+  ObjectsWalker walker(name, fn);
+  // Pieces of 4 MB; a record longer than what is held grows the buffer to hold it.
+  std::string buffer(std::size_t{4} << 20, '\0');
+  std::size_t held = 0;
+  std::uint64_t offset = 0;
+  for (;;) {
+    if (held == buffer.size()) buffer.resize(buffer.size() * 2);
+    in.read(buffer.data() + held, static_cast<std::streamsize>(buffer.size() - held));
+    const auto got = static_cast<std::size_t>(in.gcount());
+    if (in.bad()) throw ParseError(name, 0, 0, "cannot read");
+    held += got;
+    const bool at_end = got == 0 || in.eof();
+    const std::size_t used = walker.walk(std::string_view(buffer.data(), held), offset, at_end);
+    if (at_end) return;
+    std::memmove(buffer.data(), buffer.data() + used, held - used);
+    held -= used;
+    offset += used;
+  }
+}
+
+std::vector<WaymoObject> parse_waymo_objects(std::string_view bytes, const std::string& name) {
+  std::vector<WaymoObject> out;
+  for_each_waymo_object(bytes, name, [&](WaymoObject&& o, std::size_t) { out.push_back(std::move(o)); });
   return out;
 }
 
 std::vector<WaymoObject> read_waymo_objects(const std::filesystem::path& path) {
-  return parse_waymo_objects(read_all(path), path.string());
+  std::vector<WaymoObject> out;
+  for_each_waymo_object(path, [&](WaymoObject&& o, std::size_t) { out.push_back(std::move(o)); });
+  return out;
 }
 
 void append_waymo_object(std::string& objects, const WaymoObject& w) {

@@ -51,6 +51,15 @@ struct WaymoObject {
 [[nodiscard]] std::vector<WaymoObject> read_waymo_objects(const std::filesystem::path& path);
 /// The same from bytes in memory, named `name` in messages.
 [[nodiscard]] std::vector<WaymoObject> parse_waymo_objects(std::string_view bytes, const std::string& name);
+/// Calls fn(box, index) for each box of an `Objects` file, checked as read_waymo_objects checks them, without
+/// holding the file or its boxes: the file is read in pieces of a few MB (a validation set's ground truth
+/// is over 200 MB). Boxes before a bad one have been passed to fn when the ParseError comes.
+void for_each_waymo_object(const std::filesystem::path& path,
+                           const std::function<void(WaymoObject&& box, std::size_t index)>& fn);
+/// The same over bytes in memory, named `name` in messages.
+void for_each_waymo_object(std::string_view bytes,
+                           const std::string& name,
+                           const std::function<void(WaymoObject&& box, std::size_t index)>& fn);
 
 /// Appends one box to serialized `Objects` bytes (a repeated field's element is its own record): boxes
 /// appended one by one make the same bytes as serialize_waymo_objects of them all, so a large file can be

@@ -1,0 +1,505 @@
+#include "mot3d/eval/waymo_tracking.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numeric>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "mot3d/assign/linear_assignment.hpp"
+#include "mot3d/detail/parallel_for.hpp"
+#include "mot3d/geometry/box3d.hpp"
+#include "mot3d/geometry/overlap.hpp"
+
+namespace mot3d::eval {
+
+float waymo_score_cutoff(int i) noexcept { return i >= 100 ? 1.0f : static_cast<float>(i * 0.01); }
+
+std::string ostream_float(float v) {
+  // std::ostream's default: %g with 6 significant digits, of the float's value.
+  char buf[32];
+  const int n = std::snprintf(buf, sizeof buf, "%g", static_cast<double>(v));
+  return std::string(buf, static_cast<std::size_t>(std::max(n, 0)));
+}
+
+// ---- input -----------------------------------------------------------------------------------------------
+
+void WaymoEvalInput::add_ground_truth(const io::WaymoObject& box) { add(box, true); }
+void WaymoEvalInput::add_prediction(const io::WaymoObject& box) { add(box, false); }
+
+void WaymoEvalInput::add(const io::WaymoObject& o, bool ground_truth) {
+  auto [cit, new_context] = context_of_.try_emplace(o.context_name, builders_.size());
+  if (new_context) builders_.emplace_back().context.name = o.context_name;
+  Builder& b = builders_[cit->second];
+  auto [fit, new_frame] = b.frame_of.try_emplace(o.timestamp_micros, b.context.frames.size());
+  if (new_frame) b.context.frames.emplace_back().timestamp_micros = o.timestamp_micros;
+  WaymoEvalFrame& frame = b.context.frames[fit->second];
+  auto& ids = ground_truth ? b.gt_id : b.pred_id;
+  auto& names = ground_truth ? b.context.ground_truth_ids : b.context.prediction_ids;
+  auto [iit, new_id] = ids.try_emplace(o.id, static_cast<std::int32_t>(names.size()));
+  if (new_id) names.push_back(o.id);
+  WaymoEvalBox e;
+  e.center_x = o.center_x;
+  e.center_y = o.center_y;
+  e.center_z = o.center_z;
+  e.length = o.length;
+  e.width = o.width;
+  e.height = o.height;
+  e.heading = o.heading;
+  e.score = o.score;
+  e.id = iit->second;
+  e.type = o.type;
+  e.tracking_difficulty = static_cast<std::int8_t>(o.tracking_difficulty);
+  e.overlap_with_nlz = o.overlap_with_nlz;
+  (ground_truth ? frame.ground_truth : frame.predictions).push_back(e);
+  ++(ground_truth ? b.context.ground_truth_boxes : b.context.prediction_boxes);
+}
+
+std::vector<WaymoContext> WaymoEvalInput::finish() && {
+  std::vector<WaymoContext> out;
+  out.reserve(builders_.size());
+  for (Builder& b : builders_) {
+    std::sort(b.context.frames.begin(), b.context.frames.end(),
+              [](const WaymoEvalFrame& x, const WaymoEvalFrame& y) { return x.timestamp_micros < y.timestamp_micros; });
+    out.push_back(std::move(b.context));
+  }
+  builders_.clear();
+  context_of_.clear();
+  // std::map<std::string, ...> order, as the official tool's: bytewise.
+  std::sort(out.begin(), out.end(), [](const WaymoContext& x, const WaymoContext& y) { return x.name < y.name; });
+  return out;
+}
+
+// ---- the metrics -----------------------------------------------------------------------------------------
+
+namespace {
+
+constexpr int kTypes = 4;          // VEHICLE, PEDESTRIAN, SIGN, CYCLIST
+constexpr int kShardsPerType = 4;  // the type's own, then its three range bins
+constexpr std::array<float, 5> kIouThreshold{0.0f, 0.7f, 0.5f, 0.5f, 0.5f};  // by Label.Type
+
+int range_bin(const WaymoEvalBox& b) noexcept {
+  const double r = std::sqrt(b.center_x * b.center_x + b.center_y * b.center_y + b.center_z * b.center_z);
+  return r < 30.0 ? 0 : r < 50.0 ? 1 : 2;
+}
+
+/// The box in mot3d's geometry (x forward stays x, y left becomes the BEV z, z up becomes -y): the same
+/// rectangle and vertical extent, so the same IoU.
+Box3D as_box3d(const WaymoEvalBox& b) noexcept {
+  return Box3D{b.center_x, -(b.center_z - 0.5 * b.height), b.center_y, -b.heading, b.length, b.width, b.height};
+}
+
+/// The official 3D IoU, as the float it keeps: 0 for a size of 1 cm or less.
+float waymo_iou(const WaymoEvalBox& a, const WaymoEvalBox& b) noexcept {
+  constexpr double kMinBoxDim = 1e-2;
+  if (a.length <= kMinBoxDim || a.width <= kMinBoxDim || a.height <= kMinBoxDim || b.length <= kMinBoxDim ||
+      b.width <= kMinBoxDim || b.height <= kMinBoxDim) {
+    return 0.0f;
+  }
+  return static_cast<float>(iou_3d(as_box3d(a), as_box3d(b)));
+}
+
+struct Edge {
+  int p = 0, g = 0;  // indices in the shard frame's pred and gt lists
+  float iou = 0.0f;
+  int weight = 0;  // round(IoU x 1e6), the official matching weight
+};
+
+/// One frame's boxes of one shard: ground truth and predictions in file order, and the pairs that can match
+/// (sorted by prediction; edge_begin[p] .. edge_begin[p + 1]).
+struct ShardFrame {
+  std::vector<std::int32_t> gt_id;
+  std::vector<std::int8_t> gt_level2;  // 1 when LEVEL_2
+  int gt_level2_count = 0;
+  std::vector<std::int32_t> pred_id;
+  std::vector<float> pred_score;
+  std::vector<char> pred_nlz;
+  std::vector<Edge> edges;
+  std::vector<int> edge_begin;
+};
+
+/// The counts of one shard at one cutoff in one context, both levels.
+struct ShardCounts {
+  std::int64_t matches = 0, fps = 0, mismatches = 0;
+  std::int64_t misses[2] = {0, 0}, objects_gt[2] = {0, 0};
+  double cost = 0.0;
+};
+
+/// A context's counts: [type][shard][cutoff].
+using ContextCounts = std::vector<ShardCounts>;
+std::size_t counts_index(int type, int shard, int cutoff) {
+  return (static_cast<std::size_t>(type) * kShardsPerType + static_cast<std::size_t>(shard)) * kWaymoScoreCutoffs +
+         static_cast<std::size_t>(cutoff);
+}
+
+/// The matching state of one (shard, cutoff) sequence: the last match of each ID, -1 for none.
+struct MatchState {
+  std::vector<std::int32_t> gt_to_pd, pd_to_gt;
+};
+
+class ContextEvaluator {
+ public:
+  ContextCounts evaluate(const WaymoContext& c) {
+    ContextCounts counts(static_cast<std::size_t>(kTypes) * kShardsPerType * kWaymoScoreCutoffs);
+    const std::size_t n_gt = c.ground_truth_ids.size(), n_pd = c.prediction_ids.size();
+    gt_local_.assign(n_gt, -1);
+    seen_.assign(n_pd, 0);
+    token_ = 0;
+    std::vector<std::vector<ShardFrame>> frames(kShardsPerType, std::vector<ShardFrame>(c.frames.size()));
+    for (int t = 0; t < kTypes; ++t) {
+      const auto type = static_cast<io::WaymoType>(t + 1);
+      for (std::size_t f = 0; f < c.frames.size(); ++f) build_frames(c, c.frames[f], type, frames, f);
+      for (int s = 0; s < kShardsPerType; ++s) {
+        states_.assign(kWaymoScoreCutoffs,
+                       MatchState{std::vector<std::int32_t>(n_gt, -1), std::vector<std::int32_t>(n_pd, -1)});
+        for (std::size_t f = 0; f < c.frames.size(); ++f) {
+          const ShardFrame& sf = frames[static_cast<std::size_t>(s)][f];
+          if (s == 0) check_unique_gt(c, c.frames[f], sf, type);
+          for (std::size_t g = 0; g < sf.gt_id.size(); ++g)
+            gt_local_[static_cast<std::size_t>(sf.gt_id[g])] = static_cast<int>(g);
+          for (int k = 0; k < kWaymoScoreCutoffs; ++k) {
+            step(sf, states_[static_cast<std::size_t>(k)], waymo_score_cutoff(k), counts[counts_index(t, s, k)]);
+          }
+          for (const std::int32_t id : sf.gt_id) gt_local_[static_cast<std::size_t>(id)] = -1;
+        }
+      }
+    }
+    return counts;
+  }
+
+ private:
+  /// The frame's boxes of `type`, its pairs that can match, and their split into the range shards.
+  void build_frames(const WaymoContext&,
+                    const WaymoEvalFrame& frame,
+                    io::WaymoType type,
+                    std::vector<std::vector<ShardFrame>>& frames,
+                    std::size_t f) {
+    gts_.clear();
+    pds_.clear();
+    for (std::size_t i = 0; i < frame.ground_truth.size(); ++i) {
+      if (frame.ground_truth[i].type == type) gts_.push_back(&frame.ground_truth[i]);
+    }
+    for (std::size_t i = 0; i < frame.predictions.size(); ++i) {
+      if (frame.predictions[i].type == type) pds_.push_back(&frame.predictions[i]);
+    }
+    const float threshold = kIouThreshold[static_cast<std::size_t>(type)];
+    // Each box's circumscribed radius in the ground plane: pairs farther apart cannot overlap.
+    radius_.resize(gts_.size());
+    for (std::size_t g = 0; g < gts_.size(); ++g) radius_[g] = 0.5 * std::hypot(gts_[g]->length, gts_[g]->width);
+    all_edges_.clear();
+    for (std::size_t p = 0; p < pds_.size(); ++p) {
+      const WaymoEvalBox& pd = *pds_[p];
+      const double rp = 0.5 * std::hypot(pd.length, pd.width);
+      for (std::size_t g = 0; g < gts_.size(); ++g) {
+        const WaymoEvalBox& gt = *gts_[g];
+        const double dx = pd.center_x - gt.center_x, dy = pd.center_y - gt.center_y;
+        const double reach = rp + radius_[g];
+        if (dx * dx + dy * dy > reach * reach * (1.0 + 1e-9)) continue;
+        const float iou = waymo_iou(pd, gt);
+        if (iou < threshold) continue;
+        all_edges_.push_back(
+            Edge{static_cast<int>(p), static_cast<int>(g), iou, static_cast<int>(std::round(iou * 1000000.0f))});
+      }
+    }
+    gt_bin_.resize(gts_.size());
+    pd_bin_.resize(pds_.size());
+    for (std::size_t g = 0; g < gts_.size(); ++g) gt_bin_[g] = range_bin(*gts_[g]);
+    for (std::size_t p = 0; p < pds_.size(); ++p) pd_bin_[p] = range_bin(*pds_[p]);
+    for (int s = 0; s < kShardsPerType; ++s) {
+      ShardFrame& sf = frames[static_cast<std::size_t>(s)][f];
+      const int bin = s - 1;  // -1: the type's own shard, every box
+      sf = ShardFrame{};
+      gt_map_.assign(gts_.size(), -1);
+      pd_map_.assign(pds_.size(), -1);
+      for (std::size_t g = 0; g < gts_.size(); ++g) {
+        if (bin >= 0 && gt_bin_[g] != bin) continue;
+        gt_map_[g] = static_cast<int>(sf.gt_id.size());
+        sf.gt_id.push_back(gts_[g]->id);
+        const bool l2 = gts_[g]->tracking_difficulty == 2;
+        sf.gt_level2.push_back(static_cast<std::int8_t>(l2));
+        sf.gt_level2_count += l2 ? 1 : 0;
+      }
+      for (std::size_t p = 0; p < pds_.size(); ++p) {
+        if (bin >= 0 && pd_bin_[p] != bin) continue;
+        pd_map_[p] = static_cast<int>(sf.pred_id.size());
+        sf.pred_id.push_back(pds_[p]->id);
+        sf.pred_score.push_back(pds_[p]->score);
+        sf.pred_nlz.push_back(static_cast<char>(pds_[p]->overlap_with_nlz));
+      }
+      sf.edge_begin.assign(sf.pred_id.size() + 1, 0);
+      for (const Edge& e : all_edges_) {
+        const int p = pd_map_[static_cast<std::size_t>(e.p)], g = gt_map_[static_cast<std::size_t>(e.g)];
+        if (p < 0 || g < 0) continue;
+        sf.edges.push_back(Edge{p, g, e.iou, e.weight});
+        ++sf.edge_begin[static_cast<std::size_t>(p) + 1];
+      }
+      std::partial_sum(sf.edge_begin.begin(), sf.edge_begin.end(), sf.edge_begin.begin());
+    }
+  }
+
+  static void check_unique_gt(const WaymoContext& c,
+                              const WaymoEvalFrame& frame,
+                              const ShardFrame& sf,
+                              io::WaymoType type) {
+    if (sf.gt_id.size() < 2) return;
+    std::vector<std::int32_t> ids = sf.gt_id;
+    std::sort(ids.begin(), ids.end());
+    const auto dup = std::adjacent_find(ids.begin(), ids.end());
+    if (dup == ids.end()) return;
+    throw std::invalid_argument(fmt::format(
+        "context {}, frame {}: two ground-truth {} boxes with the ID \"{}\" (an object's ID must be unique in its "
+        "frame; the official tool aborts here)",
+        c.name, frame.timestamp_micros, io::waymo_type_name(type), c.ground_truth_ids[static_cast<std::size_t>(*dup)]));
+  }
+
+  /// One frame of one (shard, cutoff) sequence.
+  void step(const ShardFrame& sf, MatchState& st, float cutoff, ShardCounts& out) {
+    const std::size_t np = sf.pred_id.size(), ng = sf.gt_id.size();
+    ++token_;
+    active_.assign(np, 0);
+    pmatch_.assign(np, -1);
+    gmatch_.assign(ng, -1);
+    for (std::size_t p = 0; p < np; ++p) {
+      if (!(sf.pred_score[p] >= cutoff)) continue;
+      int& seen = seen_[static_cast<std::size_t>(sf.pred_id[p])];
+      if (seen == token_) continue;  // a repeated track ID in the frame: dropped, not counted
+      seen = token_;
+      active_[p] = 1;
+    }
+    int matches = 0, level2_matched = 0;
+    // Last frame's pairs that can still match.
+    for (std::size_t p = 0; p < np; ++p) {
+      if (active_[p] == 0) continue;
+      const std::int32_t gid = st.pd_to_gt[static_cast<std::size_t>(sf.pred_id[p])];
+      if (gid < 0) continue;
+      const int g = gt_local_[static_cast<std::size_t>(gid)];
+      if (g < 0) continue;
+      for (int e = sf.edge_begin[p]; e < sf.edge_begin[p + 1]; ++e) {
+        if (sf.edges[static_cast<std::size_t>(e)].g != g) continue;
+        pmatch_[p] = g;
+        gmatch_[static_cast<std::size_t>(g)] = static_cast<int>(p);
+        out.cost += 1.0 - static_cast<double>(sf.edges[static_cast<std::size_t>(e)].iou);
+        ++matches;
+        level2_matched += sf.gt_level2[static_cast<std::size_t>(g)];
+        break;
+      }
+    }
+    // The rest: maximum total weight over the pairs left.
+    fresh_.clear();
+    assign_rest(sf, fresh_);
+    int mismatches = 0;
+    for (const Edge& e : fresh_) {
+      const std::int32_t pid = sf.pred_id[static_cast<std::size_t>(e.p)], gid = sf.gt_id[static_cast<std::size_t>(e.g)];
+      out.cost += 1.0 - static_cast<double>(e.iou);
+      ++matches;
+      level2_matched += sf.gt_level2[static_cast<std::size_t>(e.g)];
+      const std::int32_t last_pd = st.gt_to_pd[static_cast<std::size_t>(gid)];
+      if (last_pd >= 0 && last_pd != pid) ++mismatches;
+      const std::int32_t last_gt = st.pd_to_gt[static_cast<std::size_t>(pid)];
+      if (last_gt >= 0 && gt_local_[static_cast<std::size_t>(last_gt)] < 0) ++mismatches;
+    }
+    // The state: a track taken from a ground-truth object that is not matched in this frame evicts it.
+    evicted_.clear();
+    for (const Edge& e : fresh_) {
+      const std::int32_t pid = sf.pred_id[static_cast<std::size_t>(e.p)], gid = sf.gt_id[static_cast<std::size_t>(e.g)];
+      const std::int32_t last_gt = st.pd_to_gt[static_cast<std::size_t>(pid)];
+      if (last_gt < 0 || last_gt == gid) continue;
+      const int local = gt_local_[static_cast<std::size_t>(last_gt)];
+      if (local < 0 || gmatch_[static_cast<std::size_t>(local)] < 0) evicted_.push_back(last_gt);
+    }
+    for (const Edge& e : fresh_) {
+      const std::int32_t pid = sf.pred_id[static_cast<std::size_t>(e.p)], gid = sf.gt_id[static_cast<std::size_t>(e.g)];
+      const std::int32_t last_pd = st.gt_to_pd[static_cast<std::size_t>(gid)];
+      if (last_pd >= 0 && last_pd != pid) st.pd_to_gt[static_cast<std::size_t>(last_pd)] = -1;
+    }
+    for (const std::int32_t gid : evicted_) st.gt_to_pd[static_cast<std::size_t>(gid)] = -1;
+    for (const Edge& e : fresh_) {
+      const std::int32_t pid = sf.pred_id[static_cast<std::size_t>(e.p)], gid = sf.gt_id[static_cast<std::size_t>(e.g)];
+      st.gt_to_pd[static_cast<std::size_t>(gid)] = pid;
+      st.pd_to_gt[static_cast<std::size_t>(pid)] = gid;
+    }
+    int fps = 0;
+    for (std::size_t p = 0; p < np; ++p) {
+      if (active_[p] != 0 && pmatch_[p] < 0 && sf.pred_nlz[p] == 0) ++fps;
+    }
+    const int unmatched = static_cast<int>(ng) - matches;
+    const int unmatched_level2 = sf.gt_level2_count - level2_matched;
+    out.matches += matches;
+    out.fps += fps;
+    out.mismatches += mismatches;
+    out.misses[0] += unmatched - unmatched_level2;  // LEVEL_1: LEVEL_2 misses not counted
+    out.objects_gt[0] += static_cast<std::int64_t>(ng) - unmatched_level2;
+    out.misses[1] += unmatched;
+    out.objects_gt[1] += static_cast<std::int64_t>(ng);
+  }
+
+  /// Matches the active, unmatched predictions to the unmatched ground truth by maximum total weight;
+  /// appends the pairs taken to `taken` and marks them in pmatch_ / gmatch_.
+  void assign_rest(const ShardFrame& sf, std::vector<Edge>& taken) {
+    left_.clear();
+    for (const Edge& e : sf.edges) {
+      if (active_[static_cast<std::size_t>(e.p)] != 0 && pmatch_[static_cast<std::size_t>(e.p)] < 0 &&
+          gmatch_[static_cast<std::size_t>(e.g)] < 0) {
+        left_.push_back(e);
+      }
+    }
+    if (left_.empty()) return;
+    // When no box is in two pairs, every pair is taken (the only maximum).
+    pdeg_.assign(sf.pred_id.size(), 0);
+    gdeg_.assign(sf.gt_id.size(), 0);
+    bool simple = true;
+    for (const Edge& e : left_) {
+      if (++pdeg_[static_cast<std::size_t>(e.p)] > 1 || ++gdeg_[static_cast<std::size_t>(e.g)] > 1) simple = false;
+    }
+    if (!simple) {
+      solve_dense(sf);
+    } else {
+      for (const Edge& e : left_) take(e, taken);
+      return;
+    }
+    for (const Edge& e : left_) {
+      if (chosen_[static_cast<std::size_t>(&e - left_.data())] != 0) take(e, taken);
+    }
+  }
+
+  void take(const Edge& e, std::vector<Edge>& taken) {
+    pmatch_[static_cast<std::size_t>(e.p)] = e.g;
+    gmatch_[static_cast<std::size_t>(e.g)] = e.p;
+    taken.push_back(e);
+  }
+
+  /// Maximum-weight assignment over left_'s boxes (a pair not in left_ weighs 0); chosen_[i] for left_[i].
+  void solve_dense(const ShardFrame& sf) {
+    rows_.assign(sf.pred_id.size(), -1);
+    cols_.assign(sf.gt_id.size(), -1);
+    int nr = 0, nc = 0;
+    for (const Edge& e : left_) {
+      if (rows_[static_cast<std::size_t>(e.p)] < 0) rows_[static_cast<std::size_t>(e.p)] = nr++;
+      if (cols_[static_cast<std::size_t>(e.g)] < 0) cols_[static_cast<std::size_t>(e.g)] = nc++;
+    }
+    weights_.assign(static_cast<std::size_t>(nr) * static_cast<std::size_t>(nc), 0.0);
+    for (const Edge& e : left_) {
+      weights_[static_cast<std::size_t>(rows_[static_cast<std::size_t>(e.p)]) * static_cast<std::size_t>(nc) +
+               static_cast<std::size_t>(cols_[static_cast<std::size_t>(e.g)])] = e.weight;
+    }
+    row_to_col_.assign(static_cast<std::size_t>(nr), -1);
+    solver_.solve(MatrixView{weights_.data(), nr, nc}, true, row_to_col_);
+    chosen_.assign(left_.size(), 0);
+    for (std::size_t i = 0; i < left_.size(); ++i) {
+      const Edge& e = left_[i];
+      chosen_[i] = row_to_col_[static_cast<std::size_t>(rows_[static_cast<std::size_t>(e.p)])] ==
+                           cols_[static_cast<std::size_t>(e.g)]
+                       ? 1
+                       : 0;
+    }
+  }
+
+  std::vector<int> gt_local_;  // by ground-truth ID: its index in the current shard frame, or -1
+  std::vector<int> seen_;      // by prediction ID: the token of the last step that kept it
+  int token_ = 0;
+  std::vector<MatchState> states_;
+  std::vector<const WaymoEvalBox*> gts_, pds_;
+  std::vector<double> radius_;
+  std::vector<int> gt_bin_, pd_bin_, gt_map_, pd_map_;
+  std::vector<Edge> all_edges_, left_, fresh_;
+  std::vector<char> active_, chosen_;
+  std::vector<int> pmatch_, gmatch_, pdeg_, gdeg_, rows_, cols_, row_to_col_;
+  std::vector<std::int32_t> evicted_;
+  std::vector<double> weights_;
+  LinearAssignmentSolver solver_;
+};
+
+std::string range_name(int bin) {
+  constexpr std::array<std::string_view, 3> kNames{"[0, 30)", "[30, 50)", "[50, +inf)"};
+  return std::string(kNames[static_cast<std::size_t>(bin)]);
+}
+
+/// ToTrackingMetrics: the figures at the cutoff of highest MOTA, computed in float as the official tool does.
+void choose_cutoff(WaymoBreakdown& b) {
+  b.cutoff = -1;
+  for (int k = 0; k < kWaymoScoreCutoffs; ++k) {
+    const WaymoCounts& m = b.per_cutoff[static_cast<std::size_t>(k)];
+    if (m.num_objects_gt == 0) continue;
+    const auto gt = static_cast<float>(static_cast<std::int32_t>(m.num_objects_gt));
+    const float miss = static_cast<float>(static_cast<std::int32_t>(m.num_misses)) / gt;
+    const float fp = static_cast<float>(static_cast<std::int32_t>(m.num_fps)) / gt;
+    const float mismatch = static_cast<float>(static_cast<std::int32_t>(m.num_mismatches)) / gt;
+    const auto mota = static_cast<float>(1.0 - static_cast<double>(miss + fp + mismatch));
+    if (b.mota < mota) {  // the lower cutoff on a tie
+      b.mota = mota;
+      b.motp = m.num_matches > 0
+                   ? static_cast<float>(m.matching_cost / static_cast<double>(static_cast<std::int32_t>(m.num_matches)))
+                   : 0.0f;
+      b.miss = miss;
+      b.mismatch = mismatch;
+      b.fp = fp;
+      b.score_cutoff = waymo_score_cutoff(k);
+      b.cutoff = k;
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<WaymoBreakdown> evaluate_waymo_tracking(std::span<const WaymoContext> contexts,
+                                                    const WaymoTrackingOptions& options) {
+  std::vector<ContextCounts> per_context(contexts.size());
+  std::vector<std::uintmax_t> weight(contexts.size());
+  for (std::size_t i = 0; i < contexts.size(); ++i) {
+    weight[i] = static_cast<std::uintmax_t>(contexts[i].ground_truth_boxes + contexts[i].prediction_boxes);
+  }
+  const std::vector<std::size_t> order = detail::largest_first(weight);
+  detail::parallel_for(order, std::max(1, options.threads), [&] {
+    return [&, evaluator = ContextEvaluator()](std::size_t i) mutable {
+      per_context[i] = evaluator.evaluate(contexts[i]);
+    };
+  });
+
+  std::vector<WaymoBreakdown> out;
+  out.reserve(kWaymoBreakdowns);
+  const auto add_line = [&](int type, int shard, int level) {
+    WaymoBreakdown& b = out.emplace_back();
+    b.type = static_cast<io::WaymoType>(type + 1);
+    b.range = shard - 1;
+    b.level = level;
+    b.name = shard == 0 ? fmt::format("OBJECT_TYPE_{}_LEVEL_{}", io::waymo_type_name(b.type), level)
+                        : fmt::format("RANGE_{}_{}_LEVEL_{}", io::waymo_type_name(b.type), range_name(b.range), level);
+    // MergeTrackingMeasurement: the contexts' counts added in context order.
+    for (const ContextCounts& counts : per_context) {
+      for (int k = 0; k < kWaymoScoreCutoffs; ++k) {
+        const ShardCounts& s = counts[counts_index(type, shard, k)];
+        WaymoCounts& m = b.per_cutoff[static_cast<std::size_t>(k)];
+        m.num_objects_gt += s.objects_gt[level - 1];
+        m.num_matches += s.matches;
+        m.num_misses += s.misses[level - 1];
+        m.num_fps += s.fps;
+        m.num_mismatches += s.mismatches;
+        m.matching_cost += s.cost;
+      }
+    }
+    choose_cutoff(b);
+  };
+  for (int t = 0; t < kTypes; ++t) {
+    for (const int level : {1, 2}) add_line(t, 0, level);
+  }
+  for (int t = 0; t < kTypes; ++t) {
+    for (int r = 0; r < 3; ++r) {
+      for (const int level : {1, 2}) add_line(t, r + 1, level);
+    }
+  }
+  return out;
+}
+
+std::string waymo_official_printout(std::span<const WaymoBreakdown> breakdowns) {
+  std::string out = "\n";
+  for (const WaymoBreakdown& b : breakdowns) {
+    out += fmt::format("{}: [MOTA {}] [MOTP {}] [Miss {}] [Mismatch {}] [FP {}]\n", b.name, ostream_float(b.mota),
+                       ostream_float(b.motp), ostream_float(b.miss), ostream_float(b.mismatch), ostream_float(b.fp));
+  }
+  return out;
+}
+
+}  // namespace mot3d::eval
