@@ -87,6 +87,7 @@ add_library(mot3d
   src/pipeline/nuscenes_eval.cpp
   src/sim/scenario.cpp
   src/sim/nuscenes_scenario.cpp
+  src/sim/waymo_scenario.cpp
   src/eval/eval_class.cpp
   src/eval/kitti_eval.cpp
   src/eval/matched_sequence.cpp

@@ -35,7 +35,7 @@ mot3d_test(pipeline_test pipeline/track_sequences_test.cpp pipeline/nuscenes_tra
            pipeline/waymo_convert_test.cpp)
 mot3d_test(render_test render/render_test.cpp)
 if(TARGET mot3d_cli)
-  mot3d_test(cli_test cli/cli_test.cpp cli/cli_contracts_test.cpp cli/cli_review_test.cpp)
+  mot3d_test(cli_test cli/cli_test.cpp cli/cli_contracts_test.cpp cli/cli_review_test.cpp cli/cli_waymo_test.cpp)
   add_dependencies(cli_test mot3d_cli)
 endif()
 

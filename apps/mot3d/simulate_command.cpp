@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "mot3d/sim/nuscenes_scenario.hpp"
 #include "mot3d/sim/scenario.hpp"
+#include "mot3d/sim/waymo_scenario.hpp"
 
 namespace mot3d::cli {
 
@@ -46,12 +47,14 @@ Action add_simulate_command(CLI::App& app) {
       "Generate a seeded synthetic scenario: KITTI labels and AB3DMOT detections, or a nuScenes dataset root");
   cmd->add_option("--out,-o", *out,
                   "Output folder (kitti: label_02/, detection/, seqmap.txt; nuscenes: v1.0-trainval/, maps/, "
-                  "results_det.json)")
+                  "results_det.json; waymo: gt.bin, pred.bin, poses/)")
       ->required();
   cmd->add_option("--format", *format,
                   "kitti, or nuscenes: a dataset root in the official layout (the val split's scene names, at most "
-                  "150 sequences, 40 key frames each unless --frames says) with its detections as a submission")
-      ->check(CLI::IsMember({"kitti", "nuscenes"}))
+                  "150 sequences, 40 key frames each unless --frames says) with its detections as a submission; or "
+                  "waymo: contexts of Waymo Open Dataset labels (gt.bin), a simulated tracker's output (pred.bin) "
+                  "and the ego poses (poses/), 40 frames each unless --frames says")
+      ->check(CLI::IsMember({"kitti", "nuscenes", "waymo"}))
       ->capture_default_str();
   auto ego_speed = std::make_shared<double>(0.0);
   cmd->add_option("--ego-speed", *ego_speed,
@@ -65,7 +68,54 @@ Action add_simulate_command(CLI::App& app) {
       ->check(CLI::Range(0, 10000))
       ->capture_default_str();
   add_scenario_options(*cmd, *opts);
-  return [opts, nusc, out, format, cmd, ego_speed] {
+  auto waymo = std::make_shared<sim::WaymoScenarioOptions>();
+  cmd->add_option("--signs", waymo->signs, "waymo: signs per context")
+      ->check(CLI::Range(0, 10000))
+      ->capture_default_str();
+  cmd->add_option("--id-switch-rate", waymo->id_switch_rate,
+                  "waymo: the probability a frame that a simulated track takes a new ID")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--duplicate-rate", waymo->duplicate_rate,
+                  "waymo: the probability that a box is output twice under its track ID")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--ghost-rate", waymo->ghost_rate,
+                  "waymo: the probability that a box is output a second time nearby under another track ID")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--nlz-rate", waymo->nlz_rate, "waymo: the share of false positives inside no-label zones")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--level2-rate", waymo->level2_rate,
+                  "waymo: the probability that a label is LEVEL_2 (at least one half beyond 50 m)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  return [opts, nusc, waymo, out, format, cmd, ego_speed] {
+    if (*format == "waymo") {
+      sim::WaymoScenarioOptions& w = *waymo;
+      if (cmd->count("--seed") > 0) w.seed = opts->seed;
+      if (cmd->count("--sequences") > 0) w.contexts = opts->sequences;
+      if (cmd->count("--frames") > 0) w.frames = opts->frames;
+      if (cmd->count("--cars") > 0) w.vehicles = opts->cars;
+      if (cmd->count("--pedestrians") > 0) w.pedestrians = opts->pedestrians;
+      if (cmd->count("--cyclists") > 0) w.cyclists = opts->cyclists;
+      if (cmd->count("--miss-rate") > 0) w.miss_rate = opts->miss_rate;
+      if (cmd->count("--false-positives") > 0) w.false_positives_per_frame = opts->false_positives_per_frame;
+      if (cmd->count("--ego-speed") > 0) w.ego_speed_mps = *ego_speed;
+      if (cmd->count("--ego-yaw-rate") > 0) w.ego_yaw_rate = opts->ego_yaw_rate;
+      for (const char* unused : {"--crossing-pairs", "--tiles", "--parked-cars"}) {
+        if (cmd->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is not for --format waymo", unused));
+      }
+      const sim::WaymoScenarioSummary s = sim::write_waymo_scenario(w, *out);
+      fmt::print("mot3d simulate: {} contexts, {} frames, {} labels, {} predicted boxes -> {}\n", s.contexts, s.frames,
+                 s.ground_truth_boxes, s.prediction_boxes, *out);
+      return 0;
+    }
+    for (const char* unused :
+         {"--signs", "--id-switch-rate", "--duplicate-rate", "--ghost-rate", "--nlz-rate", "--level2-rate"}) {
+      if (cmd->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is for --format waymo", unused));
+    }
     const bool nuscenes = *format == "nuscenes";
     if (nuscenes && cmd->count("--frames") == 0) opts->frames = 40;
     if (nuscenes && cmd->count("--ego-yaw-rate") > 0)
