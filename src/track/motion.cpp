@@ -294,6 +294,38 @@ void Motion<N>::predict(TrackSet<N>& set, double step) {
   }
 }
 
+namespace {
+
+/// J P J^T for a J that is the identity but for `r` on the diagonal 3x3 blocks at `blocks` (-1: none): the
+/// terms of the dense product that are not exact zeros, added in the dense product's order (k ascending),
+/// so the same bits at a tenth of the work.
+template <int N>
+Eigen::Matrix<double, N, N> rotate_blocks(const Eigen::Matrix<double, N, N>& p,
+                                          const Eigen::Matrix3d& r,
+                                          const std::array<int, 3>& blocks) {
+  Eigen::Matrix<double, N, N> a = p;  // J P: the rows of each block rotated
+  for (const int b : blocks) {
+    if (b < 0) continue;
+    for (int j = 0; j < N; ++j) {
+      for (int i = 0; i < 3; ++i) {
+        a(b + i, j) = r(i, 0) * p(b, j) + r(i, 1) * p(b + 1, j) + r(i, 2) * p(b + 2, j);
+      }
+    }
+  }
+  Eigen::Matrix<double, N, N> out = a;  // (J P) J^T: the columns of each block rotated
+  for (const int b : blocks) {
+    if (b < 0) continue;
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        out(i, b + j) = a(i, b) * r(j, 0) + a(i, b + 1) * r(j, 1) + a(i, b + 2) * r(j, 2);
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 /// x' = J x with the rotation acting on the centre and the velocity (the track's velocity is over the
 /// ground, which the ego's motion does not change, expressed in the new axes), the heading turned by
 /// rotate_yaw and the centre translated; P' = J P J^T.
@@ -301,11 +333,11 @@ template <int N>
 void Motion<N>::change_frame(TrackSet<N>& set, const RigidTransform& m) const {
   // No motion: nothing to do (and a heading through rotate_yaw's atan2 could come back a bit apart).
   if (m.rotation == Eigen::Matrix3d::Identity() && m.translation.isZero(0.0)) return;
-  typename Filter::StateCov j = Filter::StateCov::Identity();
-  j.template block<3, 3>(0, 0) = m.rotation;
-  // The speed, climb, turn rate or steering and acceleration of a model along the heading are the box's own.
-  if (!along_heading_) j.template block<3, 3>(7, 7) = m.rotation;
-  if constexpr (N == 13) j.template block<3, 3>(10, 10) = m.rotation;
+  // J is the identity but for the rotation on the diagonal blocks of the centre and the velocity (the
+  // speed, climb, turn rate or steering and acceleration of a model along the heading are the box's own).
+  std::array<int, 3> blocks{0, -1, -1};
+  if (!along_heading_) blocks[1] = 7;
+  if constexpr (N == 13) blocks[2] = 10;
   for (std::size_t t = 0; t < set.size(); ++t) {
     const Filter& kf = set.filters[t];
     typename Filter::State x = kf.x();
@@ -314,8 +346,7 @@ void Motion<N>::change_frame(TrackSet<N>& set, const RigidTransform& m) const {
     wrap_yaw(x(3));
     if (!along_heading_) x.template segment<3>(7) = m.rotation * x.template segment<3>(7);
     if constexpr (N == 13) x.template segment<3>(10) = m.rotation * x.template segment<3>(10);
-    const typename Filter::StateCov p = j * kf.p() * j.transpose();
-    set.filters[t] = Filter(x, p);
+    set.filters[t] = Filter(x, rotate_blocks(kf.p(), m.rotation, blocks));
     set.sync(t);
   }
 }
