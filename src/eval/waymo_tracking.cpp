@@ -86,10 +86,8 @@ int range_bin(const WaymoEvalBox& b) noexcept {
   return r < 30.0 ? 0 : r < 50.0 ? 1 : 2;
 }
 
-/// The box in mot3d's geometry (x forward stays x, y left becomes the BEV z, z up becomes -y): the same
-/// rectangle and vertical extent, so the same IoU.
 Box3D as_box3d(const WaymoEvalBox& b) noexcept {
-  return Box3D{b.center_x, -(b.center_z - 0.5 * b.height), b.center_y, -b.heading, b.length, b.width, b.height};
+  return io::box_from_waymo(b.center_x, b.center_y, b.center_z, b.length, b.width, b.height, b.heading);
 }
 
 /// The official 3D IoU, as the float it keeps: 0 for a size of 1 cm or less.
@@ -108,15 +106,18 @@ struct Edge {
   int weight = 0;  // round(IoU x 1e6), the official matching weight
 };
 
-/// One frame's boxes of one shard: ground truth and predictions in file order, and the pairs that can match
-/// (sorted by prediction; edge_begin[p] .. edge_begin[p + 1]).
+/// One frame's boxes of one shard: the ground truth in file order, the predictions by score, highest first
+/// (so that a cutoff keeps a prefix of them), and the pairs that can match, by prediction
+/// (edge_begin[p] .. edge_begin[p + 1]).
 struct ShardFrame {
   std::vector<std::int32_t> gt_id;
   std::vector<std::int8_t> gt_level2;  // 1 when LEVEL_2
   int gt_level2_count = 0;
   std::vector<std::int32_t> pred_id;
-  std::vector<float> pred_score;
+  std::vector<int> pred_rank;  // the prediction's place in the file's order of the shard frame
   std::vector<char> pred_nlz;
+  bool repeats = false;                              // some track ID is on two predictions
+  std::array<int, kWaymoScoreCutoffs> active_end{};  // predictions at or above each cutoff
   std::vector<Edge> edges;
   std::vector<int> edge_begin;
 };
@@ -135,11 +136,6 @@ std::size_t counts_index(int type, int shard, int cutoff) {
          static_cast<std::size_t>(cutoff);
 }
 
-/// The matching state of one (shard, cutoff) sequence: the last match of each ID, -1 for none.
-struct MatchState {
-  std::vector<std::int32_t> gt_to_pd, pd_to_gt;
-};
-
 class ContextEvaluator {
  public:
   ContextCounts evaluate(const WaymoContext& c) {
@@ -147,21 +143,31 @@ class ContextEvaluator {
     const std::size_t n_gt = c.ground_truth_ids.size(), n_pd = c.prediction_ids.size();
     gt_local_.assign(n_gt, -1);
     seen_.assign(n_pd, 0);
+    keeper_.assign(n_pd, -1);
+    for (int k = 0; k < kWaymoScoreCutoffs; ++k) cutoffs_[static_cast<std::size_t>(k)] = waymo_score_cutoff(k);
     token_ = 0;
     std::vector<std::vector<ShardFrame>> frames(kShardsPerType, std::vector<ShardFrame>(c.frames.size()));
     for (int t = 0; t < kTypes; ++t) {
       const auto type = static_cast<io::WaymoType>(t + 1);
       for (std::size_t f = 0; f < c.frames.size(); ++f) build_frames(c, c.frames[f], type, frames, f);
       for (int s = 0; s < kShardsPerType; ++s) {
-        states_.assign(kWaymoScoreCutoffs,
-                       MatchState{std::vector<std::int32_t>(n_gt, -1), std::vector<std::int32_t>(n_pd, -1)});
+        gt_to_pd_.assign(n_gt * kWaymoScoreCutoffs, -1);
+        pd_to_gt_.assign(n_pd * kWaymoScoreCutoffs, -1);
         for (std::size_t f = 0; f < c.frames.size(); ++f) {
           const ShardFrame& sf = frames[static_cast<std::size_t>(s)][f];
           if (s == 0) check_unique_gt(c, c.frames[f], sf, type);
           for (std::size_t g = 0; g < sf.gt_id.size(); ++g)
             gt_local_[static_cast<std::size_t>(sf.gt_id[g])] = static_cast<int>(g);
+          pmatch_.resize(std::max(pmatch_.size(), sf.pred_id.size()));
+          active_.resize(std::max(active_.size(), sf.pred_id.size()));
+          gmatch_.resize(std::max(gmatch_.size(), sf.gt_id.size()));
           for (int k = 0; k < kWaymoScoreCutoffs; ++k) {
-            step(sf, states_[static_cast<std::size_t>(k)], waymo_score_cutoff(k), counts[counts_index(t, s, k)]);
+            const int np = sf.active_end[static_cast<std::size_t>(k)];
+            if (np == 0) {  // no prediction at this cutoff or above: nothing matches, the state stays
+              for (; k < kWaymoScoreCutoffs; ++k) count_unmatched(sf, counts[counts_index(t, s, k)]);
+              break;
+            }
+            step(sf, k, np, counts[counts_index(t, s, k)]);
           }
           for (const std::int32_t id : sf.gt_id) gt_local_[static_cast<std::size_t>(id)] = -1;
         }
@@ -222,21 +228,54 @@ class ContextEvaluator {
         sf.gt_level2.push_back(static_cast<std::int8_t>(l2));
         sf.gt_level2_count += l2 ? 1 : 0;
       }
+      // The shard's predictions in file order, then ordered by score (highest first, file order on ties).
+      order_.clear();
       for (std::size_t p = 0; p < pds_.size(); ++p) {
         if (bin >= 0 && pd_bin_[p] != bin) continue;
-        pd_map_[p] = static_cast<int>(sf.pred_id.size());
-        sf.pred_id.push_back(pds_[p]->id);
-        sf.pred_score.push_back(pds_[p]->score);
-        sf.pred_nlz.push_back(static_cast<char>(pds_[p]->overlap_with_nlz));
+        order_.push_back(static_cast<int>(p));
+      }
+      std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) {
+        return pds_[static_cast<std::size_t>(a)]->score > pds_[static_cast<std::size_t>(b)]->score;
+      });
+      rank_of_.assign(pds_.size(), -1);
+      {
+        int rank = 0;
+        for (std::size_t p = 0; p < pds_.size(); ++p) {
+          if (bin < 0 || pd_bin_[p] == bin) rank_of_[p] = rank++;
+        }
+      }
+      for (const int p : order_) {
+        pd_map_[static_cast<std::size_t>(p)] = static_cast<int>(sf.pred_id.size());
+        sf.pred_id.push_back(pds_[static_cast<std::size_t>(p)]->id);
+        sf.pred_rank.push_back(rank_of_[static_cast<std::size_t>(p)]);
+        sf.pred_nlz.push_back(static_cast<char>(pds_[static_cast<std::size_t>(p)]->overlap_with_nlz));
+      }
+      for (int k = 0, end = static_cast<int>(order_.size()); k < kWaymoScoreCutoffs; ++k) {
+        while (end > 0 && !(pds_[static_cast<std::size_t>(order_[static_cast<std::size_t>(end) - 1])]->score >=
+                            cutoffs_[static_cast<std::size_t>(k)])) {
+          --end;
+        }
+        sf.active_end[static_cast<std::size_t>(k)] = end;
+      }
+      if (sf.pred_id.size() > 1) {
+        ids_ = sf.pred_id;
+        std::sort(ids_.begin(), ids_.end());
+        sf.repeats = std::adjacent_find(ids_.begin(), ids_.end()) != ids_.end();
       }
       sf.edge_begin.assign(sf.pred_id.size() + 1, 0);
       for (const Edge& e : all_edges_) {
         const int p = pd_map_[static_cast<std::size_t>(e.p)], g = gt_map_[static_cast<std::size_t>(e.g)];
         if (p < 0 || g < 0) continue;
-        sf.edges.push_back(Edge{p, g, e.iou, e.weight});
         ++sf.edge_begin[static_cast<std::size_t>(p) + 1];
       }
       std::partial_sum(sf.edge_begin.begin(), sf.edge_begin.end(), sf.edge_begin.begin());
+      sf.edges.resize(static_cast<std::size_t>(sf.edge_begin.back()));
+      fill_.assign(sf.edge_begin.begin(), sf.edge_begin.end() - 1);
+      for (const Edge& e : all_edges_) {
+        const int p = pd_map_[static_cast<std::size_t>(e.p)], g = gt_map_[static_cast<std::size_t>(e.g)];
+        if (p < 0 || g < 0) continue;
+        sf.edges[static_cast<std::size_t>(fill_[static_cast<std::size_t>(p)]++)] = Edge{p, g, e.iou, e.weight};
+      }
     }
   }
 
@@ -255,25 +294,45 @@ class ContextEvaluator {
         c.name, frame.timestamp_micros, io::waymo_type_name(type), c.ground_truth_ids[static_cast<std::size_t>(*dup)]));
   }
 
-  /// One frame of one (shard, cutoff) sequence.
-  void step(const ShardFrame& sf, MatchState& st, float cutoff, ShardCounts& out) {
-    const std::size_t np = sf.pred_id.size(), ng = sf.gt_id.size();
-    ++token_;
-    active_.assign(np, 0);
-    pmatch_.assign(np, -1);
-    gmatch_.assign(ng, -1);
-    for (std::size_t p = 0; p < np; ++p) {
-      if (!(sf.pred_score[p] >= cutoff)) continue;
-      int& seen = seen_[static_cast<std::size_t>(sf.pred_id[p])];
-      if (seen == token_) continue;  // a repeated track ID in the frame: dropped, not counted
-      seen = token_;
-      active_[p] = 1;
+  /// The counts of a frame with no prediction at the cutoff: every ground-truth box unmatched.
+  static void count_unmatched(const ShardFrame& sf, ShardCounts& out) {
+    const auto ng = static_cast<std::int64_t>(sf.gt_id.size());
+    out.misses[0] += ng - sf.gt_level2_count;
+    out.objects_gt[0] += ng - sf.gt_level2_count;
+    out.misses[1] += ng;
+    out.objects_gt[1] += ng;
+  }
+
+  /// One frame of one (shard, cutoff) sequence: the predictions kept are a prefix of the frame's, np long.
+  void step(const ShardFrame& sf, int k, int np, ShardCounts& out) {
+    const std::size_t ng = sf.gt_id.size();
+    const auto n = static_cast<std::size_t>(np);
+    std::fill_n(pmatch_.begin(), n, -1);
+    std::fill_n(gmatch_.begin(), ng, -1);
+    if (!sf.repeats) {
+      std::fill_n(active_.begin(), n, 1);
+    } else {
+      // Of predictions sharing a track ID, the first in file order is kept; the others are dropped, not counted.
+      ++token_;
+      std::fill_n(active_.begin(), n, 0);
+      for (std::size_t p = 0; p < n; ++p) {
+        const auto id = static_cast<std::size_t>(sf.pred_id[p]);
+        if (seen_[id] != token_) {
+          seen_[id] = token_;
+          keeper_[id] = static_cast<int>(p);
+          active_[p] = 1;
+        } else if (const auto q = static_cast<std::size_t>(keeper_[id]); sf.pred_rank[p] < sf.pred_rank[q]) {
+          active_[q] = 0;
+          active_[p] = 1;
+          keeper_[id] = static_cast<int>(p);
+        }
+      }
     }
     int matches = 0, level2_matched = 0;
     // Last frame's pairs that can still match.
-    for (std::size_t p = 0; p < np; ++p) {
+    for (std::size_t p = 0; p < n; ++p) {
       if (active_[p] == 0) continue;
-      const std::int32_t gid = st.pd_to_gt[static_cast<std::size_t>(sf.pred_id[p])];
+      const std::int32_t gid = pd_to_gt_[slot(sf.pred_id[p], k)];
       if (gid < 0) continue;
       const int g = gt_local_[static_cast<std::size_t>(gid)];
       if (g < 0) continue;
@@ -289,40 +348,40 @@ class ContextEvaluator {
     }
     // The rest: maximum total weight over the pairs left.
     fresh_.clear();
-    assign_rest(sf, fresh_);
+    assign_rest(sf, np, fresh_);
     int mismatches = 0;
     for (const Edge& e : fresh_) {
       const std::int32_t pid = sf.pred_id[static_cast<std::size_t>(e.p)], gid = sf.gt_id[static_cast<std::size_t>(e.g)];
       out.cost += 1.0 - static_cast<double>(e.iou);
       ++matches;
       level2_matched += sf.gt_level2[static_cast<std::size_t>(e.g)];
-      const std::int32_t last_pd = st.gt_to_pd[static_cast<std::size_t>(gid)];
+      const std::int32_t last_pd = gt_to_pd_[slot(gid, k)];
       if (last_pd >= 0 && last_pd != pid) ++mismatches;
-      const std::int32_t last_gt = st.pd_to_gt[static_cast<std::size_t>(pid)];
+      const std::int32_t last_gt = pd_to_gt_[slot(pid, k)];
       if (last_gt >= 0 && gt_local_[static_cast<std::size_t>(last_gt)] < 0) ++mismatches;
     }
     // The state: a track taken from a ground-truth object that is not matched in this frame evicts it.
     evicted_.clear();
     for (const Edge& e : fresh_) {
       const std::int32_t pid = sf.pred_id[static_cast<std::size_t>(e.p)], gid = sf.gt_id[static_cast<std::size_t>(e.g)];
-      const std::int32_t last_gt = st.pd_to_gt[static_cast<std::size_t>(pid)];
+      const std::int32_t last_gt = pd_to_gt_[slot(pid, k)];
       if (last_gt < 0 || last_gt == gid) continue;
       const int local = gt_local_[static_cast<std::size_t>(last_gt)];
       if (local < 0 || gmatch_[static_cast<std::size_t>(local)] < 0) evicted_.push_back(last_gt);
     }
     for (const Edge& e : fresh_) {
       const std::int32_t pid = sf.pred_id[static_cast<std::size_t>(e.p)], gid = sf.gt_id[static_cast<std::size_t>(e.g)];
-      const std::int32_t last_pd = st.gt_to_pd[static_cast<std::size_t>(gid)];
-      if (last_pd >= 0 && last_pd != pid) st.pd_to_gt[static_cast<std::size_t>(last_pd)] = -1;
+      const std::int32_t last_pd = gt_to_pd_[slot(gid, k)];
+      if (last_pd >= 0 && last_pd != pid) pd_to_gt_[slot(last_pd, k)] = -1;
     }
-    for (const std::int32_t gid : evicted_) st.gt_to_pd[static_cast<std::size_t>(gid)] = -1;
+    for (const std::int32_t gid : evicted_) gt_to_pd_[slot(gid, k)] = -1;
     for (const Edge& e : fresh_) {
       const std::int32_t pid = sf.pred_id[static_cast<std::size_t>(e.p)], gid = sf.gt_id[static_cast<std::size_t>(e.g)];
-      st.gt_to_pd[static_cast<std::size_t>(gid)] = pid;
-      st.pd_to_gt[static_cast<std::size_t>(pid)] = gid;
+      gt_to_pd_[slot(gid, k)] = pid;
+      pd_to_gt_[slot(pid, k)] = gid;
     }
     int fps = 0;
-    for (std::size_t p = 0; p < np; ++p) {
+    for (std::size_t p = 0; p < n; ++p) {
       if (active_[p] != 0 && pmatch_[p] < 0 && sf.pred_nlz[p] == 0) ++fps;
     }
     const int unmatched = static_cast<int>(ng) - matches;
@@ -338,9 +397,10 @@ class ContextEvaluator {
 
   /// Matches the active, unmatched predictions to the unmatched ground truth by maximum total weight;
   /// appends the pairs taken to `taken` and marks them in pmatch_ / gmatch_.
-  void assign_rest(const ShardFrame& sf, std::vector<Edge>& taken) {
+  void assign_rest(const ShardFrame& sf, int np, std::vector<Edge>& taken) {
     left_.clear();
-    for (const Edge& e : sf.edges) {
+    for (int i = 0, end = sf.edge_begin[static_cast<std::size_t>(np)]; i < end; ++i) {
+      const Edge& e = sf.edges[static_cast<std::size_t>(i)];
       if (active_[static_cast<std::size_t>(e.p)] != 0 && pmatch_[static_cast<std::size_t>(e.p)] < 0 &&
           gmatch_[static_cast<std::size_t>(e.g)] < 0) {
         left_.push_back(e);
@@ -348,14 +408,14 @@ class ContextEvaluator {
     }
     if (left_.empty()) return;
     // When no box is in two pairs, every pair is taken (the only maximum).
-    pdeg_.assign(sf.pred_id.size(), 0);
+    pdeg_.assign(static_cast<std::size_t>(np), 0);
     gdeg_.assign(sf.gt_id.size(), 0);
     bool simple = true;
     for (const Edge& e : left_) {
       if (++pdeg_[static_cast<std::size_t>(e.p)] > 1 || ++gdeg_[static_cast<std::size_t>(e.g)] > 1) simple = false;
     }
     if (!simple) {
-      solve_dense(sf);
+      solve_dense(sf, np);
     } else {
       for (const Edge& e : left_) take(e, taken);
       return;
@@ -372,8 +432,8 @@ class ContextEvaluator {
   }
 
   /// Maximum-weight assignment over left_'s boxes (a pair not in left_ weighs 0); chosen_[i] for left_[i].
-  void solve_dense(const ShardFrame& sf) {
-    rows_.assign(sf.pred_id.size(), -1);
+  void solve_dense(const ShardFrame& sf, int np) {
+    rows_.assign(static_cast<std::size_t>(np), -1);
     cols_.assign(sf.gt_id.size(), -1);
     int nr = 0, nc = 0;
     for (const Edge& e : left_) {
@@ -398,9 +458,18 @@ class ContextEvaluator {
   }
 
   std::vector<int> gt_local_;  // by ground-truth ID: its index in the current shard frame, or -1
-  std::vector<int> seen_;      // by prediction ID: the token of the last step that kept it
+  std::vector<int> seen_;      // by prediction ID: the token of the last step that saw it
+  std::vector<int> keeper_;    // by prediction ID: the box kept for it in that step
+  std::array<float, kWaymoScoreCutoffs> cutoffs_{};
+  std::vector<int> order_, rank_of_, fill_;
+  std::vector<std::int32_t> ids_;
   int token_ = 0;
-  std::vector<MatchState> states_;
+  // The matching state of each cutoff's sequence in the shard: the last match of each ID (-1 for none), the
+  // cutoffs of one ID side by side (a frame visits the same IDs at every cutoff).
+  std::vector<std::int32_t> gt_to_pd_, pd_to_gt_;
+  static std::size_t slot(std::int32_t id, int k) noexcept {
+    return static_cast<std::size_t>(id) * kWaymoScoreCutoffs + static_cast<std::size_t>(k);
+  }
   std::vector<const WaymoEvalBox*> gts_, pds_;
   std::vector<double> radius_;
   std::vector<int> gt_bin_, pd_bin_, gt_map_, pd_map_;

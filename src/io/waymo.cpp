@@ -34,6 +34,31 @@ std::string_view waymo_type_name(WaymoType type) noexcept {
   return "TYPE_UNKNOWN";
 }
 
+Box3D box_from_waymo(double center_x,
+                     double center_y,
+                     double center_z,
+                     double length,
+                     double width,
+                     double height,
+                     double heading) noexcept {
+  return Box3D{center_x, -(center_z - 0.5 * height), center_y, -heading, length, width, height};
+}
+
+void set_waymo_box(WaymoObject& o, const Box3D& b) noexcept {
+  o.center_x = b.x;
+  o.center_y = b.z;
+  o.center_z = 0.5 * b.h - b.y + 0.0;  // no -0
+  o.length = b.l;
+  o.width = b.w;
+  o.height = b.h;
+  o.heading = -b.yaw + 0.0;
+}
+
+const Eigen::Matrix3d& waymo_axes() noexcept {
+  static const Eigen::Matrix3d kAxes = (Eigen::Matrix3d() << 1, 0, 0, 0, 0, -1, 0, 1, 0).finished();
+  return kAxes;
+}
+
 namespace {
 
 /// A Label as a WaymoObject (context, time and score left to the caller); ParseError when it is not a box.

@@ -17,6 +17,8 @@
 #include <string_view>
 #include <vector>
 
+#include "mot3d/geometry/rigid_transform.hpp"
+
 namespace mot3d::io {
 
 /// Label.Type.
@@ -44,6 +46,25 @@ struct WaymoObject {
   int tracking_difficulty = 0;   ///< likewise; the tracking metrics read this one
   int num_lidar_points = 0;
 };
+
+/// A Waymo box (vehicle frame, geometric centre, heading about +z) in mot3d's convention (Box3D: the axes
+/// of KITTI's camera frame, the bottom centre, yaw about +y down): x forward stays x, y left becomes z, z up
+/// becomes -y, the heading changes sign. The same rectangle and vertical extent, so the same overlaps.
+[[nodiscard]] Box3D box_from_waymo(double center_x,
+                                   double center_y,
+                                   double center_z,
+                                   double length,
+                                   double width,
+                                   double height,
+                                   double heading) noexcept;
+[[nodiscard]] inline Box3D box_from_waymo(const WaymoObject& o) noexcept {
+  return box_from_waymo(o.center_x, o.center_y, o.center_z, o.length, o.width, o.height, o.heading);
+}
+/// The inverse: sets o's centre, size and heading from a Box3D.
+void set_waymo_box(WaymoObject& o, const Box3D& box) noexcept;
+/// That change of axes as a rotation: p_mot3d = waymo_axes() * p_vehicle (so a pose world_from_vehicle
+/// becomes world_from_sensor = world_from_vehicle * waymo_axes().transpose()).
+[[nodiscard]] const Eigen::Matrix3d& waymo_axes() noexcept;
 
 /// Reads a file holding one serialized `Objects` (no framing). ParseError naming the file when it is not
 /// one (truncated or corrupt), or when a box is not a box: a non-finite number, a size that is not
