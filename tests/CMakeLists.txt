@@ -32,7 +32,7 @@ mot3d_test(eval_test eval/hota_test.cpp eval/nuscenes_devkit_test.cpp eval/nusce
 mot3d_test(pipeline_test pipeline/track_sequences_test.cpp pipeline/nuscenes_track_test.cpp pipeline/parallel_for_test.cpp pipeline/reference_test.cpp
            sim/scenario_test.cpp sim/nuscenes_scenario_test.cpp pipeline/ego_motion_test.cpp pipeline/tune_test.cpp
            pipeline/kitti_mot3d_test.cpp pipeline/paper_rows_test.cpp pipeline/paper_test.cpp pipeline/ab3dmot_2022_test.cpp
-           pipeline/waymo_convert_test.cpp)
+           pipeline/waymo_convert_test.cpp pipeline/waymo_track_test.cpp)
 mot3d_test(render_test render/render_test.cpp)
 if(TARGET mot3d_cli)
   mot3d_test(cli_test cli/cli_test.cpp cli/cli_contracts_test.cpp cli/cli_review_test.cpp cli/cli_waymo_test.cpp)

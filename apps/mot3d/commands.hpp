@@ -16,7 +16,8 @@ using Action = std::function<int()>;
 inline void add_pose_options(CLI::App& cmd, std::string& poses, std::string& oxts, std::string& calib) {
   auto* p = cmd.add_option("--poses", poses,
                            "Ego poses for ego-motion compensation: a folder of <seq>.txt, one line a frame, "
-                           "`frame` then the 3x4 world_from_camera matrix row by row (docs/ego-motion.md)")
+                           "`frame` then the 3x4 world_from_camera matrix row by row (docs/ego-motion.md); with "
+                           "--format waymo a folder of <context>.txt, `timestamp_micros` then world_from_vehicle")
                 ->check(CLI::ExistingDirectory);
   auto* o = cmd.add_option("--oxts", oxts, "Ego poses from KITTI oxts files (<seq>.txt); needs --calib")
                 ->check(CLI::ExistingDirectory)

@@ -9,6 +9,7 @@
 #include "mot3d/io/nuscenes.hpp"
 #include "mot3d/pipeline/nuscenes_track.hpp"
 #include "mot3d/pipeline/track_run.hpp"
+#include "mot3d/pipeline/waymo_track.hpp"
 
 namespace mot3d::cli {
 namespace {
@@ -93,9 +94,36 @@ int run_nuscenes_track(const TrackArgs& a) {
   return 0;
 }
 
+int run_waymo_track(const TrackArgs& a) {
+  for (const char* unused : {"--dataroot", "--version", "--split", "--seqmap", "--oxts", "--calib", "--compat"}) {
+    if (a.command->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is not for --format waymo", unused));
+  }
+  if (a.detections.size() != 1) {
+    throw std::invalid_argument("--format waymo takes one detection file (a serialized Objects)");
+  }
+  WaymoTrackRequest r;
+  r.detections = a.detections.front();
+  r.out = a.out;
+  if (!a.poses.empty()) r.poses = a.poses;
+  if (!a.config.empty()) {
+    r.config = a.config;
+  } else if (a.preset_given) {
+    r.preset = a.preset;
+  }
+  r.classes = a.classes;
+  r.threads = a.threads;
+  if (!a.association.empty()) r.association = parse_association(a.association);
+  const TrackSummary s = run_waymo_tracking(r);
+  print_warnings(s);
+  if (!a.quiet) print_summary(s, a.out);
+  if (!a.json.empty()) io::write_file_atomic(a.json, s.to_json());
+  return 0;
+}
+
 int run_track(const TrackArgs& a) {
   if (!a.json.empty()) io::refuse_overwriting_inputs("--json", a.json, inputs_of(a));
   if (a.format == "nuscenes") return run_nuscenes_track(a);
+  if (a.format == "waymo") return run_waymo_track(a);
   for (const char* unused : {"--dataroot", "--version", "--split"}) {
     if (a.command->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is for --format nuscenes", unused));
   }
@@ -131,22 +159,26 @@ Action add_track_command(CLI::App& app) {
   cmd->add_option("detections", args->detections,
                   "kitti: folder(s) of per-sequence detection files <seq>.txt (AB3DMOT format: frame,type,x1,y1,"
                   "x2,y2,score,h,w,l,x,y,z,rot_y,alpha); files of one sequence in several folders are merged. "
-                  "nuscenes: the detection submission (results_nusc.json)")
+                  "nuscenes: the detection submission (results_nusc.json). waymo: the detections (a serialized "
+                  "Objects, boxes in each frame's vehicle frame)")
       ->required();
   cmd->add_option("--out,-o", args->out,
-                  "kitti: output folder, results go to OUT/data/<seq>.txt; nuscenes: the tracking submission (JSON)")
+                  "kitti: output folder, results go to OUT/data/<seq>.txt; nuscenes: the tracking submission (JSON); "
+                  "waymo: the tracks (a serialized Objects with track IDs)")
       ->required();
   cmd->add_option("--format", args->format,
-                  "kitti (AB3DMOT detection files in, KITTI results out) or nuscenes (a dataset root and a "
-                  "detection submission in, a tracking submission out)")
-      ->check(CLI::IsMember({"kitti", "nuscenes"}))
+                  "kitti (AB3DMOT detection files in, KITTI results out), nuscenes (a dataset root and a "
+                  "detection submission in, a tracking submission out) or waymo (Objects in and out; --poses: a "
+                  "folder of <context>.txt, the tracks then follow the ego)")
+      ->check(CLI::IsMember({"kitti", "nuscenes", "waymo"}))
       ->capture_default_str();
   cmd->add_option("--dataroot", args->dataroot, "nuscenes: the dataset root (holding VERSION/*.json)");
   cmd->add_option("--version", args->version, "nuscenes: the dataset version")->capture_default_str();
   cmd->add_option("--split", args->split, "nuscenes: the split to track (train, val, test, mini_train, mini_val)")
       ->capture_default_str();
   auto* preset = cmd->add_option("--preset", args->preset,
-                                 "Tracker preset (see `mot3d presets`; default kitti-2020, nuscenes-2022 for nuscenes)")
+                                 "Tracker preset (see `mot3d presets`; default kitti-2020, nuscenes-2022 for nuscenes, "
+                                 "waymo for waymo)")
                      ->capture_default_str();
   cmd->add_option("--config", args->config, "YAML tracker config (every field, per class)")
       ->check(CLI::ExistingFile)

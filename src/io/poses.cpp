@@ -86,6 +86,31 @@ std::vector<RigidTransform> parse_poses(std::string_view text, const std::string
 
 std::vector<RigidTransform> read_poses(const std::string& path) { return parse_poses(detail::read_file(path), path); }
 
+std::vector<TimedPose> parse_waymo_poses(std::string_view text, const std::string& file_name) {
+  std::vector<TimedPose> out;
+  detail::LineScanner scan(file_name, text, ' ');
+  while (scan.next()) {
+    scan.expect_fields(13);
+    const long long t = scan.integer(0, "timestamp");
+    if (!out.empty() && t <= out.back().timestamp_micros) {
+      scan.fail(fmt::format("timestamp {} is not after the line before's, {} (one line a frame, in time order)", t,
+                            out.back().timestamp_micros),
+                0);
+    }
+    Matrix34 m;
+    for (int k = 0; k < 12; ++k) m(k / 4, k % 4) = scan.number(static_cast<std::size_t>(k) + 1, "pose entry");
+    const RigidTransform pose = from_matrix(m);
+    if (!is_rigid(pose, kRigidTolerance)) scan.fail("the rotation is not orthonormal with determinant 1 (to 1e-3)", 1);
+    out.push_back({static_cast<std::int64_t>(t), orthonormalized(pose)});
+  }
+  if (out.empty()) throw ParseError(file_name, 0, 0, "no poses (the file is empty)");
+  return out;
+}
+
+std::vector<TimedPose> read_waymo_poses(const std::string& path) {
+  return parse_waymo_poses(detail::read_file(path), path);
+}
+
 void write_poses(const std::filesystem::path& path, const std::vector<RigidTransform>& world_from_camera) {
   fmt::memory_buffer out;
   for (std::size_t f = 0; f < world_from_camera.size(); ++f) {

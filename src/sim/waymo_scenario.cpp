@@ -38,6 +38,7 @@ class Generator {
   WaymoScenarioSummary write(const std::filesystem::path& dir) {
     WaymoScenarioSummary s;
     std::string gt, pred;
+    dets_.clear();
     std::filesystem::create_directories(dir / "poses");
     for (int c = 0; c < o_.contexts; ++c) {
       const std::string name = fmt::format("mot3d_sim_{}_{}", o_.seed, c);
@@ -48,6 +49,7 @@ class Generator {
     }
     io::write_file_atomic(dir / "gt.bin", gt);
     io::write_file_atomic(dir / "pred.bin", pred);
+    io::write_file_atomic(dir / "detections.bin", dets_);
     return s;
   }
 
@@ -160,21 +162,18 @@ class Generator {
         const double error = std::hypot(p.center_x - o.center_x, p.center_y - o.center_y) / sd;
         p.score = static_cast<float>(std::clamp(0.95 - 0.12 * error - 0.002 * range + normal(0.08), 0.0, 1.0));
         if (chance(0.15)) p.score = std::round(p.score * 100.0f) / 100.0f;  // ties, and scores on a cutoff
-        io::append_waymo_object(pred, p);
-        ++s.prediction_boxes;
+        emit(pred, p, s);
         if (chance(o_.ghost_rate)) {  // a near-duplicate under another track ID: two tracks want one object
           io::WaymoObject g = p;
           g.center_x += normal(2.0 * sd);
           g.center_y += normal(2.0 * sd);
           g.id = fmt::format("ghost-{}", next_track_++);
           g.score = static_cast<float>(std::clamp(p.score - uniform(0.0, 0.3), 0.0, 1.0));
-          io::append_waymo_object(pred, g);
-          ++s.prediction_boxes;
+          emit(pred, g, s);
         }
         if (chance(o_.duplicate_rate)) {
           p.center_x += 3.0;
-          io::append_waymo_object(pred, p);
-          ++s.prediction_boxes;
+          emit(pred, p, s);
         }
       }
       std::poisson_distribution<int> clutter(o_.false_positives_per_frame);
@@ -198,13 +197,23 @@ class Generator {
         p.id = fmt::format("clutter-{}", next_track_++);
         p.score = static_cast<float>(uniform(0.0, 0.6));
         p.overlap_with_nlz = chance(o_.nlz_rate);
-        io::append_waymo_object(pred, p);
-        ++s.prediction_boxes;
+        emit(pred, p, s);
       }
     }
   }
 
+  /// A box of the simulated tracker, also as a detection (no ID) for `mot3d track --format waymo`.
+  void emit(std::string& pred, io::WaymoObject& p, WaymoScenarioSummary& s) {
+    io::append_waymo_object(pred, p);
+    ++s.prediction_boxes;
+    std::string id;
+    id.swap(p.id);
+    io::append_waymo_object(dets_, p);
+    id.swap(p.id);
+  }
+
   const WaymoScenarioOptions& o_;
+  std::string dets_;
   std::mt19937_64 rng_;
   int next_track_ = 0;
 };

@@ -9,8 +9,11 @@ namespace {
 constexpr std::array<ObjectClass, 3> kKittiClasses{{{1, "Pedestrian"}, {2, "Car"}, {3, "Cyclist"}}};
 constexpr std::array<ObjectClass, 7> kNuscenesClasses{
     {{1, "Pedestrian"}, {2, "Car"}, {3, "Bicycle"}, {4, "Motorcycle"}, {5, "Bus"}, {6, "Trailer"}, {7, "Truck"}}};
+// Label.Type's numbers (waymo_open_dataset/label.proto).
+constexpr std::array<ObjectClass, 4> kWaymoClasses{{{1, "Vehicle"}, {2, "Pedestrian"}, {3, "Sign"}, {4, "Cyclist"}}};
 const Dataset kKitti{"kitti", kKittiClasses};
 const Dataset kNuscenes{"nuscenes", kNuscenesClasses};
+const Dataset kWaymo{"waymo", kWaymoClasses};
 
 TrackerConfig make(AffinityMetric metric, double threshold, MatchAlgorithm algorithm, int min_hits, int max_age) {
   TrackerConfig c;
@@ -118,6 +121,26 @@ std::vector<Preset> make_presets() {
                     entry(kNuscenes, "Truck", centerpoint(4.0))},
                    ""});
   }
+  {
+    // SimpleTrack's Waymo settings (Pang et al., ECCV-W 2022; configs/waymo_configs/{vc,pd}_kf_giou.yaml):
+    // 3D GIoU above -0.5 (its "1.5" is 1 - GIoU), the Hungarian method, birth after 3 hits, death after 2
+    // misses, NMS of the detections at IoU 0.25, detections below 0.1 dropped, and two stages: vehicles
+    // scoring below 0.7 (the others below 0.5) only extend tracks.
+    const auto simpletrack = [](double two_stage) {
+      TrackerConfig c = make(M::kGiou3d, -0.5, MatchAlgorithm::kHungarian, 3, 2);
+      c.nms_threshold = 0.25;
+      c.score_floor = 0.1;
+      c.two_stage_score = two_stage;
+      return c;
+    };
+    out.push_back({"waymo",
+                   "Waymo Open Dataset detections (SimpleTrack's settings): giou_3d -0.5, hungarian 3/2, NMS 0.25, "
+                   "two stages at 0.7 (vehicles) and 0.5",
+                   &kWaymo,
+                   {entry(kWaymo, "Vehicle", simpletrack(0.7)), entry(kWaymo, "Pedestrian", simpletrack(0.5)),
+                    entry(kWaymo, "Sign", simpletrack(0.5)), entry(kWaymo, "Cyclist", simpletrack(0.5))},
+                   "scores in [0, 1] (its score_floor 0.1 and two_stage_score 0.7 / 0.5)"});
+  }
   return out;
 }
 
@@ -145,10 +168,12 @@ const ObjectClass* Dataset::find(std::string_view class_name) const noexcept {
 
 const Dataset& kitti_dataset() noexcept { return kKitti; }
 const Dataset& nuscenes_dataset() noexcept { return kNuscenes; }
+const Dataset& waymo_dataset() noexcept { return kWaymo; }
 
 const Dataset* find_dataset(std::string_view name) noexcept {
   if (iequals(name, "kitti")) return &kKitti;
   if (iequals(name, "nuscenes")) return &kNuscenes;
+  if (iequals(name, "waymo")) return &kWaymo;
   return nullptr;
 }
 

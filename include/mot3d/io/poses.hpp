@@ -2,6 +2,7 @@
 /// \file
 /// Ego poses of a sequence: the generic pose file (KITTI odometry's layout) and KITTI's oxts packets.
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -23,6 +24,20 @@ namespace mot3d::io {
 
 /// Writes a pose file (the format above), atomically; numbers in shortest round-trip form.
 void write_poses(const std::filesystem::path& path, const std::vector<RigidTransform>& world_from_camera);
+
+/// One frame's pose in a Waymo pose file.
+struct TimedPose {
+  std::int64_t timestamp_micros = 0;
+  RigidTransform world_from_vehicle;  ///< the Waymo vehicle frame (x forward, y left, z up)
+};
+
+/// A Waymo pose file (`mot3d convert --format waymo --poses` and `mot3d simulate --format waymo` write one a
+/// context, `<context_name>.txt`): one line a frame, `timestamp_micros r11 r12 r13 t1 r21 r22 r23 t2 r31
+/// r32 r33 t3`, the frame's time then its 3x4 world_from_vehicle matrix row by row. ParseError naming file,
+/// line and column for a wrong field count, a non-number, a time not after the line before's (frames out of
+/// order or twice), a rotation that is not orthonormal with determinant 1 (to 1e-3), or an empty file.
+[[nodiscard]] std::vector<TimedPose> parse_waymo_poses(std::string_view text, const std::string& file_name);
+[[nodiscard]] std::vector<TimedPose> read_waymo_poses(const std::string& path);
 
 /// KITTI oxts files (`oxts/<seq>.txt`, one GPS/IMU packet a line and a frame, 30 numbers: lat, lon, alt,
 /// roll, pitch, yaw, ...) as camera poses, the way KITTI's devkit turns packets into poses

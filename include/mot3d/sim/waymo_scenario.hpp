@@ -39,7 +39,8 @@ struct WaymoScenarioSummary {
 };
 
 /// Writes `dir/gt.bin` (the labels, one serialized `Objects`), `dir/pred.bin` (the simulated tracker's
-/// boxes with scores and track IDs) and `dir/poses/<context>.txt` (the format of `mot3d convert --format waymo
+/// boxes with scores and track IDs), `dir/detections.bin` (the same boxes without IDs, as a detector's
+/// output for `mot3d track --format waymo`) and `dir/poses/<context>.txt` (the format of `mot3d convert --format waymo
 /// --poses`), each file atomically. Boxes are in each frame's vehicle frame, as the dataset's labels are. Deterministic
 /// for a seed.
 WaymoScenarioSummary write_waymo_scenario(const WaymoScenarioOptions& options, const std::filesystem::path& dir);

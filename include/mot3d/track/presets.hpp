@@ -32,7 +32,9 @@ struct Dataset {
 
 [[nodiscard]] const Dataset& kitti_dataset() noexcept;
 [[nodiscard]] const Dataset& nuscenes_dataset() noexcept;
-/// "kitti" or "nuscenes" (case-insensitive), or nullptr.
+/// The Waymo Open Dataset's Label.Type: 1 Vehicle, 2 Pedestrian, 3 Sign, 4 Cyclist.
+[[nodiscard]] const Dataset& waymo_dataset() noexcept;
+/// "kitti", "nuscenes" or "waymo" (case-insensitive), or nullptr.
 [[nodiscard]] const Dataset* find_dataset(std::string_view name) noexcept;
 
 /// Where a class's settings were last set in a config file (empty `file` for a built-in preset), so an
@@ -76,6 +78,8 @@ struct Preset {
 ///  - nuscenes-2022: the 2022 release for Megvii detections, greedy: Car giou_3d -0.5 1/2, Pedestrian
 ///    dist_3d 2 m 1/2, Truck giou_3d -0.2 1/2, Trailer giou_3d -0.2 3/2, Bus giou_3d -0.2 1/2, Motorcycle
 ///    giou_3d -0.8 3/2, Bicycle giou_3d -0.6 3/2.
+///  - waymo: SimpleTrack's Waymo settings, every class giou_3d -0.5 hungarian 3/2, NMS 0.25, score floor 0.1,
+///    two stages at 0.7 (Vehicle) and 0.5 (Pedestrian, Sign, Cyclist).
 [[nodiscard]] std::span<const Preset> builtin_presets();
 /// A built-in preset by name, or nullptr.
 [[nodiscard]] const Preset* find_preset(std::string_view name) noexcept;

@@ -1,0 +1,140 @@
+#include "mot3d/pipeline/waymo_track.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "mot3d/io/atomic_file.hpp"
+#include "mot3d/io/parse_error.hpp"
+#include "mot3d/io/poses.hpp"
+#include "mot3d/io/waymo.hpp"
+
+namespace mot3d {
+namespace {
+
+/// A context's detections as read, before the frames are known.
+struct ContextInput {
+  std::string name;
+  std::vector<io::FrameDetection> detections;  // frame holds nothing yet
+  std::vector<std::int64_t> times;             // each detection's timestamp
+  std::vector<std::int64_t> frame_times;       // the frames, ascending
+};
+
+}  // namespace
+
+TrackSummary run_waymo_tracking(const WaymoTrackRequest& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (r.threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", r.threads));
+  const Preset preset =
+      resolve_preset(r.config ? std::nullopt : std::optional<std::string>(r.preset.value_or("waymo")), r.config);
+  if (preset.dataset != &waymo_dataset()) {
+    throw std::invalid_argument(
+        fmt::format("preset {} is for {}, not the Waymo Open Dataset", preset.name, preset.dataset->name));
+  }
+  TrackSummary s;
+  s.preset = preset.name;
+  s.classes = select_classes(preset, r.classes);
+  if (r.association) {
+    for (ClassConfig& c : s.classes) c.config.association = *r.association;
+  }
+  s.threads = r.threads;
+  std::vector<std::filesystem::path> inputs{r.detections};
+  if (r.poses) inputs.push_back(*r.poses);
+  if (r.config) inputs.push_back(*r.config);
+  io::refuse_overwriting_inputs("the tracks", r.out, inputs);
+
+  // The detections, by context (in name order, as the metrics take them).
+  std::map<std::string, ContextInput> by_context;
+  const std::string file = r.detections.string();
+  io::for_each_waymo_object(r.detections, [&](io::WaymoObject&& o, std::size_t index) {
+    if (o.type == io::WaymoType::kUnknown) return;
+    auto [it, fresh] = by_context.try_emplace(o.context_name);
+    if (fresh) it->second.name = o.context_name;
+    io::FrameDetection fd;
+    fd.detection.box = io::box_from_waymo(o);
+    fd.detection.score = o.score;
+    fd.detection.class_id = static_cast<int>(o.type);
+    fd.detection.tag = static_cast<std::int64_t>(index);
+    if (const std::string e = detection_error(fd.detection); !e.empty()) {
+      throw io::ParseError(file, 0, 0, fmt::format("box {}: {}", index, e));
+    }
+    it->second.detections.push_back(std::move(fd));
+    it->second.times.push_back(o.timestamp_micros);
+  });
+
+  std::vector<SequenceDetections> sequences;
+  std::vector<std::vector<std::int64_t>> frame_times;
+  sequences.reserve(by_context.size());
+  for (auto& [name, c] : by_context) {
+    SequenceDetections seq;
+    seq.name = name;
+    std::vector<std::int64_t> times;
+    if (r.poses) {
+      const std::filesystem::path pose_file = *r.poses / (name + ".txt");
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(pose_file, ec)) {
+        throw io::ParseError(pose_file.string(), 0, 0,
+                             fmt::format("no pose file for context {} (of {}); every context needs one", name, file));
+      }
+      const std::vector<io::TimedPose> poses = io::read_waymo_poses(pose_file.string());
+      seq.poses.reserve(poses.size());
+      for (const io::TimedPose& p : poses) {
+        times.push_back(p.timestamp_micros);
+        RigidTransform world_from_sensor = p.world_from_vehicle;
+        world_from_sensor.rotation = p.world_from_vehicle.rotation * io::waymo_axes().transpose();
+        seq.poses.push_back(world_from_sensor);
+      }
+      seq.end_frame = static_cast<int>(poses.size());
+    } else {
+      times = c.times;
+      std::sort(times.begin(), times.end());
+      times.erase(std::unique(times.begin(), times.end()), times.end());
+    }
+    for (std::size_t i = 0; i < c.detections.size(); ++i) {
+      const auto at = std::lower_bound(times.begin(), times.end(), c.times[i]);
+      if (at == times.end() || *at != c.times[i]) {
+        throw io::ParseError(file, 0, 0,
+                             fmt::format("box {} (context {}) is at {} us, a time {}/{}.txt has no pose for",
+                                         c.detections[i].detection.tag, name, c.times[i], r.poses->string(), name));
+      }
+      c.detections[i].frame = static_cast<int>(at - times.begin());
+    }
+    std::stable_sort(c.detections.begin(), c.detections.end(),
+                     [](const io::FrameDetection& a, const io::FrameDetection& b) { return a.frame < b.frame; });
+    seq.detections = std::move(c.detections);
+    seq.timestamps.reserve(times.size());
+    for (const std::int64_t t : times) seq.timestamps.push_back(static_cast<double>(t - times.front()) * 1e-6);
+    sequences.push_back(std::move(seq));
+    frame_times.push_back(std::move(times));
+    std::vector<std::int64_t>().swap(c.times);
+  }
+  by_context.clear();
+  s.warnings = setting_warnings(sequences, s.classes, preset);
+  TrackRunOptions options;
+  options.classes = s.classes;
+  options.threads = r.threads;
+  s.result = track_sequences(sequences, options);
+
+  std::string out;
+  for (std::size_t q = 0; q < s.result.sequences.size(); ++q) {
+    const SequenceTracks& tracks = s.result.sequences[q];
+    for (const TrackedObject& t : tracks.objects) {
+      io::WaymoObject o;
+      o.context_name = sequences[q].name;
+      o.timestamp_micros = frame_times[q].at(static_cast<std::size_t>(t.frame));
+      io::set_waymo_box(o, t.box);
+      o.type = static_cast<io::WaymoType>(s.classes.at(static_cast<std::size_t>(t.class_index)).object_class.id);
+      o.id = fmt::format("{}", t.id);
+      o.score = static_cast<float>(t.score);
+      io::append_waymo_object(out, o);
+    }
+  }
+  io::write_file_atomic(r.out, out);
+  s.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+}  // namespace mot3d
