@@ -99,6 +99,7 @@ int run_waymo_eval(const EvalArgs& a) {
   r.compat_waymo = a.compat == "waymo";
   r.json = path_if(a.json);
   r.threads = a.threads;
+  r.identity = a.table || r.json.has_value();
   const WaymoEvalRun run = run_waymo_evaluation(r);
   if (a.quiet) return 0;
   fmt::print("{}", a.table ? waymo_eval_table(run) : eval::waymo_official_printout(run.breakdowns));

@@ -6,6 +6,7 @@
 #include <map>
 #include <numeric>
 #include <stdexcept>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -558,6 +559,111 @@ std::vector<WaymoBreakdown> evaluate_waymo_tracking(std::span<const WaymoContext
     for (int r = 0; r < 3; ++r) {
       for (const int level : {1, 2}) add_line(t, r + 1, level);
     }
+  }
+  return out;
+}
+
+namespace {
+
+/// One context's boxes of `type` as HOTA's and IDF1's input (see WaymoIdentityFigures).
+MatchedSequence identity_sequence(const WaymoContext& c, io::WaymoType type, float cutoff) {
+  MatchedSequence m;
+  m.name = c.name;
+  m.num_timesteps = static_cast<int>(c.frames.size());
+  std::unordered_map<std::int32_t, int> gt_index, pd_index;
+  const float threshold = kIouThreshold[static_cast<std::size_t>(type)];
+  std::vector<const WaymoEvalBox*> gts, pds;
+  std::vector<std::int32_t> seen;
+  for (const WaymoEvalFrame& f : c.frames) {
+    gts.clear();
+    pds.clear();
+    seen.clear();
+    for (const WaymoEvalBox& g : f.ground_truth) {
+      if (g.type == type) gts.push_back(&g);
+    }
+    for (const WaymoEvalBox& p : f.predictions) {
+      if (p.type != type || !(p.score >= cutoff)) continue;
+      if (std::find(seen.begin(), seen.end(), p.id) != seen.end()) continue;  // a repeated track ID
+      seen.push_back(p.id);
+      if (p.overlap_with_nlz &&
+          std::none_of(gts.begin(), gts.end(), [&](const WaymoEvalBox* g) { return waymo_iou(p, *g) >= threshold; })) {
+        continue;
+      }
+      pds.push_back(&p);
+    }
+    std::vector<int>& gi = m.gt_ids.emplace_back();
+    std::vector<int>& pi = m.tracker_ids.emplace_back();
+    for (const WaymoEvalBox* g : gts)
+      gi.push_back(gt_index.try_emplace(g->id, static_cast<int>(gt_index.size())).first->second);
+    for (const WaymoEvalBox* p : pds)
+      pi.push_back(pd_index.try_emplace(p->id, static_cast<int>(pd_index.size())).first->second);
+    SparseSimilarity& sim = m.similarity.emplace_back();
+    sim.rows = static_cast<int>(gts.size());
+    sim.cols = static_cast<int>(pds.size());
+    for (const WaymoEvalBox* g : gts) {
+      for (std::size_t j = 0; j < pds.size(); ++j) {
+        const float iou = waymo_iou(*pds[j], *g);
+        if (iou > 0.0f) {
+          sim.col.push_back(static_cast<int>(j));
+          sim.value.push_back(static_cast<double>(iou));
+        }
+      }
+      sim.row_begin.push_back(static_cast<int>(sim.col.size()));
+    }
+    m.num_gt_dets += static_cast<std::int64_t>(gts.size());
+    m.num_tracker_dets += static_cast<std::int64_t>(pds.size());
+  }
+  m.num_gt_ids = static_cast<int>(gt_index.size());
+  m.num_tracker_ids = static_cast<int>(pd_index.size());
+  return m;
+}
+
+}  // namespace
+
+std::vector<WaymoIdentityFigures> waymo_hota_idf1(std::span<const WaymoContext> contexts,
+                                                  std::span<const WaymoBreakdown> breakdowns,
+                                                  const WaymoTrackingOptions& options) {
+  std::vector<WaymoIdentityFigures> out(kTypes);
+  for (int t = 0; t < kTypes; ++t) {
+    WaymoIdentityFigures& f = out[static_cast<std::size_t>(t)];
+    f.type = static_cast<io::WaymoType>(t + 1);
+    for (const WaymoBreakdown& b : breakdowns) {
+      if (b.type == f.type && b.range < 0 && b.level == 2 && b.cutoff >= 0) f.score_cutoff = b.score_cutoff;
+    }
+  }
+  // [context][type]
+  std::vector<std::array<HotaResult, kTypes>> hotas(contexts.size());
+  std::vector<std::array<IdentityResult, kTypes>> ids(contexts.size());
+  std::vector<std::array<std::int64_t, 2 * kTypes>> counts(contexts.size());
+  std::vector<std::uintmax_t> weight(contexts.size());
+  for (std::size_t i = 0; i < contexts.size(); ++i) {
+    weight[i] = static_cast<std::uintmax_t>(contexts[i].ground_truth_boxes + contexts[i].prediction_boxes);
+  }
+  const std::vector<std::size_t> order = detail::largest_first(weight);
+  detail::parallel_for(order, std::max(1, options.threads), [&] {
+    return [&](std::size_t i) {
+      for (int t = 0; t < kTypes; ++t) {
+        const WaymoIdentityFigures& f = out[static_cast<std::size_t>(t)];
+        const MatchedSequence m = identity_sequence(contexts[i], f.type, f.score_cutoff);
+        hotas[i][static_cast<std::size_t>(t)] = hota(m);
+        ids[i][static_cast<std::size_t>(t)] = identity(m, kIouThreshold[static_cast<std::size_t>(f.type)]);
+        counts[i][static_cast<std::size_t>(2 * t)] = m.num_gt_dets;
+        counts[i][static_cast<std::size_t>(2 * t + 1)] = m.num_tracker_dets;
+      }
+    };
+  });
+  for (int t = 0; t < kTypes; ++t) {
+    std::vector<HotaResult> h;
+    std::vector<IdentityResult> d;
+    WaymoIdentityFigures& f = out[static_cast<std::size_t>(t)];
+    for (std::size_t i = 0; i < contexts.size(); ++i) {
+      h.push_back(hotas[i][static_cast<std::size_t>(t)]);
+      d.push_back(ids[i][static_cast<std::size_t>(t)]);
+      f.ground_truth_boxes += counts[i][static_cast<std::size_t>(2 * t)];
+      f.prediction_boxes += counts[i][static_cast<std::size_t>(2 * t + 1)];
+    }
+    f.hota = combine_hota(h);
+    f.identity = combine_identity(d);
   }
   return out;
 }

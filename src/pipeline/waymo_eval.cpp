@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -53,6 +54,7 @@ WaymoEvalRun run_waymo_evaluation(const WaymoEvalRequest& r) {
   eval::WaymoTrackingOptions options;
   options.threads = r.threads;
   run.breakdowns = eval::evaluate_waymo_tracking(contexts, options);
+  if (r.identity) run.identity = eval::waymo_hota_idf1(contexts, run.breakdowns, options);
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (r.json) io::write_file_atomic(*r.json, waymo_eval_json(run));
   return run;
@@ -76,6 +78,19 @@ std::string waymo_eval_table(const WaymoEvalRun& run) {
     out += fmt::format("{:<{}}  {:>8.4f} {:>8.4f} {:>8.4f} {:>8.4f} {:>8.4f} {:>6.2f} {:>7} {:>7} {:>7} {:>6} {:>6}\n",
                        b.name, width, b.mota, b.motp, b.miss, b.mismatch, b.fp, b.score_cutoff, m.num_objects_gt,
                        m.num_matches, m.num_misses, m.num_fps, m.num_mismatches);
+  }
+  if (!run.identity.empty()) {
+    out += fmt::format("\n{:<16} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}\n", "HOTA / IDF1 (3D)", "cutoff",
+                       "HOTA", "DetA", "AssA", "LocA", "IDF1", "IDR", "IDP", "gt");
+    const auto pct = [](double v) { return std::isfinite(v) ? fmt::format("{:.3f}", 100.0 * v) : std::string("n/a"); };
+    for (const eval::WaymoIdentityFigures& f : run.identity) {
+      const eval::HotaResult& h = f.hota;
+      out +=
+          fmt::format("{:<16} {:>7.2f} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}\n", io::waymo_type_name(f.type),
+                      f.score_cutoff, pct(eval::HotaResult::mean(h.HOTA)), pct(eval::HotaResult::mean(h.DetA)),
+                      pct(eval::HotaResult::mean(h.AssA)), pct(eval::HotaResult::mean(h.LocA)), pct(f.identity.IDF1),
+                      pct(f.identity.IDR), pct(f.identity.IDP), f.ground_truth_boxes);
+    }
   }
   if (!run.prediction_only_contexts.empty()) {
     out += fmt::format("  {} context(s) only in the results, scored as false positives (--compat waymo)\n",
@@ -115,6 +130,30 @@ std::string waymo_eval_json(const WaymoEvalRun& run) {
     lines.push_back(std::move(l));
   }
   j["breakdowns"] = std::move(lines);
+  if (!run.identity.empty()) {
+    const auto num = [](double v) {
+      return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+    };
+    nlohmann::ordered_json types = nlohmann::ordered_json::array();
+    for (const eval::WaymoIdentityFigures& f : run.identity) {
+      const eval::HotaResult& h = f.hota;
+      types.push_back({{"type", io::waymo_type_name(f.type)},
+                       {"score_cutoff", f.score_cutoff},
+                       {"ground_truth_boxes", f.ground_truth_boxes},
+                       {"prediction_boxes", f.prediction_boxes},
+                       {"HOTA", num(eval::HotaResult::mean(h.HOTA))},
+                       {"DetA", num(eval::HotaResult::mean(h.DetA))},
+                       {"AssA", num(eval::HotaResult::mean(h.AssA))},
+                       {"LocA", num(eval::HotaResult::mean(h.LocA))},
+                       {"IDF1", num(f.identity.IDF1)},
+                       {"IDR", num(f.identity.IDR)},
+                       {"IDP", num(f.identity.IDP)},
+                       {"IDTP", f.identity.IDTP},
+                       {"IDFN", f.identity.IDFN},
+                       {"IDFP", f.identity.IDFP}});
+    }
+    j["hota_idf1"] = std::move(types);
+  }
   return j.dump(2) + "\n";
 }
 

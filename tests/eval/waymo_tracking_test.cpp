@@ -1,5 +1,6 @@
 #include "mot3d/eval/waymo_tracking.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -313,6 +314,54 @@ TEST(WaymoTracking, FramesAreTakenInTimeOrderWhateverTheFileOrder) {
   }
   EXPECT_EQ(at0(a.run(), kVehicle1).num_mismatches, 1);
   EXPECT_EQ(at0(b.run(), kVehicle1).num_mismatches, 1);
+}
+
+std::vector<WaymoIdentityFigures> identity_of(Case& c) {
+  const std::vector<WaymoContext> contexts = std::move(c.input).finish();
+  const std::vector<WaymoBreakdown> b = evaluate_waymo_tracking(contexts);
+  return waymo_hota_idf1(contexts, b);
+}
+
+TEST(WaymoTrackingIdentity, ASwitchHalfWayHalvesIdf1AndAssA) {
+  Case c;
+  for (int t = 0; t < 4; ++t) {
+    c.gt(box(t, 10.0, "o1"));
+    c.pd(box(t, 10.0, t < 2 ? "h1" : "h2"));
+  }
+  io::WaymoObject nlz = box(1, 40.0, "h9");  // in a no-label zone, on no object: left out
+  nlz.overlap_with_nlz = true;
+  c.pd(nlz);
+  const auto f = identity_of(c);
+  ASSERT_EQ(f.size(), 4U);
+  const WaymoIdentityFigures& v = f[0];
+  EXPECT_EQ(v.type, WaymoType::kVehicle);
+  EXPECT_EQ(v.ground_truth_boxes, 4);
+  EXPECT_EQ(v.prediction_boxes, 4);
+  // IDTP 2 of 4 and 4: IDF1 = 2 * 2 / (4 + 4).
+  EXPECT_EQ(v.identity.IDTP, 2);
+  EXPECT_DOUBLE_EQ(v.identity.IDF1, 0.5);
+  // Every box matched at IoU 1 (DetA 1); each pair's TPA 2 of 4 (AssA 1/2): HOTA sqrt(1/2) at every alpha.
+  EXPECT_NEAR(HotaResult::mean(v.hota.DetA), 1.0, 1e-12);
+  EXPECT_NEAR(HotaResult::mean(v.hota.AssA), 0.5, 1e-12);
+  EXPECT_NEAR(HotaResult::mean(v.hota.HOTA), std::sqrt(0.5), 1e-12);
+  EXPECT_TRUE(std::isnan(HotaResult::mean(f[1].hota.HOTA)));  // no pedestrian at all
+}
+
+TEST(WaymoTrackingIdentity, PredictionsBelowTheLinesCutoffAreLeftOut) {
+  Case c;
+  for (int t = 0; t < 3; ++t) {
+    c.gt(box(t, 10.0, "o1"));
+    io::WaymoObject good = box(t, 10.0, "h1");
+    good.score = 0.9f;
+    c.pd(good);
+    io::WaymoObject clutter = box(t, 50.0, "h2");
+    clutter.score = 0.2f;
+    c.pd(clutter);
+  }
+  const auto f = identity_of(c);
+  EXPECT_FLOAT_EQ(f[0].score_cutoff, 0.21f);
+  EXPECT_EQ(f[0].prediction_boxes, 3);
+  EXPECT_DOUBLE_EQ(f[0].identity.IDF1, 1.0);
 }
 
 std::string slurp(const std::filesystem::path& p) {

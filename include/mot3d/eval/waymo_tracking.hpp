@@ -36,6 +36,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "mot3d/eval/hota.hpp"
+#include "mot3d/eval/identity.hpp"
 #include "mot3d/io/waymo.hpp"
 
 namespace mot3d::eval {
@@ -119,6 +121,26 @@ struct WaymoTrackingOptions {
 /// holds two ground-truth boxes of one type with the same ID (the official tool aborts there).
 [[nodiscard]] std::vector<WaymoBreakdown> evaluate_waymo_tracking(std::span<const WaymoContext> contexts,
                                                                   const WaymoTrackingOptions& options = {});
+
+/// HOTA and IDF1 of one object type: what the official metrics do not give, on their terms. The
+/// predictions are those the type's LEVEL_2 line scores at its chosen cutoff (all of them when it has
+/// none), the first box of a repeated track ID in a frame kept; a prediction overlapping a no-label zone is
+/// left out unless it overlaps a ground-truth box of its type by the type's IoU threshold. The similarity
+/// is the metrics' 3D IoU; IDF1 counts a pair as one object at the type's threshold (0.7 vehicles, 0.5 the
+/// others), HOTA at its alphas. Every ground-truth box of the type counts (LEVEL_2).
+struct WaymoIdentityFigures {
+  io::WaymoType type = io::WaymoType::kUnknown;
+  float score_cutoff = 0.0f;
+  std::int64_t ground_truth_boxes = 0, prediction_boxes = 0;
+  HotaResult hota;
+  IdentityResult identity;
+};
+
+/// The four types' figures, in Label.Type order. `breakdowns` is evaluate_waymo_tracking's answer on the
+/// same contexts.
+[[nodiscard]] std::vector<WaymoIdentityFigures> waymo_hota_idf1(std::span<const WaymoContext> contexts,
+                                                                std::span<const WaymoBreakdown> breakdowns,
+                                                                const WaymoTrackingOptions& options = {});
 
 /// The official tool's printout: an empty line, then a line a breakdown
 /// ("NAME: [MOTA m] [MOTP p] [Miss x] [Mismatch y] [FP z]", floats as an ostream prints them).

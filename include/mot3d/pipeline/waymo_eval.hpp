@@ -21,11 +21,15 @@ struct WaymoEvalRequest {
   /// it a false positive) instead of refusing the results.
   bool compat_waymo = false;
   std::optional<std::filesystem::path> json;  ///< every line's figures, cutoff and counts
-  int threads = 1;                            ///< contexts side by side; the figures do not depend on it
+  /// Also HOTA and IDF1 per type (eval::waymo_hota_idf1; the JSON has them whenever this is set, which
+  /// `mot3d eval --table` and `--json` do).
+  bool identity = false;
+  int threads = 1;  ///< contexts side by side; the figures do not depend on it
 };
 
 struct WaymoEvalRun {
-  std::vector<eval::WaymoBreakdown> breakdowns;  ///< the official 32 lines, in its order
+  std::vector<eval::WaymoBreakdown> breakdowns;      ///< the official 32 lines, in its order
+  std::vector<eval::WaymoIdentityFigures> identity;  ///< with WaymoEvalRequest::identity
   std::size_t contexts = 0, frames = 0;
   std::int64_t ground_truth_boxes = 0, prediction_boxes = 0;
   std::vector<std::string> prediction_only_contexts;  ///< scored with --compat waymo (refused without)
@@ -39,7 +43,7 @@ struct WaymoEvalRun {
 [[nodiscard]] WaymoEvalRun run_waymo_evaluation(const WaymoEvalRequest& request);
 
 /// The run as a table: a headline, then a line a breakdown with MOTA, MOTP, Miss, Mismatch, FP, the chosen
-/// score cutoff and the counts there.
+/// score cutoff and the counts there; then HOTA, DetA, AssA, LocA, IDF1, IDR and IDP per type when computed.
 [[nodiscard]] std::string waymo_eval_table(const WaymoEvalRun& run);
 
 /// The run as JSON: {"breakdowns": [{name, type, range, level, mota, ..., score_cutoff, counts}], ...}.
