@@ -39,6 +39,7 @@ __all__ = [
     "TrackResult",
     "evaluate",
     "evaluate_nuscenes",
+    "evaluate_waymo",
     "giou3d",
     "giou3d_matrix",
     "giou_bev_matrix",
@@ -51,6 +52,7 @@ __all__ = [
     "read_waymo_objects",
     "track_nuscenes",
     "track_sequences",
+    "track_waymo",
     "write_waymo_objects",
 ]
 
@@ -262,6 +264,52 @@ def write_waymo_objects(
         _np.ones(n) if score is None else score,
         _np.zeros(n) if overlap_with_nlz is None else _np.asarray(overlap_with_nlz, dtype=bool).astype(float),
         _np.zeros(n) if tracking_difficulty is None else tracking_difficulty,
+    )
+
+
+def evaluate_waymo(
+    gt: PathLike,
+    results: PathLike,
+    compat: Optional[str] = None,
+    json: Optional[PathLike] = None,
+    threads: int = 1,
+) -> dict:
+    """Scores Waymo tracking results (an ``Objects`` file with track IDs) against the ground truth as the
+    dataset's official tool does, as ``mot3d eval --format waymo`` does. Returns the ``--json`` document:
+    ``breakdowns`` (the official 32 lines: name, type, range, level, mota, motp, miss, mismatch, fp,
+    score_cutoff and the counts there), ``hota_idf1`` (HOTA, DetA, AssA, LocA, IDF1, IDR, IDP per type) and
+    ``printout`` (the official tool's stdout, byte for byte). compat="waymo" scores contexts the ground
+    truth lacks as false positives instead of refusing them. With json, also writes the document there."""
+    if compat not in (None, "waymo"):
+        raise ValueError(f"compat must be None or 'waymo', got {compat!r}")
+    text, printout = _mot3d._evaluate_waymo(
+        _os.fspath(gt), _os.fspath(results), compat == "waymo", None if json is None else _os.fspath(json),
+        _count(threads, "threads"))
+    result = _json.loads(text)
+    result["printout"] = printout
+    return result
+
+
+def track_waymo(
+    detections: PathLike,
+    out: PathLike,
+    poses: Optional[PathLike] = None,
+    preset: Optional[str] = None,
+    classes: Optional[Union[str, Iterable[str]]] = None,
+    threads: int = 1,
+    config: Optional[PathLike] = None,
+) -> dict:
+    """Tracks Waymo detections (an ``Objects`` file), as ``mot3d track --format waymo`` does: per context and
+    type, following the ego with poses (a folder of ``<context>.txt``), and writes the tracks to ``out`` as
+    an ``Objects`` file with track IDs. Returns the run's summary. preset defaults to "waymo"."""
+    return _mot3d._track_waymo(
+        _os.fspath(detections),
+        _os.fspath(out),
+        None if poses is None else _os.fspath(poses),
+        preset,
+        None if config is None else _os.fspath(config),
+        [] if classes is None else _names(classes, "classes"),
+        _count(threads, "threads"),
     )
 
 

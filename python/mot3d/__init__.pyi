@@ -143,3 +143,19 @@ def write_waymo_objects(
 def convert_waymo(
     tfrecords: Union[PathLike, Sequence[PathLike]], out: PathLike, poses: Optional[PathLike] = ...
 ) -> dict: ...
+def evaluate_waymo(
+    gt: PathLike,
+    results: PathLike,
+    compat: Optional[str] = ...,
+    json: Optional[PathLike] = ...,
+    threads: int = ...,
+) -> dict: ...
+def track_waymo(
+    detections: PathLike,
+    out: PathLike,
+    poses: Optional[PathLike] = ...,
+    preset: Optional[str] = ...,
+    classes: Optional[Union[str, Iterable[str]]] = ...,
+    threads: int = ...,
+    config: Optional[PathLike] = ...,
+) -> dict: ...

@@ -8,6 +8,8 @@
 #include "bindings.hpp"
 #include "mot3d/io/waymo.hpp"
 #include "mot3d/pipeline/waymo_convert.hpp"
+#include "mot3d/pipeline/waymo_eval.hpp"
+#include "mot3d/pipeline/waymo_track.hpp"
 
 namespace mot3d::python {
 namespace {
@@ -132,6 +134,49 @@ void bind_waymo(py::module_& m) {
         py::arg("boxes"), py::arg("type"), py::arg("id"), py::arg("score"), py::arg("overlap_with_nlz"),
         py::arg("tracking_difficulty"));
   m.def("_convert_waymo", &convert, py::arg("tfrecords"), py::arg("out"), py::arg("poses"));
+  m.def(
+      "_evaluate_waymo",
+      [](const std::filesystem::path& gt, const std::filesystem::path& results, bool compat_waymo,
+         const std::optional<std::filesystem::path>& json, int threads) {
+        WaymoEvalRequest r;
+        r.ground_truth = gt;
+        r.results = results;
+        r.compat_waymo = compat_waymo;
+        r.json = json;
+        r.threads = threads;
+        r.identity = true;
+        std::string text, printout;
+        {
+          py::gil_scoped_release release;
+          const WaymoEvalRun run = run_waymo_evaluation(r);
+          text = waymo_eval_json(run);
+          printout = eval::waymo_official_printout(run.breakdowns);
+        }
+        return py::make_tuple(text, printout);
+      },
+      py::arg("gt"), py::arg("results"), py::arg("compat_waymo"), py::arg("json"), py::arg("threads"));
+  m.def(
+      "_track_waymo",
+      [](const std::filesystem::path& detections, const std::filesystem::path& out,
+         const std::optional<std::filesystem::path>& poses, const std::optional<std::string>& preset,
+         const std::optional<std::filesystem::path>& config, const std::vector<std::string>& classes, int threads) {
+        WaymoTrackRequest r;
+        r.detections = detections;
+        r.out = out;
+        r.poses = poses;
+        r.preset = preset;
+        r.config = config;
+        r.classes = classes;
+        r.threads = threads;
+        std::string summary;
+        {
+          py::gil_scoped_release release;
+          summary = run_waymo_tracking(r).to_json();
+        }
+        return py::module_::import("json").attr("loads")(summary);
+      },
+      py::arg("detections"), py::arg("out"), py::arg("poses"), py::arg("preset"), py::arg("config"), py::arg("classes"),
+      py::arg("threads"));
 }
 
 }  // namespace mot3d::python

@@ -55,3 +55,35 @@ def test_bad_boxes_and_files_are_refused(tmp_path):
     with pytest.raises(mot3d.ParseError, match="record 0 at byte 0: truncated"):
         mot3d.convert_waymo(tmp_path / "seg.tfrecord", tmp_path / "gt.bin")
     assert not (tmp_path / "gt.bin").exists()
+
+
+@pytest.mark.skipif(not SYNTH.is_dir(), reason="shared data not found")
+def test_evaluate_waymo_prints_the_official_tools_lines():
+    result = mot3d.evaluate_waymo(SYNTH / "gt.bin", SYNTH / "pred.bin")
+    assert result["printout"] == (SYNTH / "official_metrics.txt").read_text()
+    first = result["breakdowns"][0]
+    assert first["name"] == "OBJECT_TYPE_TYPE_VEHICLE_LEVEL_1"
+    assert first["counts"]["gt"] == 2686  # the official library's count at its cutoff, 0.47
+    assert [t["type"] for t in result["hota_idf1"]] == ["TYPE_VEHICLE", "TYPE_PEDESTRIAN", "TYPE_SIGN",
+                                                        "TYPE_CYCLIST"]
+    assert 0.0 < result["hota_idf1"][0]["HOTA"] < 1.0
+    with pytest.raises(ValueError):
+        mot3d.evaluate_waymo(SYNTH / "gt.bin", SYNTH / "pred.bin", compat="nuscenes-devkit")
+
+
+def test_track_waymo_follows_a_parked_car_from_a_driving_ego(tmp_path):
+    n = 6
+    boxes = np.array([[30.0 - k, 4.0, 0.8, 4.5, 1.9, 1.6, 0.1] for k in range(n)])
+    times = [1000 + 100000 * k for k in range(n)]
+    mot3d.write_waymo_objects(tmp_path / "d.bin", ["drive"] * n, times, boxes, [1] * n, [""] * n,
+                              score=[0.9] * n)
+    (tmp_path / "poses").mkdir()
+    (tmp_path / "poses" / "drive.txt").write_text(
+        "".join(f"{t} 1 0 0 {k} 0 1 0 0 0 0 1 0\n" for k, t in enumerate(times)))
+    summary = mot3d.track_waymo(tmp_path / "d.bin", tmp_path / "t.bin", poses=tmp_path / "poses")
+    assert summary["preset"] == "waymo"
+    tracks = mot3d.read_waymo_objects(tmp_path / "t.bin")
+    assert len(set(tracks["id"])) == 1
+    np.testing.assert_allclose(tracks["boxes"][:, 0], boxes[:, 0], atol=1e-6)
+    with pytest.raises(mot3d.ParseError):
+        mot3d.track_waymo(tmp_path / "d.bin", tmp_path / "t2.bin", poses=tmp_path)  # no drive.txt there
