@@ -62,6 +62,28 @@ std::vector<std::filesystem::path> inputs_of(const TrackArgs& a) {
   return out;
 }
 
+/// The fields every dataset's request shares (a preset only when given: each dataset has its default).
+template <typename Request>
+void set_shared_fields(Request& r, const TrackArgs& a) {
+  r.out = a.out;
+  if (!a.config.empty()) {
+    r.config = a.config;
+  } else if (a.preset_given) {
+    r.preset = a.preset;
+  }
+  r.classes = a.classes;
+  r.threads = a.threads;
+  if (!a.association.empty()) r.association = parse_association(a.association);
+}
+
+/// Warnings, the summary (unless --quiet) and --json.
+int report(const TrackSummary& s, const TrackArgs& a, const std::string& results) {
+  print_warnings(s);
+  if (!a.quiet) print_summary(s, results);
+  if (!a.json.empty()) io::write_file_atomic(a.json, s.to_json());
+  return 0;
+}
+
 int run_nuscenes_track(const TrackArgs& a) {
   if (a.dataroot.empty()) throw std::invalid_argument("--format nuscenes needs --dataroot");
   if (!a.poses.empty() || !a.oxts.empty()) {
@@ -78,20 +100,8 @@ int run_nuscenes_track(const TrackArgs& a) {
   r.version = a.version;
   r.split = a.split;
   r.detections = a.detections.front();
-  r.out = a.out;
-  if (!a.config.empty()) {
-    r.config = a.config;
-  } else if (a.preset_given) {
-    r.preset = a.preset;
-  }
-  r.classes = a.classes;
-  r.threads = a.threads;
-  if (!a.association.empty()) r.association = parse_association(a.association);
-  const TrackSummary s = run_nuscenes_tracking(r);
-  print_warnings(s);
-  if (!a.quiet) print_summary(s, a.out);
-  if (!a.json.empty()) io::write_file_atomic(a.json, s.to_json());
-  return 0;
+  set_shared_fields(r, a);
+  return report(run_nuscenes_tracking(r), a, a.out);
 }
 
 int run_waymo_track(const TrackArgs& a) {
@@ -103,21 +113,9 @@ int run_waymo_track(const TrackArgs& a) {
   }
   WaymoTrackRequest r;
   r.detections = a.detections.front();
-  r.out = a.out;
   if (!a.poses.empty()) r.poses = a.poses;
-  if (!a.config.empty()) {
-    r.config = a.config;
-  } else if (a.preset_given) {
-    r.preset = a.preset;
-  }
-  r.classes = a.classes;
-  r.threads = a.threads;
-  if (!a.association.empty()) r.association = parse_association(a.association);
-  const TrackSummary s = run_waymo_tracking(r);
-  print_warnings(s);
-  if (!a.quiet) print_summary(s, a.out);
-  if (!a.json.empty()) io::write_file_atomic(a.json, s.to_json());
-  return 0;
+  set_shared_fields(r, a);
+  return report(run_waymo_tracking(r), a, a.out);
 }
 
 int run_track(const TrackArgs& a) {
@@ -143,11 +141,7 @@ int run_track(const TrackArgs& a) {
   if (!a.oxts.empty()) r.oxts = a.oxts;
   if (!a.calib.empty()) r.calib = a.calib;
   if (!a.compat.empty()) r.compat = a.compat;
-  const TrackSummary s = run_tracking(r);
-  print_warnings(s);
-  if (!a.quiet) print_summary(s, (std::filesystem::path(a.out) / "data").string());
-  if (!a.json.empty()) io::write_file_atomic(a.json, s.to_json());
-  return 0;
+  return report(run_tracking(r), a, (std::filesystem::path(a.out) / "data").string());
 }
 
 }  // namespace

@@ -61,6 +61,19 @@ void require_imu_calib(const KittiCalib& calib, const std::string& calib_file) {
 
 }  // namespace
 
+namespace {
+
+/// Fields 1..12 of a pose line: the 3x4 matrix row by row, which must be rigid (to 1e-3), made exactly so.
+RigidTransform pose_of_line(const detail::LineScanner& scan) {
+  Matrix34 m;
+  for (int k = 0; k < 12; ++k) m(k / 4, k % 4) = scan.number(static_cast<std::size_t>(k) + 1, "pose entry");
+  const RigidTransform t = from_matrix(m);
+  if (!is_rigid(t, kRigidTolerance)) scan.fail("the rotation is not orthonormal with determinant 1 (to 1e-3)", 1);
+  return orthonormalized(t);
+}
+
+}  // namespace
+
 std::vector<RigidTransform> parse_poses(std::string_view text, const std::string& file_name) {
   std::vector<RigidTransform> out;
   detail::LineScanner scan(file_name, text, ' ');
@@ -72,13 +85,7 @@ std::vector<RigidTransform> parse_poses(std::string_view text, const std::string
           fmt::format("frame {} where frame {} was expected (one line a frame, from 0, in order)", frame, out.size()),
           0);
     }
-    Matrix34 m;
-    for (int k = 0; k < 12; ++k) m(k / 4, k % 4) = scan.number(static_cast<std::size_t>(k) + 1, "pose entry");
-    const RigidTransform t = from_matrix(m);
-    if (!is_rigid(t, kRigidTolerance)) {
-      scan.fail("the rotation is not orthonormal with determinant 1 (to 1e-3)", 1);
-    }
-    out.push_back(orthonormalized(t));
+    out.push_back(pose_of_line(scan));
   }
   if (out.empty()) throw ParseError(file_name, 0, 0, "no poses (the file is empty)");
   return out;
@@ -97,11 +104,7 @@ std::vector<TimedPose> parse_waymo_poses(std::string_view text, const std::strin
                             out.back().timestamp_micros),
                 0);
     }
-    Matrix34 m;
-    for (int k = 0; k < 12; ++k) m(k / 4, k % 4) = scan.number(static_cast<std::size_t>(k) + 1, "pose entry");
-    const RigidTransform pose = from_matrix(m);
-    if (!is_rigid(pose, kRigidTolerance)) scan.fail("the rotation is not orthonormal with determinant 1 (to 1e-3)", 1);
-    out.push_back({static_cast<std::int64_t>(t), orthonormalized(pose)});
+    out.push_back({static_cast<std::int64_t>(t), pose_of_line(scan)});
   }
   if (out.empty()) throw ParseError(file_name, 0, 0, "no poses (the file is empty)");
   return out;

@@ -129,19 +129,8 @@ std::string format_nuscenes_tracking(const TrackRunResult& result,
 
 TrackSummary run_nuscenes_tracking(const NuscenesTrackRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (r.threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", r.threads));
-  const Preset preset = resolve_preset(
-      r.config ? std::nullopt : std::optional<std::string>(r.preset.value_or("nuscenes-2022")), r.config);
-  if (preset.dataset != &nuscenes_dataset()) {
-    throw std::invalid_argument(fmt::format("preset {} is for {}, not nuScenes", preset.name, preset.dataset->name));
-  }
-  TrackSummary s;
-  s.preset = preset.name;
-  s.classes = select_classes(preset, r.classes);
-  if (r.association) {
-    for (ClassConfig& c : s.classes) c.config.association = *r.association;
-  }
-  s.threads = r.threads;
+  const Preset preset = resolve_dataset_preset(r.preset, r.config, nuscenes_dataset(), "nuscenes-2022", "nuScenes");
+  TrackSummary s = start_summary(preset, r.classes, r.association, r.threads);
   std::vector<std::filesystem::path> inputs = io::nuscenes_table_paths(r.dataroot, r.version);
   inputs.push_back(r.detections);
   if (r.config) inputs.push_back(*r.config);

@@ -181,6 +181,35 @@ void attach_poses(std::vector<SequenceDetections>& sequences, const TrackRequest
   }
 }
 
+TrackSummary start_summary(const Preset& preset,
+                           const std::vector<std::string>& classes,
+                           const std::optional<Association>& association,
+                           int threads) {
+  if (threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", threads));
+  TrackSummary s;
+  s.preset = preset.name;
+  s.classes = select_classes(preset, classes);
+  if (association) {
+    for (ClassConfig& c : s.classes) c.config.association = *association;
+  }
+  s.threads = threads;
+  return s;
+}
+
+Preset resolve_dataset_preset(const std::optional<std::string>& preset_name,
+                              const std::optional<std::filesystem::path>& config,
+                              const Dataset& dataset,
+                              std::string_view default_preset,
+                              std::string_view dataset_title) {
+  Preset preset = resolve_preset(
+      config ? std::nullopt : std::optional<std::string>(preset_name.value_or(std::string(default_preset))), config);
+  if (preset.dataset != &dataset) {
+    throw std::invalid_argument(
+        fmt::format("preset {} is for {}, not {}", preset.name, preset.dataset->name, dataset_title));
+  }
+  return preset;
+}
+
 TrackSummary run_tracking(const TrackRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   if (r.threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", r.threads));
@@ -189,13 +218,7 @@ TrackSummary run_tracking(const TrackRequest& r) {
     throw std::invalid_argument(fmt::format("unknown compat mode \"{}\" (known: ab3dmot-2022)", *r.compat));
   }
   const Preset preset = resolve_preset(r.preset, r.config);
-  TrackSummary s;
-  s.preset = preset.name;
-  s.classes = select_classes(preset, r.classes);
-  if (r.association) {
-    for (ClassConfig& c : s.classes) c.config.association = *r.association;
-  }
-  s.threads = r.threads;
+  TrackSummary s = start_summary(preset, r.classes, r.association, r.threads);
   {
     std::vector<std::filesystem::path> inputs = r.detections;
     for (const auto& p : {r.config, r.seqmap, r.poses, r.oxts, r.calib}) {

@@ -27,20 +27,8 @@ struct ContextInput {
 
 TrackSummary run_waymo_tracking(const WaymoTrackRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (r.threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", r.threads));
-  const Preset preset =
-      resolve_preset(r.config ? std::nullopt : std::optional<std::string>(r.preset.value_or("waymo")), r.config);
-  if (preset.dataset != &waymo_dataset()) {
-    throw std::invalid_argument(
-        fmt::format("preset {} is for {}, not the Waymo Open Dataset", preset.name, preset.dataset->name));
-  }
-  TrackSummary s;
-  s.preset = preset.name;
-  s.classes = select_classes(preset, r.classes);
-  if (r.association) {
-    for (ClassConfig& c : s.classes) c.config.association = *r.association;
-  }
-  s.threads = r.threads;
+  const Preset preset = resolve_dataset_preset(r.preset, r.config, waymo_dataset(), "waymo", "the Waymo Open Dataset");
+  TrackSummary s = start_summary(preset, r.classes, r.association, r.threads);
   std::vector<std::filesystem::path> inputs{r.detections};
   if (r.poses) inputs.push_back(*r.poses);
   if (r.config) inputs.push_back(*r.config);

@@ -83,6 +83,22 @@ struct TrackSummary {
                                                  ///< total_seconds, preset, classes, threads
 };
 
+/// A run's summary before it tracks: the preset's name, its classes selected (select_classes), each
+/// class's association set when `association` is given, and the thread count (std::invalid_argument when
+/// below 1).
+[[nodiscard]] TrackSummary start_summary(const Preset& preset,
+                                         const std::vector<std::string>& classes,
+                                         const std::optional<Association>& association,
+                                         int threads);
+
+/// A dataset's run (nuScenes, Waymo): the preset named (default_preset when neither a name nor a config is
+/// given) or the config, which must be over `dataset`; std::invalid_argument naming both otherwise.
+[[nodiscard]] Preset resolve_dataset_preset(const std::optional<std::string>& preset_name,
+                                            const std::optional<std::filesystem::path>& config,
+                                            const Dataset& dataset,
+                                            std::string_view default_preset,
+                                            std::string_view dataset_title);
+
 /// Resolves, selects, reads (every input checked before anything is written), tracks and writes.
 [[nodiscard]] TrackSummary run_tracking(const TrackRequest& request);
 
