@@ -1,4 +1,5 @@
-// Fuzz target: the pose-file reader, and the same bytes as oxts packets with a fixed KITTI calibration.
+// Fuzz target: the pose-file readers (KITTI's frame-numbered and Waymo's timestamped), and the same bytes
+// as oxts packets with a fixed KITTI calibration.
 
 #include <cstdint>
 #include <string_view>
@@ -10,6 +11,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   try {
     (void)mot3d::io::parse_poses(text, "fuzz");
+  } catch (const mot3d::io::ParseError&) {
+  }
+  try {
+    (void)mot3d::io::parse_waymo_poses(text, "fuzz");
   } catch (const mot3d::io::ParseError&) {
   }
   static const mot3d::io::KittiCalib calib = [] {
