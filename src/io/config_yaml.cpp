@@ -111,8 +111,10 @@ Preset parse_document(const YAML::Node& root, const std::string& file_name) {
     out.score_scale = base->score_scale;
   }
   if (const YAML::Node d = root["dataset"]) {
-    const Dataset* ds = find_dataset(scalar<std::string>(file_name, d, "dataset", "kitti or nuscenes"));
-    if (ds == nullptr) fail_at(file_name, d, fmt::format("unknown dataset \"{}\" (kitti, nuscenes)", d.Scalar()));
+    const Dataset* ds = find_dataset(scalar<std::string>(file_name, d, "dataset", "kitti, nuscenes or waymo"));
+    if (ds == nullptr) {
+      fail_at(file_name, d, fmt::format("unknown dataset \"{}\" (kitti, nuscenes, waymo)", d.Scalar()));
+    }
     if (out.dataset != nullptr && out.dataset != ds) fail_at(file_name, d, "dataset differs from the preset's");
     out.dataset = ds;
   }

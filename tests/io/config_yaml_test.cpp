@@ -52,6 +52,17 @@ TEST(ConfigYaml, FromScratchTracksOnlyTheListedClasses) {
   EXPECT_DOUBLE_EQ(p.classes[0].config.threshold, -0.3);
 }
 
+TEST(ConfigYaml, AWaymoConfigNamesTheDatasetsTypes) {
+  const Preset p = parse_tracker_config(
+      "dataset: waymo\nclasses:\n  Vehicle: {metric: giou_3d, threshold: -0.4}\n  Cyclist: {}\n", "c");
+  ASSERT_EQ(p.classes.size(), 2u);
+  EXPECT_EQ(p.classes[0].object_class.id, 1);  // Label.Type's numbers
+  EXPECT_EQ(p.classes[1].object_class.id, 4);
+  EXPECT_DOUBLE_EQ(p.classes[0].config.threshold, -0.4);
+  EXPECT_EQ(error_of("dataset: argoverse\nclasses: {Car: {}}\n"),
+            "cfg.yaml:1:10: unknown dataset \"argoverse\" (kitti, nuscenes, waymo)");
+}
+
 TEST(ConfigYaml, ErrorsNameLineAndColumn) {
   EXPECT_EQ(
       error_of("preset: kitti-2020\nclasses:\n  Car: {metric: iou}\n"),
