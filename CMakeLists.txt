@@ -80,6 +80,8 @@ add_library(mot3d
   src/io/nuscenes_splits.cpp
   src/pipeline/track_sequences.cpp
   src/pipeline/tune.cpp
+  src/pipeline/tune_kitti.cpp
+  src/pipeline/tune_waymo.cpp
   src/pipeline/kitti_subset.cpp
   src/pipeline/paper.cpp
   src/pipeline/track_run.cpp

@@ -1,4 +1,4 @@
-// mot3d tune: grid or coordinate search over tracker config fields on KITTI-format data, with folds.
+// mot3d tune: grid or coordinate search over tracker config fields on KITTI-format or Waymo data, with folds.
 
 #include <filesystem>
 #include <memory>
@@ -14,7 +14,8 @@ namespace {
 
 struct TuneArgs {
   std::vector<std::string> detections;
-  std::string gt, seqmap, preset, config, out, search = "coordinate", objective = "mix", compat, baseline;
+  std::string format = "kitti", gt, seqmap, preset, config, out, search = "coordinate", objective = "mix", compat,
+              baseline;
   std::vector<std::string> classes, params;
   double weight = 0.5;
   int rounds = 3, folds = 1, threads = 1;
@@ -30,6 +31,17 @@ std::string chosen_text(const TunedClass& c) {
 }
 
 int run_tune(const TuneArgs& a) {
+  const bool waymo = a.format == "waymo";
+  if (waymo) {
+    for (const char* unused : {"--seqmap", "--oxts", "--calib", "--compat"}) {
+      if (a.command->count(unused) > 0)
+        throw std::invalid_argument(fmt::format("{} is not for --format waymo", unused));
+    }
+    if (a.objective == "samota") throw std::invalid_argument("--objective samota is for KITTI: Waymo's is mota");
+  } else {
+    if (a.seqmap.empty()) throw std::invalid_argument("--seqmap is required (the sequences to tune on)");
+    if (a.objective == "mota") throw std::invalid_argument("--objective mota is for --format waymo: KITTI's is samota");
+  }
   if (a.command->count("--weight") > 0 && a.objective != "mix") {
     throw std::invalid_argument(fmt::format("--weight weighs the mix objective; --objective {} has none", a.objective));
   }
@@ -48,11 +60,12 @@ int run_tune(const TuneArgs& a) {
     io::refuse_overwriting_inputs("--out", a.out, inputs);
   }
   TuneRequest r;
+  r.format = waymo ? TuneFormat::kWaymo : TuneFormat::kKitti;
   if (!a.poses.empty()) r.poses = a.poses;
   if (!a.oxts.empty()) r.oxts = a.oxts;
   if (!a.calib.empty()) r.calib = a.calib;
   r.detections.assign(a.detections.begin(), a.detections.end());
-  r.gt_dir = a.gt;
+  r.ground_truth = a.gt;
   r.seqmap = a.seqmap;
   if (!a.config.empty()) {
     r.config = a.config;
@@ -63,39 +76,39 @@ int run_tune(const TuneArgs& a) {
   for (const std::string& p : a.params) r.parameters.push_back(parse_tune_parameter(p));
   r.search = a.search == "grid" ? TuneSearch::kGrid : TuneSearch::kCoordinate;
   r.rounds = a.rounds;
-  r.samota_weight = a.objective == "samota" ? 1.0 : a.objective == "hota" ? 0.0 : a.weight;
+  r.primary_weight = a.objective == "samota" || a.objective == "mota" ? 1.0 : a.objective == "hota" ? 0.0 : a.weight;
   if (!a.baseline.empty()) r.baseline = a.baseline;
   r.folds = a.folds;
   r.threads = a.threads;
   if (!a.compat.empty()) r.compat = a.compat;
   if (!a.quiet) r.progress = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };
   const TuneResult result = run_tuning(r);
+  const std::string& primary = result.primary;
   const std::string objective =
-      r.baseline ? fmt::format("the margin over {} on the worse of sAMOTA and HOTA", *r.baseline)
-                 : fmt::format("{:.2f} sAMOTA + {:.2f} HOTA", r.samota_weight, 1.0 - r.samota_weight);
-  std::string comment =
-      fmt::format("mot3d tune: {} search, objective {} (3D IoU 0.25{}), {} configurations in {:.1f} s", a.search,
-                  objective, r.compat ? ", compat " + *r.compat : "", result.evaluations, result.seconds);
+      r.baseline ? fmt::format("the margin over {} on the worse of {} and HOTA", *r.baseline, primary)
+                 : fmt::format("{:.2f} {} + {:.2f} HOTA", r.primary_weight, primary, 1.0 - r.primary_weight);
+  const std::string scoring = waymo ? std::string("the official metrics' matching, HOTA in 3D")
+                                    : fmt::format("3D IoU 0.25{}", r.compat ? ", compat " + *r.compat : "");
+  std::string comment = fmt::format("mot3d tune: {} search, objective {} ({}), {} configurations in {:.1f} s", a.search,
+                                    objective, scoring, result.evaluations, result.seconds);
+  const auto figures = [&](const TuneScore& s) {
+    return fmt::format("{} {:.2f} HOTA {:.2f}", primary, s.primary, s.hota);
+  };
   for (const TunedClass& c : result.classes) {
-    comment += fmt::format("\n{} on every sequence: {}  sAMOTA {:.2f} HOTA {:.2f}", c.name, chosen_text(c),
-                           c.score.samota, c.score.hota);
-    if (c.baseline) {
-      comment +=
-          fmt::format(" (baseline {}: sAMOTA {:.2f} HOTA {:.2f})", *r.baseline, c.baseline->samota, c.baseline->hota);
-    }
+    comment += fmt::format("\n{} on every sequence: {}  {}", c.name, chosen_text(c), figures(c.score));
+    if (c.baseline) comment += fmt::format(" (baseline {}: {})", *r.baseline, figures(*c.baseline));
   }
   for (std::size_t f = 0; f < result.folds.size(); ++f) {
     for (const TunedClass& c : result.folds[f].classes) {
-      comment += fmt::format("\n{} fold {} (tuned on {} sequences): {}  in fold sAMOTA {:.2f} HOTA {:.2f}", c.name,
-                             f + 1, result.folds[f].tuned_on.size(), chosen_text(c), c.score.samota, c.score.hota);
+      comment += fmt::format("\n{} fold {} (tuned on {} sequences): {}  in fold {}", c.name, f + 1,
+                             result.folds[f].tuned_on.size(), chosen_text(c), figures(c.score));
     }
   }
   for (std::size_t c = 0; c < result.out_of_fold.size(); ++c) {
-    comment += fmt::format("\n{} out of fold (each half with the other half's parameters): sAMOTA {:.2f} HOTA {:.2f}",
-                           result.classes[c].name, result.out_of_fold[c].samota, result.out_of_fold[c].hota);
+    comment += fmt::format("\n{} out of fold (each half with the other half's parameters): {}", result.classes[c].name,
+                           figures(result.out_of_fold[c]));
     if (c < result.baseline.size()) {
-      comment += fmt::format(" (baseline {}: sAMOTA {:.2f} HOTA {:.2f})", *r.baseline, result.baseline[c].samota,
-                             result.baseline[c].hota);
+      comment += fmt::format(" (baseline {}: {})", *r.baseline, figures(result.baseline[c]));
     }
   }
   io::write_file_atomic(a.out, result.yaml(comment));
@@ -109,16 +122,25 @@ Action add_tune_command(CLI::App& app) {
   auto a = std::make_shared<TuneArgs>();
   CLI::App* cmd = app.add_subcommand(
       "tune",
-      "Search tracker config fields for the best sAMOTA / HOTA on KITTI-format data, with folds over sequences");
+      "Search tracker config fields for the best sAMOTA / HOTA on KITTI-format data (MOTA/L2 / HOTA on Waymo "
+      "data), with folds over sequences");
   a->command = cmd;
-  cmd->add_option("detections", a->detections, "Detection folders (AB3DMOT format, <seq>.txt)")
+  cmd->add_option("--format", a->format,
+                  "kitti: AB3DMOT detection folders, a label folder and a seqmap; waymo: a detections Objects file, "
+                  "the ground-truth Objects and every context")
+      ->check(CLI::IsMember({"kitti", "waymo"}))
+      ->capture_default_str();
+  cmd->add_option("detections", a->detections,
+                  "Detection folders (AB3DMOT format, <seq>.txt), or with --format waymo one serialized Objects")
       ->required()
-      ->check(CLI::ExistingDirectory);
-  cmd->add_option("--gt", a->gt, "KITTI label folder (<seq>.txt)")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--seqmap", a->seqmap, "The sequences to tune on (folds split its even and odd entries)")
+      ->check(CLI::ExistingPath);
+  cmd->add_option("--gt", a->gt, "KITTI label folder (<seq>.txt), or with --format waymo the ground-truth Objects")
       ->required()
+      ->check(CLI::ExistingPath);
+  cmd->add_option("--seqmap", a->seqmap,
+                  "The sequences to tune on (folds split its even and odd entries); required for --format kitti")
       ->check(CLI::ExistingFile);
-  auto* preset = cmd->add_option("--preset", a->preset, "Base preset (default kitti-2020)");
+  auto* preset = cmd->add_option("--preset", a->preset, "Base preset (default kitti-2020, or waymo)");
   cmd->add_option("--config", a->config, "Base YAML config")->check(CLI::ExistingFile)->excludes(preset);
   cmd->add_option("--classes", a->classes, "Classes to tune, each on its own (default: all of the preset)")
       ->delimiter(',');
@@ -133,9 +155,9 @@ Action add_tune_command(CLI::App& app) {
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
   cmd->add_option("--objective", a->objective,
-                  "samota, hota, mix: W sAMOTA + (1 - W) HOTA, or margin: the smaller of sAMOTA and HOTA less the "
-                  "--baseline's on the same sequences")
-      ->check(CLI::IsMember({"samota", "hota", "mix", "margin"}))
+                  "samota (mota with --format waymo), hota, mix: W sAMOTA + (1 - W) HOTA, or margin: the smaller of "
+                  "sAMOTA and HOTA less the --baseline's on the same sequences")
+      ->check(CLI::IsMember({"samota", "mota", "hota", "mix", "margin"}))
       ->capture_default_str();
   cmd->add_option("--baseline", a->baseline,
                   "The preset --objective margin is measured against (its config of each tuned class)");

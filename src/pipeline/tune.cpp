@@ -9,42 +9,30 @@
 
 #include <fmt/format.h>
 
-#include "kitti_subset.hpp"
 #include "mot3d/detail/parallel_for.hpp"
-#include "mot3d/eval/evaluation.hpp"
-#include "mot3d/io/kitti_tracking.hpp"
-#include "mot3d/io/seqmap.hpp"
 #include "mot3d/pipeline/track_run.hpp"
-#include "mot3d/pipeline/track_sequences.hpp"
 #include "mot3d/track/config_fields.hpp"
+#include "tune_data.hpp"
 
 namespace mot3d {
 namespace {
 
-namespace fs = std::filesystem;
-
-using detail::KittiSubset;
-using detail::track_rows;
+using detail::TuneData;
 
 /// The objective of `s`: the mix by `weight`, or with a baseline the margin over it on the worse figure.
 double objective_of(const TuneScore& s, double weight, const std::optional<TuneScore>& baseline) {
-  const double v = baseline ? std::min(s.samota - baseline->samota, s.hota - baseline->hota)
-                            : weight * s.samota + (1.0 - weight) * s.hota;
+  const double v = baseline ? std::min(s.primary - baseline->primary, s.hota - baseline->hota)
+                            : weight * s.primary + (1.0 - weight) * s.hota;
   return std::isfinite(v) ? v : -std::numeric_limits<double>::infinity();
 }
 
-TuneScore score_of(std::vector<eval::EvalSequence> truth,
-                   std::vector<std::vector<io::KittiObject>> rows,
-                   const eval::EvalClass& cls,
-                   const eval::EvalOptions& options,
+/// `data`'s figures with `configs` (one a sequence, or one for all) and the objective's value.
+template <typename Configs>
+TuneScore score_of(const TuneData& data,
+                   const Configs& configs,
                    double weight,
                    const std::optional<TuneScore>& baseline = std::nullopt) {
-  const std::vector<eval::EvalSequence> sequences = detail::with_tracks(std::move(truth), std::move(rows));
-  const eval::ClassResult kitti = eval::evaluate_class(sequences, cls, options);
-  const eval::FamilyResult families = eval::evaluate_families(sequences, cls, options);
-  TuneScore s;
-  s.samota = 100.0 * kitti.sAMOTA;
-  s.hota = 100.0 * eval::HotaResult::mean(families.combined.hota.HOTA);
+  TuneScore s = data.score(configs);
   s.objective = objective_of(s, weight, baseline);
   return s;
 }
@@ -63,17 +51,16 @@ class Search {
   /// `baseline`: the class's config in TuneRequest::baseline, or null.
   Search(const TuneRequest& r,
          const ClassConfig& base,
-         const KittiSubset& subset,
-         const eval::EvalClass& cls,
-         const eval::EvalOptions& options,
+         const TuneData& data,
+         std::string primary,
          std::string label,
          const ClassConfig* baseline)
-      : r_(r), base_(base), subset_(subset), cls_(cls), options_(options), label_(std::move(label)) {
+      : r_(r), base_(base), data_(data), primary_(std::move(primary)), label_(std::move(label)) {
     if (baseline != nullptr) {
-      reference_ = score_of(subset_.truth, track_rows(*baseline, subset_), cls_, options_, r_.samota_weight);
+      reference_ = score_of(data_, *baseline, r_.primary_weight);
       if (r_.progress) {
-        r_.progress(fmt::format("{} baseline {}: sAMOTA {:.2f} HOTA {:.2f}", label_, *r_.baseline, reference_->samota,
-                                reference_->hota));
+        r_.progress(fmt::format("{} baseline {}: {} {:.2f} HOTA {:.2f}", label_, *r_.baseline, primary_,
+                                reference_->primary, reference_->hota));
       }
     }
   }
@@ -173,7 +160,7 @@ class Search {
           fresh[k].objective = -std::numeric_limits<double>::infinity();
           return;
         }
-        fresh[k] = score_of(subset_.truth, track_rows(cc, subset_), cls_, options_, r_.samota_weight, reference_);
+        fresh[k] = score_of(data_, cc, r_.primary_weight, reference_);
       };
     });
     for (std::size_t k = 0; k < todo.size(); ++k) {
@@ -181,8 +168,8 @@ class Search {
       if (r_.progress) {
         const TuneScore& s = fresh[k];
         r_.progress(problems[k].empty()
-                        ? fmt::format("{} #{}: {}  sAMOTA {:.2f} HOTA {:.2f} -> {:.3f}", label_, cache_.size(),
-                                      keys[todo[k]], s.samota, s.hota, s.objective)
+                        ? fmt::format("{} #{}: {}  {} {:.2f} HOTA {:.2f} -> {:.3f}", label_, cache_.size(),
+                                      keys[todo[k]], primary_, s.primary, s.hota, s.objective)
                         : fmt::format("{} #{}: {}  skipped: {}", label_, cache_.size(), keys[todo[k]], problems[k]));
       }
     }
@@ -199,11 +186,10 @@ class Search {
 
   const TuneRequest& r_;
   const ClassConfig& base_;
-  const KittiSubset& subset_;
-  const eval::EvalClass& cls_;
-  const eval::EvalOptions& options_;
+  const TuneData& data_;
+  std::string primary_;  // the primary figure's name
   std::string label_;
-  std::optional<TuneScore> reference_;  // the baseline's figures on subset_
+  std::optional<TuneScore> reference_;  // the baseline's figures on data_
   std::map<std::string, TuneScore> cache_;
 };
 
@@ -234,8 +220,8 @@ void check(const TuneRequest& r) {
   if (r.folds != 1 && r.folds != 2) throw std::invalid_argument(fmt::format("folds must be 1 or 2, got {}", r.folds));
   if (r.threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", r.threads));
   if (r.rounds < 1) throw std::invalid_argument(fmt::format("rounds must be at least 1, got {}", r.rounds));
-  if (!(r.samota_weight >= 0.0 && r.samota_weight <= 1.0)) {
-    throw std::invalid_argument(fmt::format("the sAMOTA weight must be in [0, 1], got {}", r.samota_weight));
+  if (!(r.primary_weight >= 0.0 && r.primary_weight <= 1.0)) {
+    throw std::invalid_argument(fmt::format("the primary figure's weight must be in [0, 1], got {}", r.primary_weight));
   }
   if (r.search == TuneSearch::kGrid) {
     // The grid's size from the value counts, before a configuration is built (saturating: 10^9 is refused
@@ -322,67 +308,51 @@ std::string TuneResult::yaml(const std::string& comment) const {
 TuneResult run_tuning(const TuneRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   check(r);
-  const Preset preset = resolve_preset(r.preset, r.config);
+  const bool waymo = r.format == TuneFormat::kWaymo;
+  const Preset preset =
+      waymo ? resolve_dataset_preset(r.preset, r.config, waymo_dataset(), "waymo", "the Waymo Open Dataset")
+            : resolve_preset(r.preset, r.config);
+  if (!waymo && preset.dataset->name == waymo_dataset().name) {
+    throw std::invalid_argument(
+        fmt::format("the preset or config is for {}: tune it on Waymo data (--format waymo)", preset.dataset->name));
+  }
   const std::vector<ClassConfig> classes = select_classes(preset, r.classes);
   const std::vector<ClassConfig> baselines = baseline_classes(r, preset, classes);  // refused before any reading
-  eval::EvalOptions options;
-  if (r.compat) {
-    if (*r.compat != "ab3dmot-2020") throw std::invalid_argument(fmt::format("unknown compat \"{}\"", *r.compat));
-    options.compat = eval::Compat::kAb3dmot2020;
-  }
-  const std::vector<io::SeqmapEntry> seqmap = io::read_seqmap(r.seqmap.string());
-  if (r.folds == 2 && seqmap.size() < 2) throw std::invalid_argument("two folds need at least two sequences");
-  KittiSubset all = detail::read_kitti_subset(r.detections, *preset.dataset, r.gt_dir, seqmap, r.threads);
-  {
-    TrackRequest poses;
-    poses.poses = r.poses;
-    poses.oxts = r.oxts;
-    poses.calib = r.calib;
-    attach_poses(all.detections, poses);
-  }
+  const std::unique_ptr<TuneData> all = waymo ? detail::waymo_tune_data(r) : detail::kitti_tune_data(r, preset);
   const auto baseline_of = [&](std::size_t c) { return baselines.empty() ? nullptr : &baselines[c]; };
   TuneResult result;
   result.dataset = preset.dataset->name;
+  result.primary = waymo ? "MOTA/L2" : "sAMOTA";
   for (std::size_t c = 0; c < classes.size(); ++c) {
     const ClassConfig& cc = classes[c];
-    const eval::EvalClass cls = eval::eval_class(cc.object_class.name);
-    Search whole(r, cc, all, cls, options, fmt::format("{} all", cc.object_class.name), baseline_of(c));
+    Search whole(r, cc, *all, result.primary, fmt::format("{} all", cc.object_class.name), baseline_of(c));
     result.classes.push_back(whole.run());
     result.evaluations += whole.evaluations();
   }
   if (r.folds == 2) {
-    const KittiSubset halves[2] = {all.pick(0, 2), all.pick(1, 2)};
+    const std::unique_ptr<TuneData> halves[2] = {all->pick(0, 2), all->pick(1, 2)};
     for (int f = 0; f < 2; ++f) {
       TuneFold fold;
-      fold.tuned_on = halves[f].names();
-      fold.reported_on = halves[1 - f].names();
+      fold.tuned_on = halves[f]->names();
+      fold.reported_on = halves[1 - f]->names();
       for (std::size_t c = 0; c < classes.size(); ++c) {
         const ClassConfig& cc = classes[c];
-        const eval::EvalClass cls = eval::eval_class(cc.object_class.name);
-        Search s(r, cc, halves[f], cls, options, fmt::format("{} fold {}", cc.object_class.name, f + 1),
+        Search s(r, cc, *halves[f], result.primary, fmt::format("{} fold {}", cc.object_class.name, f + 1),
                  baseline_of(c));
         fold.classes.push_back(s.run());
         result.evaluations += s.evaluations();
       }
       result.folds.push_back(std::move(fold));
     }
-    // Out of fold: each half tracked with the other half's parameters, both halves evaluated together.
+    // Out of fold: each half tracked with the other half's parameters, every sequence evaluated together.
     for (std::size_t c = 0; c < classes.size(); ++c) {
-      const eval::EvalClass cls = eval::eval_class(classes[c].object_class.name);
-      std::vector<eval::EvalSequence> truth;
-      std::vector<std::vector<io::KittiObject>> rows;
-      for (int f = 0; f < 2; ++f) {
-        ClassConfig cc = classes[c];
-        cc.config = result.folds[static_cast<std::size_t>(1 - f)].classes[c].config;
-        std::vector<std::vector<io::KittiObject>> part = track_rows(cc, halves[f]);
-        for (std::size_t i = 0; i < part.size(); ++i) {
-          truth.push_back(halves[f].truth[i]);
-          rows.push_back(std::move(part[i]));
-        }
-      }
+      ClassConfig tuned[2] = {classes[c], classes[c]};
+      for (int f = 0; f < 2; ++f) tuned[f].config = result.folds[static_cast<std::size_t>(1 - f)].classes[c].config;
+      const std::size_t n = all->names().size();
+      std::vector<const ClassConfig*> config_of(n);
+      for (std::size_t i = 0; i < n; ++i) config_of[i] = &tuned[i % 2];  // the 1st, 3rd, ... are fold 1's half
       const std::optional<TuneScore> reference = result.classes[c].baseline;
-      result.out_of_fold.push_back(
-          score_of(std::move(truth), std::move(rows), cls, options, r.samota_weight, reference));
+      result.out_of_fold.push_back(score_of(*all, config_of, r.primary_weight, reference));
       if (reference) result.baseline.push_back(*reference);
     }
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <map>
 #include <stdexcept>
 
@@ -25,19 +26,12 @@ struct ContextInput {
 
 }  // namespace
 
-TrackSummary run_waymo_tracking(const WaymoTrackRequest& r) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const Preset preset = resolve_dataset_preset(r.preset, r.config, waymo_dataset(), "waymo", "the Waymo Open Dataset");
-  TrackSummary s = start_summary(preset, r.classes, r.association, r.threads);
-  std::vector<std::filesystem::path> inputs{r.detections};
-  if (r.poses) inputs.push_back(*r.poses);
-  if (r.config) inputs.push_back(*r.config);
-  io::refuse_overwriting_inputs("the tracks", r.out, inputs);
-
+WaymoTrackInput read_waymo_track_input(const std::filesystem::path& detections,
+                                       const std::optional<std::filesystem::path>& poses) {
   // The detections, by context (in name order, as the metrics take them).
   std::map<std::string, ContextInput> by_context;
-  const std::string file = r.detections.string();
-  io::for_each_waymo_object(r.detections, [&](io::WaymoObject&& o, std::size_t index) {
+  const std::string file = detections.string();
+  io::for_each_waymo_object(detections, [&](io::WaymoObject&& o, std::size_t index) {
     if (o.type == io::WaymoType::kUnknown) return;
     auto [it, fresh] = by_context.try_emplace(o.context_name);
     if (fresh) it->second.name = o.context_name;
@@ -53,29 +47,28 @@ TrackSummary run_waymo_tracking(const WaymoTrackRequest& r) {
     it->second.times.push_back(o.timestamp_micros);
   });
 
-  std::vector<SequenceDetections> sequences;
-  std::vector<std::vector<std::int64_t>> frame_times;
-  sequences.reserve(by_context.size());
+  WaymoTrackInput input;
+  input.sequences.reserve(by_context.size());
   for (auto& [name, c] : by_context) {
     SequenceDetections seq;
     seq.name = name;
     std::vector<std::int64_t> times;
-    if (r.poses) {
-      const std::filesystem::path pose_file = *r.poses / (name + ".txt");
+    if (poses) {
+      const std::filesystem::path pose_file = *poses / (name + ".txt");
       std::error_code ec;
       if (!std::filesystem::is_regular_file(pose_file, ec)) {
         throw io::ParseError(pose_file.string(), 0, 0,
                              fmt::format("no pose file for context {} (of {}); every context needs one", name, file));
       }
-      const std::vector<io::TimedPose> poses = io::read_waymo_poses(pose_file.string());
-      seq.poses.reserve(poses.size());
-      for (const io::TimedPose& p : poses) {
+      const std::vector<io::TimedPose> read = io::read_waymo_poses(pose_file.string());
+      seq.poses.reserve(read.size());
+      for (const io::TimedPose& p : read) {
         times.push_back(p.timestamp_micros);
         RigidTransform world_from_sensor = p.world_from_vehicle;
         world_from_sensor.rotation = p.world_from_vehicle.rotation * io::waymo_axes().transpose();
         seq.poses.push_back(world_from_sensor);
       }
-      seq.end_frame = static_cast<int>(poses.size());
+      seq.end_frame = static_cast<int>(read.size());
     } else {
       times = c.times;
       std::sort(times.begin(), times.end());
@@ -86,7 +79,7 @@ TrackSummary run_waymo_tracking(const WaymoTrackRequest& r) {
       if (at == times.end() || *at != c.times[i]) {
         throw io::ParseError(file, 0, 0,
                              fmt::format("box {} (context {}) is at {} us, a time {}/{}.txt has no pose for",
-                                         c.detections[i].detection.tag, name, c.times[i], r.poses->string(), name));
+                                         c.detections[i].detection.tag, name, c.times[i], poses->string(), name));
       }
       c.detections[i].frame = static_cast<int>(at - times.begin());
     }
@@ -95,31 +88,49 @@ TrackSummary run_waymo_tracking(const WaymoTrackRequest& r) {
     seq.detections = std::move(c.detections);
     seq.timestamps.reserve(times.size());
     for (const std::int64_t t : times) seq.timestamps.push_back(static_cast<double>(t - times.front()) * 1e-6);
-    sequences.push_back(std::move(seq));
-    frame_times.push_back(std::move(times));
+    input.sequences.push_back(std::move(seq));
+    input.frame_times.push_back(std::move(times));
     std::vector<std::int64_t>().swap(c.times);
   }
-  by_context.clear();
-  s.warnings = setting_warnings(sequences, s.classes, preset);
+  return input;
+}
+
+void for_each_waymo_track(const WaymoTrackInput& input,
+                          const TrackRunResult& result,
+                          const std::vector<ClassConfig>& classes,
+                          const std::function<void(const io::WaymoObject&)>& fn) {
+  io::WaymoObject o;
+  for (std::size_t q = 0; q < result.sequences.size(); ++q) {
+    o.context_name = input.sequences[q].name;
+    for (const TrackedObject& t : result.sequences[q].objects) {
+      o.timestamp_micros = input.frame_times[q].at(static_cast<std::size_t>(t.frame));
+      io::set_waymo_box(o, t.box);
+      o.type = static_cast<io::WaymoType>(classes.at(static_cast<std::size_t>(t.class_index)).object_class.id);
+      o.id = fmt::format("{}", t.id);
+      o.score = static_cast<float>(t.score);
+      fn(o);
+    }
+  }
+}
+
+TrackSummary run_waymo_tracking(const WaymoTrackRequest& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Preset preset = resolve_dataset_preset(r.preset, r.config, waymo_dataset(), "waymo", "the Waymo Open Dataset");
+  TrackSummary s = start_summary(preset, r.classes, r.association, r.threads);
+  std::vector<std::filesystem::path> inputs{r.detections};
+  if (r.poses) inputs.push_back(*r.poses);
+  if (r.config) inputs.push_back(*r.config);
+  io::refuse_overwriting_inputs("the tracks", r.out, inputs);
+
+  const WaymoTrackInput input = read_waymo_track_input(r.detections, r.poses);
+  s.warnings = setting_warnings(input.sequences, s.classes, preset);
   TrackRunOptions options;
   options.classes = s.classes;
   options.threads = r.threads;
-  s.result = track_sequences(sequences, options);
+  s.result = track_sequences(input.sequences, options);
 
   std::string out;
-  for (std::size_t q = 0; q < s.result.sequences.size(); ++q) {
-    const SequenceTracks& tracks = s.result.sequences[q];
-    for (const TrackedObject& t : tracks.objects) {
-      io::WaymoObject o;
-      o.context_name = sequences[q].name;
-      o.timestamp_micros = frame_times[q].at(static_cast<std::size_t>(t.frame));
-      io::set_waymo_box(o, t.box);
-      o.type = static_cast<io::WaymoType>(s.classes.at(static_cast<std::size_t>(t.class_index)).object_class.id);
-      o.id = fmt::format("{}", t.id);
-      o.score = static_cast<float>(t.score);
-      io::append_waymo_object(out, o);
-    }
-  }
+  for_each_waymo_track(input, s.result, s.classes, [&](const io::WaymoObject& o) { io::append_waymo_object(out, o); });
   io::write_file_atomic(r.out, out);
   s.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;

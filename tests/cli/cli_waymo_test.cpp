@@ -156,5 +156,41 @@ TEST(WaymoCli, SimulateIsDeterministicAndRefusesOtherFormatsOptions) {
   EXPECT_EQ(run_command(fmt::format("{} simulate --out {} --signs 2", kCli, a.path().string())).status, 2);
 }
 
+TEST(WaymoCli, TuneLearnsTheFormatAndItsConfigTracks) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  ASSERT_EQ(run_command(fmt::format("{} simulate --format waymo --out {} --sequences 2 --frames 30 --seed 4", kCli, d))
+                .status,
+            0);
+  const std::string tune = fmt::format(
+      "{} tune --format waymo {}/detections.bin --gt {}/gt.bin --poses {}/poses "
+      "--classes Pedestrian -p max_age=2,4 -o {}/best.yaml",
+      kCli, d, d, d, d);
+  const auto r = run_command(tune);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("Pedestrian on every sequence: max_age="), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("MOTA/L2 "), std::string::npos) << r.out;
+  const std::string yaml = read_text(dir.path() / "best.yaml");
+  EXPECT_NE(yaml.find("dataset: waymo"), std::string::npos) << yaml;
+  const auto t =
+      run_command(fmt::format("{} track --format waymo {}/detections.bin --poses {}/poses --config "
+                              "{}/best.yaml --out {}/tracks.bin -q",
+                              kCli, d, d, d, d));
+  EXPECT_EQ(t.status, 0) << t.out;
+  // KITTI's options and objective are refused, as is an output over an input.
+  for (const std::string& extra : {std::string(" --seqmap ") + d + "/gt.bin", std::string(" --objective samota"),
+                                   std::string(" --compat ab3dmot-2020")}) {
+    const auto bad = run_command(tune + extra);
+    EXPECT_EQ(bad.status, 2) << extra;
+    EXPECT_NE(bad.out.find("rror"), std::string::npos) << extra;
+  }
+  const auto over =
+      run_command(fmt::format("{} tune --format waymo {}/detections.bin --gt {}/gt.bin -p max_age=2,4 "
+                              "-o {}/gt.bin",
+                              kCli, d, d, d));
+  EXPECT_EQ(over.status, 2);
+  EXPECT_NE(read_text(dir.path() / "gt.bin").size(), 0u);
+}
+
 }  // namespace
 }  // namespace mot3d

@@ -76,7 +76,7 @@ TEST(KittiMot3d, TuneReproducesTheCyclistParametersAndTheGoalHoldsOutOfFold) {
   MOT3D_REQUIRE_DATA(data);
   TuneRequest r;
   r.detections = {data / "kitti/detection/pointrcnn_Cyclist_val"};
-  r.gt_dir = data / "kitti/label_02";
+  r.ground_truth = data / "kitti/label_02";
   r.seqmap = data / "kitti/seqmap_val.txt";
   r.preset = "kitti-2022";
   r.classes = {"Cyclist"};
@@ -93,7 +93,7 @@ TEST(KittiMot3d, TuneReproducesTheCyclistParametersAndTheGoalHoldsOutOfFold) {
   EXPECT_EQ(tuned.score_decay, shipped.score_decay);
   EXPECT_EQ(tuned.two_stage_score, shipped.two_stage_score);
   // Out of fold, still past kitti-2022's 95.15 / 42.13 and kitti-2020's 87.27 / 47.77.
-  EXPECT_GT(result.out_of_fold[0].samota, 95.15);
+  EXPECT_GT(result.out_of_fold[0].primary, 95.15);
   EXPECT_GT(result.out_of_fold[0].hota, 47.77);
 }
 
@@ -126,7 +126,7 @@ TEST(KittiMot3dEgo, BeatsTheReleaseWithItsPosesOnEveryClassInFold) {
 TuneRequest ego_request(const fs::path& data, const char* cls) {
   TuneRequest r;
   r.detections = {data / fmt::format("kitti/detection/pointrcnn_{}_val", cls)};
-  r.gt_dir = data / "kitti/label_02";
+  r.ground_truth = data / "kitti/label_02";
   r.seqmap = data / "kitti/seqmap_val.txt";
   r.oxts = data / "kitti/oxts/training";
   r.calib = data / "kitti/calib/training";
@@ -175,11 +175,11 @@ TEST_P(KittiMot3dEgoSearch, FindsThePresetAndTheGoalHoldsOutOfFold) {
   EXPECT_EQ(tuned.two_stage_score, preset.two_stage_score);
   // Each half tracked with the parameters the other half chose: still past the release on both figures.
   ASSERT_EQ(result.out_of_fold.size(), 1u);
-  EXPECT_GT(result.out_of_fold[0].samota, release.samota[c]);
+  EXPECT_GT(result.out_of_fold[0].primary, release.samota[c]);
   EXPECT_GT(result.out_of_fold[0].hota, release.hota[c]);
   // And past the baseline, kitti-2022 with the same (rigid) compensation, on both: a positive margin.
   ASSERT_EQ(result.baseline.size(), 1u);
-  EXPECT_GT(result.out_of_fold[0].samota, result.baseline[0].samota);
+  EXPECT_GT(result.out_of_fold[0].primary, result.baseline[0].primary);
   EXPECT_GT(result.out_of_fold[0].hota, result.baseline[0].hota);
   EXPECT_GT(result.out_of_fold[0].objective, 0.0);
 }

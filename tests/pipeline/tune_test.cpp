@@ -29,7 +29,7 @@ void write_set(const TempDir& dir) {
 TuneRequest request(const TempDir& dir) {
   TuneRequest r;
   r.detections = {dir / "detection"};
-  r.gt_dir = dir / "label_02";
+  r.ground_truth = dir / "label_02";
   r.seqmap = dir / "seqmap.txt";
   r.classes = {"Car"};
   r.parameters = {parse_tune_parameter("min_hits=1,2,3"), parse_tune_parameter("threshold=0.01,0.3")};
@@ -63,7 +63,7 @@ TEST(Tune, TheBestConfigScoresWhatTrackThenEvalGiveAndItsYamlIsAConfig) {
   e.seqmap = dir / "seqmap.txt";
   e.classes = {"car"};
   const EvalRun run = run_evaluation(e);
-  EXPECT_NEAR(100.0 * run.kitti[0].kitti.sAMOTA, result.classes[0].score.samota, 1e-9);
+  EXPECT_NEAR(100.0 * run.kitti[0].kitti.sAMOTA, result.classes[0].score.primary, 1e-9);
   EXPECT_NEAR(100.0 * eval::HotaResult::mean(run.kitti[0].families.combined.hota.HOTA), result.classes[0].score.hota,
               1e-9);
   const Preset p = io::read_tracker_config(yaml.string());
@@ -76,17 +76,17 @@ TEST(Tune, CoordinateSearchWithFoldsScoresEachHalfWithTheOthersParameters) {
   write_set(dir);
   TuneRequest r = request(dir);
   r.folds = 2;
-  r.samota_weight = 1.0;
+  r.primary_weight = 1.0;
   const TuneResult result = run_tuning(r);
   ASSERT_EQ(result.folds.size(), 2u);
   EXPECT_EQ(result.folds[0].tuned_on, (std::vector<std::string>{"0000", "0002"}));
   EXPECT_EQ(result.folds[0].reported_on, (std::vector<std::string>{"0001", "0003"}));
   ASSERT_EQ(result.out_of_fold.size(), 1u);
   const TuneScore& oof = result.out_of_fold[0];
-  EXPECT_TRUE(std::isfinite(oof.samota));
-  EXPECT_EQ(oof.objective, oof.samota);  // weight 1: sAMOTA alone
+  EXPECT_TRUE(std::isfinite(oof.primary));
+  EXPECT_EQ(oof.objective, oof.primary);  // weight 1: sAMOTA alone
   // Coordinate search never ends below the base it started from.
-  for (const TuneFold& f : result.folds) EXPECT_GE(f.classes[0].score.samota, 0.0);
+  for (const TuneFold& f : result.folds) EXPECT_GE(f.classes[0].score.primary, 0.0);
   EXPECT_GE(result.classes[0].score.objective, 0.0);
 }
 
@@ -99,7 +99,7 @@ TEST(Tune, AClassWithoutGroundTruthKeepsTheBaseAndSaysSo) {
   r.progress = [&](const std::string& line) { lines.push_back(line); };
   const TuneResult result = run_tuning(r);
   EXPECT_EQ(result.classes[0].config.min_hits, find_preset("kitti-2020")->find("Pedestrian")->config.min_hits);
-  EXPECT_TRUE(std::isnan(result.classes[0].score.samota));
+  EXPECT_TRUE(std::isnan(result.classes[0].score.primary));
   ASSERT_FALSE(lines.empty());
   EXPECT_NE(lines.back().find("no configuration has a defined objective"), std::string::npos) << lines.back();
 }
@@ -118,7 +118,7 @@ TEST(Tune, BadRequestsAreRefused) {
   r.parameters.clear();
   EXPECT_THROW((void)run_tuning(r), std::invalid_argument);
   r = request(dir);
-  r.samota_weight = 1.5;
+  r.primary_weight = 1.5;
   EXPECT_THROW((void)run_tuning(r), std::invalid_argument);
   r = request(dir);
   r.parameters.push_back(parse_tune_parameter("min_hits=2"));

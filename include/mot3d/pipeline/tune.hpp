@@ -1,9 +1,11 @@
 #pragma once
 /// \file
-/// Parameter search for the tracker on KITTI-format data: `mot3d tune`. Each candidate configuration is
-/// tracked and evaluated in memory (sAMOTA at 3D IoU 0.25 and HOTA, as `mot3d eval` prints them), by grid
-/// or coordinate search over any config fields (track/config_fields), per class, with folds over the
-/// sequences so the figures reported on a sequence come from parameters that never saw it.
+/// Parameter search for the tracker: `mot3d tune`. Each candidate configuration is tracked and evaluated in
+/// memory, by grid or coordinate search over any config fields (track/config_fields), per class, with folds
+/// over the sequences so the figures reported on a sequence come from parameters that never saw it. On
+/// KITTI-format data the figures are sAMOTA at 3D IoU 0.25 and HOTA, as `mot3d eval` prints them; on the
+/// Waymo Open Dataset the type's MOTA at LEVEL_2 (its leaderboard's figure) and HOTA in 3D, as `mot3d eval
+/// --format waymo --table` prints them.
 
 #include <filesystem>
 #include <functional>
@@ -30,29 +32,40 @@ enum class TuneSearch {
   kCoordinate  ///< one field at a time from the base config, best value kept, rounds until nothing changes
 };
 
+enum class TuneFormat {
+  kKitti,  ///< AB3DMOT detection folders, KITTI labels and a seqmap
+  kWaymo   ///< a Waymo detections `Objects` file and its ground truth; every context is a sequence
+};
+
 struct TuneRequest {
-  std::vector<std::filesystem::path> detections;  ///< folders of AB3DMOT detection files
-  std::filesystem::path gt_dir;                   ///< KITTI labels <seq>.txt
-  std::filesystem::path seqmap;                   ///< the sequences to tune on (and to fold)
-  std::optional<std::string> preset;              ///< the base configs (exclusive with config; neither: kitti-2020)
+  TuneFormat format = TuneFormat::kKitti;
+  /// KITTI: folders of AB3DMOT detection files. Waymo: one serialized `Objects` of detections.
+  std::vector<std::filesystem::path> detections;
+  /// KITTI: the label folder (<seq>.txt). Waymo: the ground truth, one serialized `Objects`; every context
+  /// of the detections must be in it.
+  std::filesystem::path ground_truth;
+  std::filesystem::path seqmap;       ///< KITTI: the sequences to tune on (and to fold); Waymo: none
+  std::optional<std::string> preset;  ///< the base configs (exclusive with config; neither: kitti-2020 or waymo)
   std::optional<std::filesystem::path> config;
   std::vector<std::string> classes;  ///< empty: every class of the preset; each is tuned on its own
   std::vector<TuneParameter> parameters;
   TuneSearch search = TuneSearch::kCoordinate;
   int rounds = 3;  ///< coordinate search: at most this many passes over the fields
-  /// The objective: samota_weight * sAMOTA + (1 - samota_weight) * HOTA (1: sAMOTA alone, 0: HOTA alone).
-  double samota_weight = 0.5;
-  /// With a baseline preset the objective is the margin over it instead: min(sAMOTA - its sAMOTA, HOTA -
+  /// The objective: primary_weight * primary + (1 - primary_weight) * HOTA, the primary figure being sAMOTA
+  /// (KITTI) or MOTA at LEVEL_2 (Waymo); 1: the primary figure alone, 0: HOTA alone.
+  double primary_weight = 0.5;
+  /// With a baseline preset the objective is the margin over it instead: min(primary - its primary, HOTA -
   /// its HOTA), the baseline's class config tracked and evaluated on the same sequences (and poses) as each
   /// candidate, so a configuration scores by how far it beats the baseline on the worse of the two figures.
   std::optional<std::string> baseline;
-  /// 1: tune on every sequence. 2: also tune on each half of the seqmap (its even and odd entries) and
-  /// score the other half with it (out of fold).
+  /// 1: tune on every sequence. 2: also tune on each half of the sequences (the seqmap's even and odd
+  /// entries; Waymo's contexts in name order) and score the other half with it (out of fold).
   int folds = 1;
   int threads = 1;                    ///< configurations evaluated side by side
-  std::optional<std::string> compat;  ///< the evaluation's compat mode ("ab3dmot-2020"), as `mot3d eval`
+  std::optional<std::string> compat;  ///< KITTI: the evaluation's compat mode ("ab3dmot-2020"), as `mot3d eval`
   /// Ego poses for ego-motion compensation, as TrackRequest's: a folder of pose files, or of KITTI oxts
-  /// files with `calib`, one file a sequence.
+  /// files with `calib`, one file a sequence. Waymo: `poses` only, a folder of `<context_name>.txt` as
+  /// WaymoTrackRequest::poses.
   std::optional<std::filesystem::path> poses;
   std::optional<std::filesystem::path> oxts;
   std::optional<std::filesystem::path> calib;
@@ -61,9 +74,9 @@ struct TuneRequest {
   std::function<void(const std::string& line)> progress;
 };
 
-/// sAMOTA and HOTA in percent, and the objective's value.
+/// The primary figure (sAMOTA, or Waymo's MOTA at LEVEL_2) and HOTA in percent, and the objective's value.
 struct TuneScore {
-  double samota = 0.0, hota = 0.0, objective = 0.0;
+  double primary = 0.0, hota = 0.0, objective = 0.0;
 };
 
 struct TunedClass {
@@ -86,6 +99,7 @@ inline constexpr std::int64_t kMaxGridConfigurations = 10'000;
 
 struct TuneResult {
   std::string dataset = "kitti";    ///< the preset's dataset, written into the config
+  std::string primary = "sAMOTA";   ///< the primary figure's name: "sAMOTA" or "MOTA/L2"
   std::vector<TunedClass> classes;  ///< tuned on every sequence of the seqmap
   std::vector<TuneFold> folds;      ///< with folds = 2
   /// With folds = 2, per class: each half tracked with the parameters tuned on the other, the two halves
@@ -101,10 +115,11 @@ struct TuneResult {
 };
 
 /// Reads the detections and labels once, then searches. std::invalid_argument for a bad request (no
-/// parameter, folds not 1 or 2, a seqmap too short to fold, threads < 1, a weight outside [0, 1], a grid
-/// of more than kMaxGridConfigurations, a baseline preset that is unknown, of another dataset or without a
-/// tuned class); io::ParseError for bad files. Folds split the seqmap's entries
-/// in its own order (the 1st, 3rd, ... and the 2nd, 4th, ...).
+/// parameter, folds not 1 or 2, too few sequences to fold, threads < 1, a weight outside [0, 1], a grid of
+/// more than kMaxGridConfigurations, a baseline preset that is unknown, of another dataset or without a
+/// tuned class, an option of the other format, a preset of another dataset, a Waymo context missing from
+/// the ground truth); io::ParseError for bad files. Folds split the sequences in the seqmap's order, or
+/// Waymo's contexts in name order (the 1st, 3rd, ... and the 2nd, 4th, ...).
 [[nodiscard]] TuneResult run_tuning(const TuneRequest& request);
 
 }  // namespace mot3d

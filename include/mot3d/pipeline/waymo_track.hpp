@@ -6,11 +6,14 @@
 /// between frames (SequenceDetections::poses) and report in each frame's vehicle frame, as the metrics read
 /// it. This is what `mot3d track --format waymo` runs.
 
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "mot3d/io/waymo.hpp"
 #include "mot3d/pipeline/track_run.hpp"
 
 namespace mot3d {
@@ -28,6 +31,25 @@ struct WaymoTrackRequest {
   int threads = 1;
   std::optional<Association> association;
 };
+
+/// A detections file as tracking input: a sequence a context (in name order), its frames' times beside it.
+struct WaymoTrackInput {
+  std::vector<SequenceDetections> sequences;
+  std::vector<std::vector<std::int64_t>> frame_times;  ///< per sequence, each frame's timestamp in us, ascending
+};
+
+/// Reads and checks the detections and (with `poses`, as WaymoTrackRequest::poses) each context's pose file.
+/// TYPE_UNKNOWN detections are dropped; each detection's Detection::tag is its index in the file.
+/// io::ParseError as run_waymo_tracking.
+[[nodiscard]] WaymoTrackInput read_waymo_track_input(const std::filesystem::path& detections,
+                                                     const std::optional<std::filesystem::path>& poses);
+
+/// Calls fn once for each box `result` reports (track_sequences of `input.sequences` with `classes`), as the
+/// submission holds it: context, timestamp, box in the vehicle frame, type, decimal track ID and score.
+void for_each_waymo_track(const WaymoTrackInput& input,
+                          const TrackRunResult& result,
+                          const std::vector<ClassConfig>& classes,
+                          const std::function<void(const io::WaymoObject&)>& fn);
 
 /// Reads the detections (and poses), checks them all before anything is tracked, tracks every context and
 /// writes the tracks: each reported box with its context and timestamp, the type of its tracker, the track
