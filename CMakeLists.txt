@@ -106,6 +106,7 @@ add_library(mot3d
   src/report/eval_report.cpp
   src/report/plot.cpp
   src/report/viewer.cpp
+  src/report/waymo_report.cpp
   src/render/projection.cpp
   src/render/canvas.cpp
   src/render/draw.cpp

@@ -28,7 +28,7 @@ mot3d_test(io_test io/detections_test.cpp io/kitti_tracking_test.cpp io/seqmap_t
 # json_input_test reads a detail of the library (src/io/json_input.hpp), simdjson's types in its interface.
 target_link_libraries(io_test PRIVATE simdjson::simdjson)
 mot3d_test(eval_test eval/hota_test.cpp eval/nuscenes_devkit_test.cpp eval/nuscenes_protocol_test.cpp eval/waymo_tracking_test.cpp eval/kitti_eval_test.cpp eval/reference_eval_test.cpp report/eval_report_test.cpp
-           report/viewer_test.cpp)
+           report/viewer_test.cpp report/waymo_report_test.cpp)
 mot3d_test(pipeline_test pipeline/track_sequences_test.cpp pipeline/nuscenes_track_test.cpp pipeline/parallel_for_test.cpp pipeline/reference_test.cpp
            sim/scenario_test.cpp sim/nuscenes_scenario_test.cpp pipeline/ego_motion_test.cpp pipeline/tune_test.cpp pipeline/tune_waymo_test.cpp
            pipeline/kitti_mot3d_test.cpp pipeline/paper_rows_test.cpp pipeline/paper_test.cpp pipeline/ab3dmot_2022_test.cpp

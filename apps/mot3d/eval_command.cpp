@@ -88,9 +88,9 @@ int run_waymo_eval(const EvalArgs& a) {
   if (a.gt.empty()) throw std::invalid_argument("--format waymo needs --gt (the ground truth, a serialized Objects)");
   if (a.compat_opt->count() > 0 && a.compat != "waymo")
     throw std::invalid_argument("--format waymo takes --compat waymo only");
-  for (const char* unused : {"--seqmap", "--mode", "--threshold", "--curves", "--plots", "--ab3dmot-report", "--report",
-                             "--detections", "--title", "--per-sequence", "--protocol", "--verbose", "--classes",
-                             "--dataroot", "--out", "--version", "--split"}) {
+  for (const char* unused :
+       {"--seqmap", "--mode", "--threshold", "--curves", "--plots", "--ab3dmot-report", "--per-sequence", "--protocol",
+        "--verbose", "--classes", "--dataroot", "--out", "--version", "--split"}) {
     if (a.command->count(unused) > 0) throw std::invalid_argument(fmt::format("{} is not for --format waymo", unused));
   }
   WaymoEvalRequest r;
@@ -98,8 +98,11 @@ int run_waymo_eval(const EvalArgs& a) {
   r.results = a.results;
   r.compat_waymo = a.compat == "waymo";
   r.json = path_if(a.json);
+  r.report = path_if(a.report);
+  r.detections = path_if(a.detections);
+  if (!a.title.empty()) r.title = a.title;
   r.threads = a.threads;
-  r.identity = a.table || r.json.has_value();
+  r.identity = a.table || r.json.has_value() || r.report.has_value();
   const WaymoEvalRun run = run_waymo_evaluation(r);
   if (a.quiet) return 0;
   fmt::print("{}", a.table ? waymo_eval_table(run) : eval::waymo_official_printout(run.breakdowns));
@@ -194,10 +197,12 @@ Action add_eval_command(CLI::App& app) {
   cmd->add_option("--plots", a->plots, "Draw the recall and HOTA curves as PNG files into this folder");
   cmd->add_option("--ab3dmot-report", a->ab3dmot_text, "Write AB3DMOT's own printout layout to this file");
   cmd->add_option("--report", a->report,
-                  "Write an HTML report (index.html, its PNG plots, and a frame viewer a sequence) into this folder");
+                  "Write an HTML report (index.html, its PNG plots, and a frame viewer a sequence or context) into "
+                  "this folder");
   cmd->add_option("--detections", a->detections,
-                  "With --report: AB3DMOT detection files <seq>.txt, a layer of the frame viewer (not evaluated)")
-      ->check(CLI::ExistingDirectory);
+                  "With --report: AB3DMOT detection files <seq>.txt (--format waymo: a detections Objects file), a "
+                  "layer of the frame viewer (not evaluated)")
+      ->check(CLI::ExistingPath);
   cmd->add_option("--title", a->title, "With --report: the report's title (default: \"mot3d evaluation: RESULTS\")");
   cmd->add_flag("--per-sequence", a->per_sequence, "Break every metric down per sequence, in the table and the JSON");
   cmd->add_option("--protocol", a->protocol,

@@ -137,8 +137,24 @@ std::size_t counts_index(int type, int shard, int cutoff) {
          static_cast<std::size_t>(cutoff);
 }
 
+/// A counted error of one type's own shard at LEVEL_2, as the evaluator finds it: the box is the type's
+/// `index`-th ground-truth box (a miss) or prediction (the others) of the frame, in file order.
+struct RecordedError {
+  std::size_t frame = 0;
+  WaymoErrorKind kind = WaymoErrorKind::kMiss;
+  int type = 0;  // 0 .. kTypes - 1
+  int index = 0;
+};
+
 class ContextEvaluator {
  public:
+  /// With `record`, the errors of each type's own shard at LEVEL_2 at cutoff record_cutoff[type] are
+  /// appended to it as they are counted.
+  void record(std::vector<RecordedError>* out, const std::array<int, kTypes>& cutoff) {
+    recorded_ = out;
+    record_cutoff_ = cutoff;
+  }
+
   ContextCounts evaluate(const WaymoContext& c) {
     ContextCounts counts(static_cast<std::size_t>(kTypes) * kShardsPerType * kWaymoScoreCutoffs);
     const std::size_t n_gt = c.ground_truth_ids.size(), n_pd = c.prediction_ids.size();
@@ -162,14 +178,22 @@ class ContextEvaluator {
           pmatch_.resize(std::max(pmatch_.size(), sf.pred_id.size()));
           active_.resize(std::max(active_.size(), sf.pred_id.size()));
           gmatch_.resize(std::max(gmatch_.size(), sf.gt_id.size()));
+          const int recorded_k = recorded_ != nullptr && s == 0 ? record_cutoff_[static_cast<std::size_t>(t)] : -1;
           for (int k = 0; k < kWaymoScoreCutoffs; ++k) {
             const int np = sf.active_end[static_cast<std::size_t>(k)];
+            recording_ = k == recorded_k;
+            record_frame_ = f;
+            record_type_ = t;
             if (np == 0) {  // no prediction at this cutoff or above: nothing matches, the state stays
-              for (; k < kWaymoScoreCutoffs; ++k) count_unmatched(sf, counts[counts_index(t, s, k)]);
+              for (; k < kWaymoScoreCutoffs; ++k) {
+                recording_ = k == recorded_k;
+                count_unmatched(sf, counts[counts_index(t, s, k)]);
+              }
               break;
             }
             step(sf, k, np, counts[counts_index(t, s, k)]);
           }
+          recording_ = false;
           for (const std::int32_t id : sf.gt_id) gt_local_[static_cast<std::size_t>(id)] = -1;
         }
       }
@@ -295,9 +319,16 @@ class ContextEvaluator {
         c.name, frame.timestamp_micros, io::waymo_type_name(type), c.ground_truth_ids[static_cast<std::size_t>(*dup)]));
   }
 
+  void note(WaymoErrorKind kind, int index) {
+    recorded_->push_back(RecordedError{record_frame_, kind, record_type_, index});
+  }
+
   /// The counts of a frame with no prediction at the cutoff: every ground-truth box unmatched.
-  static void count_unmatched(const ShardFrame& sf, ShardCounts& out) {
+  void count_unmatched(const ShardFrame& sf, ShardCounts& out) {
     const auto ng = static_cast<std::int64_t>(sf.gt_id.size());
+    if (recording_) {
+      for (std::size_t g = 0; g < sf.gt_id.size(); ++g) note(WaymoErrorKind::kMiss, static_cast<int>(g));
+    }
     out.misses[0] += ng - sf.gt_level2_count;
     out.objects_gt[0] += ng - sf.gt_level2_count;
     out.misses[1] += ng;
@@ -357,9 +388,13 @@ class ContextEvaluator {
       ++matches;
       level2_matched += sf.gt_level2[static_cast<std::size_t>(e.g)];
       const std::int32_t last_pd = gt_to_pd_[slot(gid, k)];
-      if (last_pd >= 0 && last_pd != pid) ++mismatches;
       const std::int32_t last_gt = pd_to_gt_[slot(pid, k)];
-      if (last_gt >= 0 && gt_local_[static_cast<std::size_t>(last_gt)] < 0) ++mismatches;
+      const int switched = (last_pd >= 0 && last_pd != pid ? 1 : 0) +
+                           (last_gt >= 0 && gt_local_[static_cast<std::size_t>(last_gt)] < 0 ? 1 : 0);
+      mismatches += switched;
+      for (int i = 0; recording_ && i < switched; ++i) {
+        note(WaymoErrorKind::kMismatch, sf.pred_rank[static_cast<std::size_t>(e.p)]);
+      }
     }
     // The state: a track taken from a ground-truth object that is not matched in this frame evicts it.
     evicted_.clear();
@@ -383,7 +418,15 @@ class ContextEvaluator {
     }
     int fps = 0;
     for (std::size_t p = 0; p < n; ++p) {
-      if (active_[p] != 0 && pmatch_[p] < 0 && sf.pred_nlz[p] == 0) ++fps;
+      if (active_[p] != 0 && pmatch_[p] < 0 && sf.pred_nlz[p] == 0) {
+        ++fps;
+        if (recording_) note(WaymoErrorKind::kFalsePositive, sf.pred_rank[p]);
+      }
+    }
+    if (recording_) {
+      for (std::size_t g = 0; g < ng; ++g) {
+        if (gmatch_[g] < 0) note(WaymoErrorKind::kMiss, static_cast<int>(g));
+      }
     }
     const int unmatched = static_cast<int>(ng) - matches;
     const int unmatched_level2 = sf.gt_level2_count - level2_matched;
@@ -458,6 +501,11 @@ class ContextEvaluator {
     }
   }
 
+  std::vector<RecordedError>* recorded_ = nullptr;
+  std::array<int, kTypes> record_cutoff_{};
+  bool recording_ = false;  // the current (type, shard, cutoff) is recorded
+  std::size_t record_frame_ = 0;
+  int record_type_ = 0;
   std::vector<int> gt_local_;  // by ground-truth ID: its index in the current shard frame, or -1
   std::vector<int> seen_;      // by prediction ID: the token of the last step that saw it
   std::vector<int> keeper_;    // by prediction ID: the box kept for it in that step
@@ -558,6 +606,36 @@ std::vector<WaymoBreakdown> evaluate_waymo_tracking(std::span<const WaymoContext
   for (int t = 0; t < kTypes; ++t) {
     for (int r = 0; r < 3; ++r) {
       for (const int level : {1, 2}) add_line(t, r + 1, level);
+    }
+  }
+  return out;
+}
+
+std::vector<WaymoError> locate_waymo_errors(const WaymoContext& context, std::span<const WaymoBreakdown> breakdowns) {
+  std::array<int, kTypes> cutoff{};
+  for (const WaymoBreakdown& b : breakdowns) {
+    if (b.range < 0 && b.level == 2 && b.type != io::WaymoType::kUnknown) {
+      cutoff[static_cast<std::size_t>(b.type) - 1] = std::max(b.cutoff, 0);
+    }
+  }
+  std::vector<RecordedError> recorded;
+  ContextEvaluator evaluator;
+  evaluator.record(&recorded, cutoff);
+  (void)evaluator.evaluate(context);
+  std::vector<WaymoError> out;
+  out.reserve(recorded.size());
+  std::vector<const WaymoEvalBox*> of_type;
+  for (const RecordedError& r : recorded) {
+    const WaymoEvalFrame& frame = context.frames[r.frame];
+    const auto type = static_cast<io::WaymoType>(r.type + 1);
+    const std::vector<WaymoEvalBox>& boxes = r.kind == WaymoErrorKind::kMiss ? frame.ground_truth : frame.predictions;
+    int seen = 0;
+    for (const WaymoEvalBox& b : boxes) {
+      if (b.type != type) continue;
+      if (seen++ == r.index) {
+        out.push_back(WaymoError{r.frame, r.kind, &b});
+        break;
+      }
     }
   }
   return out;

@@ -86,6 +86,10 @@ EvalPlan plan_evaluation(const EvalRequest& r) {
   }
   if (r.detections && !r.report)
     throw std::invalid_argument("--detections is a layer of the report's viewer: give --report too");
+  if (std::error_code ec; r.detections && !std::filesystem::is_directory(*r.detections, ec)) {
+    throw std::invalid_argument(
+        fmt::format("--detections {} is not a folder of AB3DMOT detection files <seq>.txt", r.detections->string()));
+  }
   if (r.title && !r.report) throw std::invalid_argument("--title names the report: give --report too");
   plan.kitti.mode = parse_mode(r.mode.value_or("3d"));
   plan.kitti.threshold = r.threshold.value_or(eval::default_threshold(plan.kitti.mode));

@@ -10,16 +10,21 @@
 
 #include "mot3d/io/atomic_file.hpp"
 #include "mot3d/io/waymo.hpp"
+#include "mot3d/report/waymo_report.hpp"
 
 namespace mot3d {
 
 WaymoEvalRun run_waymo_evaluation(const WaymoEvalRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   if (r.threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", r.threads));
-  if (r.json) {
-    const std::vector<std::filesystem::path> inputs{r.ground_truth, r.results};
-    io::refuse_overwriting_inputs("--json", *r.json, inputs);
+  if ((r.detections || r.title) && !r.report) {
+    throw std::invalid_argument(
+        fmt::format("{} is for the report: give --report too", r.title ? "--title" : "--detections"));
   }
+  std::vector<std::filesystem::path> inputs{r.ground_truth, r.results};
+  if (r.detections) inputs.push_back(*r.detections);
+  if (r.json) io::refuse_overwriting_inputs("--json", *r.json, inputs);
+  if (r.report) io::refuse_overwriting_inputs("--report", *r.report, inputs);
   eval::WaymoEvalInput input;
   std::int64_t gt_boxes = 0;
   io::for_each_waymo_object(r.ground_truth, [&](io::WaymoObject&& o, std::size_t) {
@@ -54,9 +59,21 @@ WaymoEvalRun run_waymo_evaluation(const WaymoEvalRequest& r) {
   eval::WaymoTrackingOptions options;
   options.threads = r.threads;
   run.breakdowns = eval::evaluate_waymo_tracking(contexts, options);
-  if (r.identity) run.identity = eval::waymo_hota_idf1(contexts, run.breakdowns, options);
+  if (r.identity || r.report) run.identity = eval::waymo_hota_idf1(contexts, run.breakdowns, options);
+  std::vector<report::SequenceView> views;
+  if (r.report) {
+    views = report::waymo_views(contexts, run.breakdowns);
+    if (r.detections) report::add_waymo_detections(views, contexts, *r.detections);  // read before any write
+  }
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (r.json) io::write_file_atomic(*r.json, waymo_eval_json(run));
+  if (r.report) {
+    const std::string title = r.title.value_or("mot3d evaluation: " + r.results.filename().string());
+    const std::vector<std::string> pages = report::write_viewer_pages(views, *r.report, title);
+    const std::string headline = fmt::format("{} contexts, {} frames, {} ground-truth and {} predicted boxes",
+                                             run.contexts, run.frames, run.ground_truth_boxes, run.prediction_boxes);
+    report::waymo_html_report(run.breakdowns, run.identity, headline, *r.report, title, pages);
+  }
   return run;
 }
 

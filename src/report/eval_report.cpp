@@ -525,6 +525,7 @@ std::vector<std::filesystem::path> plot_curves(const std::vector<eval::ClassEval
 namespace {
 
 using detail::escape;
+using detail::page_start;
 
 std::string html_pct(double v) { return std::isfinite(v) ? fmt::format("{:.2f}", pct(v)) : "n/a"; }
 
@@ -556,30 +557,17 @@ void html_report(const std::vector<eval::ClassEvaluation>& results,
   const char* mode = options.mode == eval::MatchMode::kIou3d   ? "3D IoU"
                      : options.mode == eval::MatchMode::kIou2d ? "2D image IoU"
                                                                : "BEV centre distance (m)";
-  fmt::format_to(o, R"(<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>{0}</title>
-<style>
-body {{ font: 16px/1.55 system-ui, -apple-system, "Segoe UI", Roboto, "Helvetica Neue", Arial, sans-serif;
-  color: #1f2328; background: #fff; max-width: 80rem; margin: 0 auto; padding: 2.5rem 2rem 4rem; }}
-p {{ max-width: 46rem; }}
-h1 {{ font-size: 1.75rem; line-height: 1.25; margin: 0 0 0.75rem; }}
-h2 {{ font-size: 1.3rem; margin: 2.2rem 0 0.6rem; padding-bottom: 0.25rem; border-bottom: 1px solid #d8dee4; }}
-table {{ border-collapse: collapse; margin: 0.8rem 0; font-size: 0.875rem; font-variant-numeric: tabular-nums;
-  display: block; overflow-x: auto; max-width: 100%; }}
-th, td {{ border: 1px solid #d8dee4; padding: 0.3rem 0.6rem; text-align: right; white-space: nowrap; }}
-tr:first-child th {{ background: #f3f5f8; }} th:first-child {{ text-align: left; }}
-.plots {{ display: flex; flex-wrap: wrap; gap: 0.75rem; }} .plots img {{ width: 31rem; max-width: 100%; border: 1px solid #d8dee4; }}
-.note {{ color: #57606a; font-size: 0.9rem; }}
-</style></head><body>
-<h1>{0}</h1>
-<p class="note">Matching: {1}, threshold {2}{3}. Percentages. sAMOTA, AMOTA, AMOTP, MOTA, MOTP, IDS, FRAG, FP, FN,
+  fmt::format_to(o, "{}", page_start(title));
+  fmt::format_to(
+      o,
+      R"(<p class="note">Matching: {1}, threshold {2}{3}. Percentages. sAMOTA, AMOTA, AMOTP, MOTA, MOTP, IDS, FRAG, FP, FN,
 TP follow AB3DMOT's KITTI 3D MOT rules (MOTA and its counts at the best-MOTA score threshold); HOTA, DetA, AssA,
 LocA, IDF1 and MOTA<sub>all</sub> (every box, no score threshold) follow TrackEval.</p>
 <h2>Summary</h2>
 <table>
 )",
-                 escape(title), mode, options.threshold,
-                 options.compat == eval::Compat::kAb3dmot2020 ? ", compat ab3dmot-2020" : "");
+      escape(title), mode, options.threshold,
+      options.compat == eval::Compat::kAb3dmot2020 ? ", compat ab3dmot-2020" : "");
   fmt::format_to(o, "{}", kTableHead);
   for (const eval::ClassEvaluation& e : results)
     html_row(out, make_row(e.kitti.cls.name, e.kitti, e.families.combined));

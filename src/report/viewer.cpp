@@ -148,7 +148,12 @@ std::string viewer_page(const SequenceView& view, const std::string& title, cons
           .dump();
   replace_all(data, "</", "<\\/");  // nothing in the data can close its script element
   const std::string t = escape(title), i = escape(index);
-  const std::pair<std::string_view, std::string_view> values[] = {{"@TITLE@", t}, {"@INDEX@", i}, {"@DATA@", data}};
+  constexpr std::string_view kKittiAbout =
+      "Bird's-eye view (x to the right, z forward, the ego\nvehicle at the origin, a 10 m grid). Errors as the "
+      "evaluation counts them for its class rows: at each class's\nbest-MOTA score threshold over all the sequences.";
+  const std::string_view about = view.about.empty() ? kKittiAbout : std::string_view(view.about);
+  const std::pair<std::string_view, std::string_view> values[] = {
+      {"@TITLE@", t}, {"@INDEX@", i}, {"@ABOUT@", about}, {"@DATA@", data}};
   return fill_template(detail::kViewerPage, values);
 }
 

@@ -68,6 +68,17 @@ TEST(WaymoCli, TableAndJsonGiveTheCutoffAndCounts) {
   const double gt = c["gt"];
   EXPECT_NEAR(v["mota"].get<double>(),
               1.0 - (c["misses"].get<double>() + c["fps"].get<double>() + c["mismatches"].get<double>()) / gt, 1e-6);
+
+  // --report: the page and a viewer a context, the detections as a layer; the printout is unchanged.
+  const fs::path report = dir.path() / "report";
+  const auto with_report = run_command(
+      eval_cmd(dir.path(), "--report " + report.string() + " --detections " + (dir.path() / "detections.bin").string()));
+  ASSERT_EQ(with_report.status, 0) << with_report.out;
+  EXPECT_EQ(with_report.out, run_command(eval_cmd(dir.path())).out);
+  EXPECT_TRUE(fs::exists(report / "index.html"));
+  EXPECT_TRUE(fs::exists(report / "sequences" / "mot3d_sim_1_0.html"));
+  EXPECT_TRUE(fs::exists(report / "TYPE_VEHICLE_mota.png"));
+  EXPECT_EQ(run_command(eval_cmd(dir.path(), "--title t")).status, 2);  // a title without a report
 }
 
 TEST(WaymoCli, BadInputIsRefusedWithExit2AndNothingWritten) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -374,6 +375,64 @@ std::string slurp(const std::filesystem::path& p) {
 // The reference: official_metrics.txt is the stdout of the official compute_tracking_metrics_main (waymo-research/
 // waymo-open-dataset at 99a4cb3f, unmodified) on this set; official_dump.txt the same library's chosen cutoffs and
 // raw counts (../shared/data/reference/waymo_synth/README.md says how they were made).
+TEST(WaymoTrackingErrors, EachCountedErrorIsLocatedOnItsFrameAndBox) {
+  // The case of ATrackTakenFromAnAbsentObjectIsASecondMismatch, and a miss and a false positive in frame 2.
+  Case c;
+  c.gt(box(0, 10.0, "o1"));
+  c.gt(box(0, 20.0, "o2"));
+  c.pd(box(0, 10.0, "h1"));
+  c.pd(box(0, 20.0, "h2"));
+  c.gt(box(1, 10.0, "o1"));
+  c.pd(box(1, 10.0, "h2"));
+  c.gt(box(2, 10.0, "o1"));
+  c.pd(box(2, 40.0, "h2"));
+  const std::vector<WaymoContext> contexts = std::move(c.input).finish();
+  const std::vector<WaymoBreakdown> b = evaluate_waymo_tracking(contexts);
+  const std::vector<WaymoError> errors = locate_waymo_errors(contexts[0], b);
+  ASSERT_EQ(errors.size(), 4u);
+  EXPECT_EQ(errors[0].frame, 1u);
+  EXPECT_EQ(errors[0].kind, WaymoErrorKind::kMismatch);
+  EXPECT_EQ(errors[1].kind, WaymoErrorKind::kMismatch);
+  EXPECT_EQ(errors[0].box, &contexts[0].frames[1].predictions[0]);
+  EXPECT_EQ(errors[2].frame, 2u);
+  EXPECT_EQ(errors[2].kind, WaymoErrorKind::kFalsePositive);
+  EXPECT_EQ(errors[2].box->center_x, 40.0);
+  EXPECT_EQ(errors[3].kind, WaymoErrorKind::kMiss);
+  EXPECT_EQ(errors[3].box, &contexts[0].frames[2].ground_truth[0]);
+}
+
+TEST(WaymoTrackingErrors, TheLocatedErrorsAddUpToEachLevel2LinesCounts) {
+  MOT3D_REQUIRE_DATA(data);
+  const std::filesystem::path dir = data / "reference" / "waymo_synth";
+  WaymoEvalInput input;
+  io::for_each_waymo_object(dir / "gt.bin", [&](io::WaymoObject&& o, std::size_t) { input.add_ground_truth(o); });
+  io::for_each_waymo_object(dir / "pred.bin", [&](io::WaymoObject&& o, std::size_t) { input.add_prediction(o); });
+  const std::vector<WaymoContext> contexts = std::move(input).finish();
+  const std::vector<WaymoBreakdown> lines = evaluate_waymo_tracking(contexts);
+  std::map<std::pair<WaymoType, WaymoErrorKind>, std::int64_t> located;
+  for (const WaymoContext& c : contexts) {
+    for (const WaymoError& e : locate_waymo_errors(c, lines)) {
+      ASSERT_LT(e.frame, c.frames.size());
+      const auto& boxes =
+          e.kind == WaymoErrorKind::kMiss ? c.frames[e.frame].ground_truth : c.frames[e.frame].predictions;
+      ASSERT_TRUE(e.box >= boxes.data() && e.box < boxes.data() + boxes.size());
+      ++located[{e.box->type, e.kind}];
+    }
+  }
+  int checked = 0;
+  for (const WaymoBreakdown& b : lines) {
+    if (b.range >= 0 || b.level != 2) continue;
+    ASSERT_GE(b.cutoff, 0) << b.name;
+    const WaymoCounts& m = b.per_cutoff[static_cast<std::size_t>(b.cutoff)];
+    EXPECT_EQ((located[{b.type, WaymoErrorKind::kMiss}]), m.num_misses) << b.name;
+    EXPECT_EQ((located[{b.type, WaymoErrorKind::kFalsePositive}]), m.num_fps) << b.name;
+    EXPECT_EQ((located[{b.type, WaymoErrorKind::kMismatch}]), m.num_mismatches) << b.name;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4);
+  EXPECT_GT((located[{WaymoType::kVehicle, WaymoErrorKind::kMismatch}]), 0);  // the set has ID switches
+}
+
 TEST(WaymoTrackingReference, SynthSetPrintsTheOfficialToolsLinesByteForByte) {
   MOT3D_REQUIRE_DATA(data);
   const std::filesystem::path dir = data / "reference" / "waymo_synth";

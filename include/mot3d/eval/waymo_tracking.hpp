@@ -142,6 +142,22 @@ struct WaymoIdentityFigures {
                                                                 std::span<const WaymoBreakdown> breakdowns,
                                                                 const WaymoTrackingOptions& options = {});
 
+enum class WaymoErrorKind { kMiss, kFalsePositive, kMismatch };
+
+/// One error a type's LEVEL_2 line counts, in the frame it is counted in.
+struct WaymoError {
+  std::size_t frame = 0;  ///< index into the context's frames
+  WaymoErrorKind kind = WaymoErrorKind::kMiss;
+  const WaymoEvalBox* box = nullptr;  ///< the missed ground-truth box, or the prediction (in the context given)
+};
+
+/// Where each type's own LEVEL_2 line counts its misses, false positives and mismatches in `context`, at
+/// the line's chosen cutoff in `breakdowns` (evaluate_waymo_tracking's answer; cutoff 0.00 for a line that
+/// has none): one entry a counted error, so that the entries of every context add up to the line's counts
+/// (a match that is a mismatch twice, taken from another track and by a track whose object left, is two).
+[[nodiscard]] std::vector<WaymoError> locate_waymo_errors(const WaymoContext& context,
+                                                          std::span<const WaymoBreakdown> breakdowns);
+
 /// The official tool's printout: an empty line, then a line a breakdown
 /// ("NAME: [MOTA m] [MOTP p] [Miss x] [Mismatch y] [FP z]", floats as an ostream prints them).
 [[nodiscard]] std::string waymo_official_printout(std::span<const WaymoBreakdown> breakdowns);

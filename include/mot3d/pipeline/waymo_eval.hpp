@@ -21,6 +21,11 @@ struct WaymoEvalRequest {
   /// it a false positive) instead of refusing the results.
   bool compat_waymo = false;
   std::optional<std::filesystem::path> json;  ///< every line's figures, cutoff and counts
+  /// An HTML report into this folder: index.html with the lines, HOTA / IDF1 and plots against the score
+  /// cutoff, and a frame viewer a context, `sequences/<context_name>.html` (report/waymo_report.hpp).
+  std::optional<std::filesystem::path> report;
+  std::optional<std::filesystem::path> detections;  ///< with report: a detections `Objects`, the viewer's layer
+  std::optional<std::string> title;                 ///< with report: its title (default "mot3d evaluation: RESULTS")
   /// Also HOTA and IDF1 per type (eval::waymo_hota_idf1; the JSON has them whenever this is set, which
   /// `mot3d eval --table` and `--json` do).
   bool identity = false;
@@ -36,10 +41,11 @@ struct WaymoEvalRun {
   double seconds = 0.0;
 };
 
-/// Reads, checks, evaluates and writes the JSON (atomically, after everything was read). io::ParseError
-/// for a file that is not an `Objects` or a box that is not one; std::invalid_argument for a context of the
-/// results missing from the ground truth (without compat_waymo), empty ground truth, two ground-truth boxes
-/// of one type and ID in a frame, or a JSON path that is an input.
+/// Reads, checks, evaluates and writes the JSON and the report (each file atomically, after everything was
+/// read). io::ParseError for a file that is not an `Objects` or a box that is not one; std::invalid_argument
+/// for a context of the results missing from the ground truth (without compat_waymo), empty ground truth,
+/// two ground-truth boxes of one type and ID in a frame, an output path that is an input, or detections or
+/// a title without a report.
 [[nodiscard]] WaymoEvalRun run_waymo_evaluation(const WaymoEvalRequest& request);
 
 /// The run as a table: a headline, then a line a breakdown with MOTA, MOTP, Miss, Mismatch, FP, the chosen

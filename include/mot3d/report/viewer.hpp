@@ -34,6 +34,9 @@ struct ViewerFrame {
 /// One sequence's frames, every frame of its range (empty ones included).
 struct SequenceView {
   std::string name;
+  /// What the view shows, as HTML for the page's note (empty: a KITTI sequence's, x to the right and z
+  /// forward, errors at each class's best-MOTA threshold).
+  std::string about;
   bool has_detections = false;  ///< the detections layer was given (see add_detections)
   std::vector<ViewerFrame> frames;
 };
