@@ -140,6 +140,27 @@ std::vector<Preset> make_presets() {
                    {entry(kWaymo, "Vehicle", simpletrack(0.7)), entry(kWaymo, "Pedestrian", simpletrack(0.5)),
                     entry(kWaymo, "Sign", simpletrack(0.5)), entry(kWaymo, "Cyclist", simpletrack(0.5))},
                    "scores in [0, 1] (its score_floor 0.1 and two_stage_score 0.7 / 0.5)"});
+    // The same fields tuned by `mot3d tune --format waymo` on a simulated validation-like set, the objective
+    // the margin over waymo on the worse of MOTA/L2 and HOTA, two rounds (docs/presets-and-tuning.md: On the
+    // Waymo Open Dataset, for the commands, the out-of-fold figures and the check on waymo_synth).
+    const auto tuned = [&](double threshold, int min_hits, int max_age, double two_stage, double floor) {
+      TrackerConfig c = simpletrack(two_stage);
+      c.threshold = threshold;
+      c.min_hits = min_hits;
+      c.max_age = max_age;
+      c.score_floor = floor;
+      return c;
+    };
+    out.push_back(
+        {"waymo-mot3d",
+         "waymo tuned by mot3d tune --format waymo (simulated data): longer memory, looser GIoU, two "
+         "stages from 0.3, per-type score floors",
+         &kWaymo,
+         {entry(kWaymo, "Vehicle", tuned(-0.1, 3, 5, 0.3, 0.5)),
+          entry(kWaymo, "Pedestrian", tuned(-0.1, 2, 4, 0.3, 0.2)), entry(kWaymo, "Sign", tuned(-0.4, 2, 4, 0.3, 0.3)),
+          entry(kWaymo, "Cyclist", tuned(-0.3, 3, 5, 0.4, 0.1))},
+         "scores in [0, 1] (score_floor 0.1-0.5 and two_stage_score 0.3 / 0.4 in those units); tuned on "
+         "simulated detections: re-tune on your detector's with mot3d tune --format waymo"});
   }
   return out;
 }

@@ -71,8 +71,8 @@ TEST(WaymoCli, TableAndJsonGiveTheCutoffAndCounts) {
 
   // --report: the page and a viewer a context, the detections as a layer; the printout is unchanged.
   const fs::path report = dir.path() / "report";
-  const auto with_report = run_command(
-      eval_cmd(dir.path(), "--report " + report.string() + " --detections " + (dir.path() / "detections.bin").string()));
+  const auto with_report = run_command(eval_cmd(
+      dir.path(), "--report " + report.string() + " --detections " + (dir.path() / "detections.bin").string()));
   ASSERT_EQ(with_report.status, 0) << with_report.out;
   EXPECT_EQ(with_report.out, run_command(eval_cmd(dir.path())).out);
   EXPECT_TRUE(fs::exists(report / "index.html"));

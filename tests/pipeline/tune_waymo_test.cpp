@@ -157,5 +157,48 @@ TEST(TuneWaymo, BadRequestsAreRefusedBeforeASearch) {
   }
 }
 
+// waymo-mot3d was tuned on mot3d's own simulated sets; waymo_synth comes from another generator (the shared
+// data's README), so tracking its simulated tracker's boxes as detections is a check the tuning never saw.
+TEST(WaymoMot3d, BeatsTheWaymoPresetOnWaymoSynthOnEveryTypesMotaAndHota) {
+  MOT3D_REQUIRE_DATA(data);
+  const std::filesystem::path synth = data / "reference" / "waymo_synth";
+  TempDir dir;
+  const auto figures = [&](const char* preset) {
+    WaymoTrackRequest t;
+    t.detections = synth / "pred.bin";
+    t.poses = synth / "poses";
+    t.preset = preset;
+    t.out = dir / (std::string(preset) + ".bin");
+    (void)run_waymo_tracking(t);
+    WaymoEvalRequest e;
+    e.ground_truth = synth / "gt.bin";
+    e.results = t.out;
+    e.identity = true;
+    const WaymoEvalRun run = run_waymo_evaluation(e);
+    std::vector<std::pair<double, double>> out;  // MOTA/L2, HOTA per type in Label.Type order
+    for (const eval::WaymoIdentityFigures& f : run.identity) {
+      double mota = NAN;
+      for (const eval::WaymoBreakdown& b : run.breakdowns) {
+        if (b.type == f.type && b.range < 0 && b.level == 2) mota = static_cast<double>(b.mota);
+      }
+      out.emplace_back(mota, eval::HotaResult::mean(f.hota.HOTA));
+    }
+    return out;
+  };
+  const auto base = figures("waymo");
+  const auto tuned = figures("waymo-mot3d");
+  ASSERT_EQ(tuned.size(), 4u);
+  for (std::size_t t = 0; t < 4; ++t) {
+    EXPECT_GT(tuned[t].first, base[t].first + 0.005) << "type " << t + 1;
+    EXPECT_GT(tuned[t].second, base[t].second + 0.005) << "type " << t + 1;
+  }
+  // The figures of docs/presets-and-tuning.md (On the Waymo Open Dataset).
+  const double mota[4] = {0.7078, 0.8568, 0.5089, 0.8079}, hota[4] = {0.72478, 0.73114, 0.57957, 0.67181};
+  for (std::size_t t = 0; t < 4; ++t) {
+    EXPECT_NEAR(tuned[t].first, mota[t], 5e-5) << "type " << t + 1;
+    EXPECT_NEAR(tuned[t].second, hota[t], 5e-6) << "type " << t + 1;
+  }
+}
+
 }  // namespace
 }  // namespace mot3d
