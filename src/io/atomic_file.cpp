@@ -12,35 +12,66 @@
 
 namespace mot3d::io {
 
-void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
+AtomicFileWriter::AtomicFileWriter(std::filesystem::path path) : path_(std::move(path)) {
   namespace fs = std::filesystem;
   static std::atomic<unsigned> counter{0};
   std::error_code ec;
-  if (path.has_parent_path()) {
-    fs::create_directories(path.parent_path(), ec);
-    if (ec)
-      throw std::runtime_error(fmt::format("{}: cannot create folder: {}", path.parent_path().string(), ec.message()));
+  if (path_.has_parent_path()) {
+    fs::create_directories(path_.parent_path(), ec);
+    if (ec) {
+      throw std::runtime_error(fmt::format("{}: cannot create folder: {}", path_.parent_path().string(), ec.message()));
+    }
   }
-  const fs::path tmp = path.string() + fmt::format(".tmp.{}.{}", ::getpid(), counter++);
+  tmp_ = path_.string() + fmt::format(".tmp.{}.{}", ::getpid(), counter++);
   // Errors name the file the caller asked for (the temporary name is an implementation detail) and why.
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) {
-    throw std::runtime_error(fmt::format("{}: cannot write: {}", path.string(), std::strerror(errno)));
+  file_ = std::fopen(tmp_.c_str(), "wb");
+  if (file_ == nullptr) {
+    throw std::runtime_error(fmt::format("{}: cannot write: {}", path_.string(), std::strerror(errno)));
   }
-  const bool written = std::fwrite(content.data(), 1, content.size(), f) == content.size();
-  const int write_errno = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (!written || !closed) {
-    const int err = !written ? write_errno : errno;
-    fs::remove(tmp, ec);
-    throw std::runtime_error(fmt::format("{}: write failed: {}", path.string(), std::strerror(err)));
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (file_ != nullptr) std::fclose(file_);
+  if (!tmp_.empty()) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp_, ignored);
   }
-  fs::rename(tmp, path, ec);
+}
+
+void AtomicFileWriter::fail(const char* what, int err) {
+  if (file_ != nullptr) std::fclose(file_);
+  file_ = nullptr;
+  std::error_code ignored;
+  std::filesystem::remove(tmp_, ignored);
+  tmp_.clear();
+  throw std::runtime_error(fmt::format("{}: {}: {}", path_.string(), what, std::strerror(err)));
+}
+
+void AtomicFileWriter::write(std::string_view piece) {
+  if (file_ == nullptr) throw std::logic_error("AtomicFileWriter::write after commit");
+  if (std::fwrite(piece.data(), 1, piece.size(), file_) != piece.size()) fail("write failed", errno);
+}
+
+void AtomicFileWriter::commit() {
+  if (file_ == nullptr) throw std::logic_error("AtomicFileWriter::commit twice");
+  std::FILE* f = file_;
+  file_ = nullptr;
+  if (std::fclose(f) != 0) fail("write failed", errno);
+  std::error_code ec;
+  std::filesystem::rename(tmp_, path_, ec);
   if (ec) {
     std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw std::runtime_error(fmt::format("{}: cannot rename into place: {}", path.string(), ec.message()));
+    std::filesystem::remove(tmp_, ignored);
+    tmp_.clear();
+    throw std::runtime_error(fmt::format("{}: cannot rename into place: {}", path_.string(), ec.message()));
   }
+  tmp_.clear();
+}
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
+  AtomicFileWriter out(path);
+  out.write(content);
+  out.commit();
 }
 
 namespace {

@@ -62,9 +62,10 @@ const Eigen::Matrix3d& waymo_axes() noexcept {
 namespace {
 
 /// A Label as a WaymoObject (context, time and score left to the caller); ParseError when it is not a box.
-/// `what` names it ("box 17").
-WaymoObject from_label(const pb::Label& label, const std::string& file, const std::string& what) {
-  const auto fail = [&](const std::string& message) { throw ParseError(file, 0, 0, what + ": " + message); };
+/// `what()` names it ("box 17"), called only for an error: a file of millions of boxes formats no name.
+template <typename What>
+WaymoObject from_label(const pb::Label& label, const std::string& file, const What& what) {
+  const auto fail = [&](const std::string& message) { throw ParseError(file, 0, 0, what() + ": " + message); };
   // A value outside an enum lands in the unknown fields (proto2): the field looks unset.
   // A field of the right number but another wire type lands there too (fuzzing found it): not a varint.
   for (int i = 0; i < label.unknown_fields().field_count(); ++i) {
@@ -257,16 +258,16 @@ class ObjectsWalker {
   }
 
   void box(std::string_view record, std::uint64_t at) {
-    const std::string what = fmt::format("box {}", index_);
+    const auto what = [&] { return fmt::format("box {}", index_); };
     if (!object_.ParseFromArray(record.data(), static_cast<int>(record.size()))) {
-      throw ParseError(name_, 0, 0, fmt::format("{} (byte {}): not a waymo.open_dataset.Object: corrupt", what, at));
+      throw ParseError(name_, 0, 0, fmt::format("{} (byte {}): not a waymo.open_dataset.Object: corrupt", what(), at));
     }
     const pb::Object& o = object_;
-    if (!o.has_object()) throw ParseError(name_, 0, 0, what + ": no label");
+    if (!o.has_object()) throw ParseError(name_, 0, 0, what() + ": no label");
     WaymoObject w = from_label(o.object(), name_, what);
-    if (!o.has_context_name() || o.context_name().empty()) throw ParseError(name_, 0, 0, what + ": no context_name");
-    if (!o.has_frame_timestamp_micros()) throw ParseError(name_, 0, 0, what + ": no frame_timestamp_micros");
-    if (!std::isfinite(o.score())) throw ParseError(name_, 0, 0, fmt::format("{}: score is {}", what, o.score()));
+    if (!o.has_context_name() || o.context_name().empty()) throw ParseError(name_, 0, 0, what() + ": no context_name");
+    if (!o.has_frame_timestamp_micros()) throw ParseError(name_, 0, 0, what() + ": no frame_timestamp_micros");
+    if (!std::isfinite(o.score())) throw ParseError(name_, 0, 0, fmt::format("{}: score is {}", what(), o.score()));
     w.context_name = o.context_name();
     w.timestamp_micros = o.frame_timestamp_micros();
     w.score = o.score();  // the default, 1.0, when unset
@@ -470,7 +471,7 @@ WaymoFrame parse_waymo_frame(std::string_view record, const std::string& name, s
   if (!have_time) fail("no timestamp_micros");
   out.laser_labels.reserve(labels.size());
   for (std::size_t i = 0; i < labels.size(); ++i) {
-    WaymoObject o = from_label(labels[i], name, fmt::format("frame {}, laser label {}", index, i));
+    WaymoObject o = from_label(labels[i], name, [&] { return fmt::format("frame {}, laser label {}", index, i); });
     o.context_name = out.context_name;
     o.timestamp_micros = out.timestamp_micros;
     out.laser_labels.push_back(std::move(o));

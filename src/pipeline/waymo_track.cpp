@@ -31,10 +31,14 @@ WaymoTrackInput read_waymo_track_input(const std::filesystem::path& detections,
   // The detections, by context (in name order, as the metrics take them).
   std::map<std::string, ContextInput> by_context;
   const std::string file = detections.string();
+  ContextInput* last = nullptr;  // a context's boxes mostly come together: one lookup a run of them
   io::for_each_waymo_object(detections, [&](io::WaymoObject&& o, std::size_t index) {
     if (o.type == io::WaymoType::kUnknown) return;
-    auto [it, fresh] = by_context.try_emplace(o.context_name);
-    if (fresh) it->second.name = o.context_name;
+    if (last == nullptr || last->name != o.context_name) {
+      auto [it, fresh] = by_context.try_emplace(o.context_name);
+      if (fresh) it->second.name = o.context_name;
+      last = &it->second;
+    }
     io::FrameDetection fd;
     fd.detection.box = io::box_from_waymo(o);
     fd.detection.score = o.score;
@@ -43,8 +47,8 @@ WaymoTrackInput read_waymo_track_input(const std::filesystem::path& detections,
     if (const std::string e = detection_error(fd.detection); !e.empty()) {
       throw io::ParseError(file, 0, 0, fmt::format("box {}: {}", index, e));
     }
-    it->second.detections.push_back(std::move(fd));
-    it->second.times.push_back(o.timestamp_micros);
+    last->detections.push_back(std::move(fd));
+    last->times.push_back(o.timestamp_micros);
   });
 
   WaymoTrackInput input;
@@ -129,9 +133,20 @@ TrackSummary run_waymo_tracking(const WaymoTrackRequest& r) {
   options.threads = r.threads;
   s.result = track_sequences(input.sequences, options);
 
-  std::string out;
-  for_each_waymo_track(input, s.result, s.classes, [&](const io::WaymoObject& o) { io::append_waymo_object(out, o); });
-  io::write_file_atomic(r.out, out);
+  // Written in pieces: a validation set's tracks are a few hundred MB, which need not be held whole.
+  constexpr std::size_t kPiece = std::size_t{4} << 20;
+  io::AtomicFileWriter file(r.out);
+  std::string piece;
+  piece.reserve(kPiece + 4096);
+  for_each_waymo_track(input, s.result, s.classes, [&](const io::WaymoObject& o) {
+    io::append_waymo_object(piece, o);
+    if (piece.size() >= kPiece) {
+      file.write(piece);
+      piece.clear();
+    }
+  });
+  file.write(piece);
+  file.commit();
   s.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
 }

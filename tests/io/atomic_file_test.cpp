@@ -42,5 +42,33 @@ TEST(AtomicFile, FailureNamesTheRequestedFileAndTheReasonNotTheTemporary) {
   }
 }
 
+TEST(AtomicFile, AWriterInPiecesReplacesTheFileOnlyOnCommit) {
+  testing::TempDir dir;
+  const auto p = dir / "out.bin";
+  testing::write_text(p, "old");
+  const auto files = [&] {
+    int n = 0;
+    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) ++n;
+    return n;
+  };
+  {
+    AtomicFileWriter w(p);
+    w.write("ab");
+    w.write("cd");
+    EXPECT_EQ(testing::read_text(p), "old");  // nothing replaced before the commit
+    EXPECT_EQ(files(), 2);                    // the old file and the temporary
+    w.commit();
+    EXPECT_THROW(w.write("e"), std::logic_error);
+  }
+  EXPECT_EQ(testing::read_text(p), "abcd");
+  EXPECT_EQ(files(), 1);
+  {
+    AtomicFileWriter w(p);
+    w.write("lost");  // an error on the way: destroyed without a commit
+  }
+  EXPECT_EQ(testing::read_text(p), "abcd");
+  EXPECT_EQ(files(), 1);  // the temporary is gone
+}
+
 }  // namespace
 }  // namespace mot3d::io

@@ -2,6 +2,7 @@
 /// \file
 /// Writing files so that a failed run never leaves a half-written result that looks whole.
 
+#include <cstdio>
 #include <filesystem>
 #include <span>
 #include <string_view>
@@ -12,6 +13,26 @@ namespace mot3d::io {
 /// systems). Creates missing parent folders. Throws std::runtime_error naming the path on failure, after
 /// removing the temporary file.
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+
+/// write_file_atomic in pieces, for an output too large to hold whole: the pieces go to a temporary file
+/// beside `path`, which commit() renames over it. Destroyed without a commit (an error on the way), the
+/// temporary file is removed and `path` is untouched. Throws std::runtime_error naming `path`.
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(std::filesystem::path path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+
+  void write(std::string_view piece);
+  /// Closes the file and renames it into place; the writer takes no more pieces.
+  void commit();
+
+ private:
+  void fail(const char* what, int err);
+  std::filesystem::path path_, tmp_;
+  std::FILE* file_ = nullptr;
+};
 
 /// True when `a` and `b` name the same file or folder: the same existing file (hard links and symbolic
 /// links included), or the same path once made absolute and normal.
