@@ -1,5 +1,6 @@
 #include "mot3d/io/waymo.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -298,8 +299,12 @@ void for_each_waymo_object(const std::filesystem::path& path,
   if (!in) throw ParseError(path.string(), 0, 0, "cannot read");
   const std::string name = path.string();
   ObjectsWalker walker(name, fn);
-  // Pieces of 4 MB; a record longer than what is held grows the buffer to hold it.
-  std::string buffer(std::size_t{4} << 20, '\0');
+  // Pieces of 4 MB, or the whole file when it is smaller (a buffer's pages are the run's cost for a small
+  // file); a record longer than what is held grows the buffer to hold it.
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  std::string buffer(
+      ec ? std::size_t{4} << 20 : std::clamp<std::size_t>(static_cast<std::size_t>(size) + 1, 64, std::size_t{4} << 20),
+      '\0');
   std::size_t held = 0;
   std::uint64_t offset = 0;
   for (;;) {
