@@ -28,6 +28,22 @@ std::string ostream_float(float v) {
 
 // ---- input -----------------------------------------------------------------------------------------------
 
+WaymoEvalBox WaymoEvalBox::of(const io::WaymoObject& o) noexcept {
+  WaymoEvalBox e;
+  e.center_x = o.center_x;
+  e.center_y = o.center_y;
+  e.center_z = o.center_z;
+  e.length = o.length;
+  e.width = o.width;
+  e.height = o.height;
+  e.heading = o.heading;
+  e.score = o.score;
+  e.type = o.type;
+  e.tracking_difficulty = static_cast<std::int8_t>(o.tracking_difficulty);
+  e.overlap_with_nlz = o.overlap_with_nlz;
+  return e;
+}
+
 void WaymoEvalInput::add_ground_truth(const io::WaymoObject& box) { add(box, true); }
 void WaymoEvalInput::add_prediction(const io::WaymoObject& box) { add(box, false); }
 
@@ -42,19 +58,8 @@ void WaymoEvalInput::add(const io::WaymoObject& o, bool ground_truth) {
   auto& names = ground_truth ? b.context.ground_truth_ids : b.context.prediction_ids;
   auto [iit, new_id] = ids.try_emplace(o.id, static_cast<std::int32_t>(names.size()));
   if (new_id) names.push_back(o.id);
-  WaymoEvalBox e;
-  e.center_x = o.center_x;
-  e.center_y = o.center_y;
-  e.center_z = o.center_z;
-  e.length = o.length;
-  e.width = o.width;
-  e.height = o.height;
-  e.heading = o.heading;
-  e.score = o.score;
+  WaymoEvalBox e = WaymoEvalBox::of(o);
   e.id = iit->second;
-  e.type = o.type;
-  e.tracking_difficulty = static_cast<std::int8_t>(o.tracking_difficulty);
-  e.overlap_with_nlz = o.overlap_with_nlz;
   (ground_truth ? frame.ground_truth : frame.predictions).push_back(e);
   ++(ground_truth ? b.context.ground_truth_boxes : b.context.prediction_boxes);
 }

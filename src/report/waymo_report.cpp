@@ -113,14 +113,7 @@ void add_waymo_detections(std::vector<SequenceView>& views,
     if (v == view_of.end()) return;
     const auto f = frame_of[v->second].find(o.timestamp_micros);
     if (f == frame_of[v->second].end()) return;
-    eval::WaymoEvalBox b;
-    b.center_x = o.center_x;
-    b.center_y = o.center_y;
-    b.length = o.length;
-    b.width = o.width;
-    b.heading = o.heading;
-    b.type = o.type;
-    views[v->second].frames[f->second].detections.push_back(viewer_box(b, -1));
+    views[v->second].frames[f->second].detections.push_back(viewer_box(eval::WaymoEvalBox::of(o), -1));
   });
 }
 

@@ -125,14 +125,18 @@ TEST(WaymoTracking, AnIdSwitchIsAMismatch) {
 
 // The official test Mismatch_GT_Eviction: t0 o1->h1, o2->h2; t1 o1->h2 with o2 gone: o1 changed track (1) and
 // h2 left an object that is not in the frame (1).
-TEST(WaymoTracking, ATrackTakenFromAnAbsentObjectIsASecondMismatch) {
-  Case c;
+void add_eviction_case(Case& c) {
   c.gt(box(0, 10.0, "o1"));
   c.gt(box(0, 20.0, "o2"));
   c.pd(box(0, 10.0, "h1"));
   c.pd(box(0, 20.0, "h2"));
   c.gt(box(1, 10.0, "o1"));
   c.pd(box(1, 10.0, "h2"));
+}
+
+TEST(WaymoTracking, ATrackTakenFromAnAbsentObjectIsASecondMismatch) {
+  Case c;
+  add_eviction_case(c);
   const auto b = c.run();
   EXPECT_EQ(at0(b, kVehicle1).num_mismatches, 2);
   EXPECT_EQ(at0(b, kVehicle1).num_misses, 0);
@@ -378,12 +382,7 @@ std::string slurp(const std::filesystem::path& p) {
 TEST(WaymoTrackingErrors, EachCountedErrorIsLocatedOnItsFrameAndBox) {
   // The case of ATrackTakenFromAnAbsentObjectIsASecondMismatch, and a miss and a false positive in frame 2.
   Case c;
-  c.gt(box(0, 10.0, "o1"));
-  c.gt(box(0, 20.0, "o2"));
-  c.pd(box(0, 10.0, "h1"));
-  c.pd(box(0, 20.0, "h2"));
-  c.gt(box(1, 10.0, "o1"));
-  c.pd(box(1, 10.0, "h2"));
+  add_eviction_case(c);
   c.gt(box(2, 10.0, "o1"));
   c.pd(box(2, 40.0, "h2"));
   const std::vector<WaymoContext> contexts = std::move(c.input).finish();

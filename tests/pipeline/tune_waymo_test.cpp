@@ -38,28 +38,25 @@ TuneRequest request(const TempDir& dir) {
   return r;
 }
 
-/// The type's LEVEL_2 MOTA and HOTA, in percent, of `config` tracked and evaluated through the CLI's path.
-std::pair<double, double> track_then_eval(const TempDir& dir, const std::filesystem::path& config) {
-  WaymoTrackRequest t;
-  t.detections = dir / "detections.bin";
-  t.poses = dir / "poses";
-  t.config = config;
-  t.classes = {"Vehicle"};
-  t.out = dir / "tracks.bin";
+/// Each type's LEVEL_2 MOTA and HOTA (fractions, in Label.Type order) of `t` tracked and its tracks
+/// evaluated against `ground_truth`, through the CLI's path.
+std::vector<std::pair<double, double>> track_then_eval(const WaymoTrackRequest& t,
+                                                       const std::filesystem::path& ground_truth) {
   (void)run_waymo_tracking(t);
   WaymoEvalRequest e;
-  e.ground_truth = dir / "gt.bin";
+  e.ground_truth = ground_truth;
   e.results = t.out;
   e.identity = true;
   const WaymoEvalRun run = run_waymo_evaluation(e);
-  double mota = NAN, hota = NAN;
-  for (const eval::WaymoBreakdown& b : run.breakdowns) {
-    if (b.name == "OBJECT_TYPE_TYPE_VEHICLE_LEVEL_2") mota = 100.0 * static_cast<double>(b.mota);
-  }
+  std::vector<std::pair<double, double>> out;
   for (const eval::WaymoIdentityFigures& f : run.identity) {
-    if (f.type == io::WaymoType::kVehicle) hota = 100.0 * eval::HotaResult::mean(f.hota.HOTA);
+    double mota = NAN;
+    for (const eval::WaymoBreakdown& b : run.breakdowns) {
+      if (b.type == f.type && b.range < 0 && b.level == 2) mota = static_cast<double>(b.mota);
+    }
+    out.emplace_back(mota, eval::HotaResult::mean(f.hota.HOTA));
   }
-  return {mota, hota};
+  return out;
 }
 
 TEST(TuneWaymo, TheBestConfigScoresWhatTrackThenEvalGive) {
@@ -79,9 +76,15 @@ TEST(TuneWaymo, TheBestConfigScoresWhatTrackThenEvalGive) {
 
   const auto yaml = dir / "best.yaml";
   { std::ofstream(yaml) << result.yaml("test"); }
-  const auto [mota, hota] = track_then_eval(dir, yaml);
-  EXPECT_DOUBLE_EQ(best.score.primary, mota);
-  EXPECT_DOUBLE_EQ(best.score.hota, hota);
+  WaymoTrackRequest t;
+  t.detections = dir / "detections.bin";
+  t.poses = dir / "poses";
+  t.config = yaml;
+  t.classes = {"Vehicle"};
+  t.out = dir / "tracks.bin";
+  const auto [mota, hota] = track_then_eval(t, dir / "gt.bin").at(0);  // Vehicle
+  EXPECT_DOUBLE_EQ(best.score.primary, 100.0 * mota);
+  EXPECT_DOUBLE_EQ(best.score.hota, 100.0 * hota);
 }
 
 TEST(TuneWaymo, FoldsSplitTheContextsInNameOrderAndScoreOutOfFold) {
@@ -169,21 +172,7 @@ TEST(WaymoMot3d, BeatsTheWaymoPresetOnWaymoSynthOnEveryTypesMotaAndHota) {
     t.poses = synth / "poses";
     t.preset = preset;
     t.out = dir / (std::string(preset) + ".bin");
-    (void)run_waymo_tracking(t);
-    WaymoEvalRequest e;
-    e.ground_truth = synth / "gt.bin";
-    e.results = t.out;
-    e.identity = true;
-    const WaymoEvalRun run = run_waymo_evaluation(e);
-    std::vector<std::pair<double, double>> out;  // MOTA/L2, HOTA per type in Label.Type order
-    for (const eval::WaymoIdentityFigures& f : run.identity) {
-      double mota = NAN;
-      for (const eval::WaymoBreakdown& b : run.breakdowns) {
-        if (b.type == f.type && b.range < 0 && b.level == 2) mota = static_cast<double>(b.mota);
-      }
-      out.emplace_back(mota, eval::HotaResult::mean(f.hota.HOTA));
-    }
-    return out;
+    return track_then_eval(t, synth / "gt.bin");
   };
   const auto base = figures("waymo");
   const auto tuned = figures("waymo-mot3d");

@@ -59,6 +59,9 @@ struct WaymoEvalBox {
   io::WaymoType type = io::WaymoType::kUnknown;
   std::int8_t tracking_difficulty = 0;  ///< 0 unset, 1 LEVEL_1, 2 LEVEL_2
   bool overlap_with_nlz = false;
+
+  /// The box, score, type, difficulty and zone flag of `o` (its ID, a string, left to the caller).
+  [[nodiscard]] static WaymoEvalBox of(const io::WaymoObject& o) noexcept;
 };
 
 struct WaymoEvalFrame {
