@@ -23,7 +23,7 @@ class TuneData {
   [[nodiscard]] virtual std::unique_ptr<TuneData> pick(std::size_t first, std::size_t step) const = 0;
   /// The figures of one class (TuneScore::primary and hota, percent; objective left 0) with sequence i
   /// tracked by config_of_sequence[i] (one entry a sequence, all of the same class), every sequence
-  /// evaluated together.
+  /// evaluated together. A set holds at least one sequence (the readers refuse an empty one).
   [[nodiscard]] virtual TuneScore score(std::span<const ClassConfig* const> config_of_sequence) const = 0;
 
   /// The figures with every sequence tracked by `cc`.

@@ -59,11 +59,16 @@ std::unique_ptr<TuneData> kitti_tune_data(const TuneRequest& r, const Preset& pr
     if (*r.compat != "ab3dmot-2020") throw std::invalid_argument(fmt::format("unknown compat \"{}\"", *r.compat));
     options.compat = eval::Compat::kAb3dmot2020;
   }
+  if (r.detections.empty()) throw std::invalid_argument("tuning on KITTI-format data needs a detection folder");
   if (r.ground_truth.empty()) throw std::invalid_argument("tuning on KITTI-format data needs the label folder");
   if (r.seqmap.empty()) throw std::invalid_argument("tuning on KITTI-format data needs a seqmap");
   const std::vector<io::SeqmapEntry> seqmap = io::read_seqmap(r.seqmap.string());
+  if (seqmap.empty()) throw std::invalid_argument(fmt::format("{}: no sequence to tune on", r.seqmap.string()));
   if (r.folds == 2 && seqmap.size() < 2) throw std::invalid_argument("two folds need at least two sequences");
   KittiSubset all = read_kitti_subset(r.detections, *preset.dataset, r.ground_truth, seqmap, r.threads);
+  if (all.detections.empty()) {
+    throw std::invalid_argument("no detection file of the seqmap's sequences in the detection folders");
+  }
   TrackRequest poses;
   poses.poses = r.poses;
   poses.oxts = r.oxts;

@@ -117,9 +117,9 @@ std::unique_ptr<TuneData> waymo_tune_data(const TuneRequest& r) {
     c.name = o.context_name;
     c.ground_truth.push_back(std::move(o));
   });
-  if (boxes == 0) {
-    throw std::invalid_argument(
-        fmt::format("{}: no ground-truth box: there is nothing to tune against", r.ground_truth.string()));
+  if (by_name.empty()) {
+    throw std::invalid_argument(fmt::format("{}: no ground-truth box{}: there is nothing to tune against",
+                                            r.ground_truth.string(), boxes == 0 ? "" : " of a known type"));
   }
   WaymoTrackInput input = read_waymo_track_input(r.detections.front(), r.poses);
   for (std::size_t q = 0; q < input.sequences.size(); ++q) {

@@ -153,6 +153,15 @@ TEST(TuneWaymo, BadRequestsAreRefusedBeforeASearch) {
     }
   }
   {
+    // Ground truth of TYPE_UNKNOWN alone: nothing to score.
+    std::vector<io::WaymoObject> g = io::read_waymo_objects(dir / "gt.bin");
+    for (io::WaymoObject& o : g) o.type = io::WaymoType::kUnknown;
+    io::write_waymo_objects(dir / "unknown.bin", g);
+    TuneRequest r = request(dir);
+    r.ground_truth = dir / "unknown.bin";
+    EXPECT_THROW((void)run_tuning(r), std::invalid_argument);
+  }
+  {
     TuneRequest r = request(dir);
     r.folds = 2;
     write_set(dir, 1);  // one context: nothing to fold
