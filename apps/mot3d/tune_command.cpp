@@ -32,6 +32,17 @@ std::string chosen_text(const TunedClass& c) {
 
 int run_tune(const TuneArgs& a) {
   const bool waymo = a.format == "waymo";
+  // What each format reads: KITTI folders, Waymo files.
+  if (std::filesystem::is_directory(a.gt) == waymo) {
+    throw std::invalid_argument(fmt::format("--gt {} must be {} with --format {}", a.gt,
+                                            waymo ? "an Objects file" : "a label folder", a.format));
+  }
+  for (const std::string& d : a.detections) {
+    if (std::filesystem::is_directory(d) == waymo) {
+      throw std::invalid_argument(fmt::format("{} must be {} with --format {}", d,
+                                              waymo ? "a detections Objects file" : "a detection folder", a.format));
+    }
+  }
   if (waymo) {
     for (const char* unused : {"--seqmap", "--oxts", "--calib", "--compat"}) {
       if (a.command->count(unused) > 0)
