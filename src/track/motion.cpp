@@ -296,13 +296,46 @@ void Motion<N>::predict(TrackSet<N>& set, double step) {
 
 namespace {
 
+/// True when J P J^T = P for every rotation r in J (see rotate_blocks): each 3x3 block of P between two
+/// turned blocks is a multiple of the identity (R s I R^T = s I), and no turned entry is correlated with one
+/// that stays. A filter with the same noise on the three axes keeps its covariance so (AB3DMOT's P0, Q and
+/// R: each axis's position and velocity evolve alike and apart), and then the product's rounding would
+/// only scatter noise of 1e-17 over the zeros, breaking the position-velocity pattern that
+/// structured_gain() and the GainMemo serve: the exact value is P itself.
+template <int N>
+bool turns_into_itself(const Eigen::Matrix<double, N, N>& p, const std::array<int, 3>& blocks) noexcept {
+  std::array<bool, N> turned{};
+  for (const int b : blocks) {
+    if (b >= 0) turned[b] = turned[b + 1] = turned[b + 2] = true;
+  }
+  for (const int b : blocks) {
+    if (b < 0) continue;
+    for (int j = 0; j < N; ++j) {
+      if (turned[j]) continue;
+      for (int i = 0; i < 3; ++i) {
+        if (p(b + i, j) != 0.0 || p(j, b + i) != 0.0) return false;
+      }
+    }
+    for (const int c : blocks) {
+      if (c < 0) continue;
+      for (int i = 0; i < 3; ++i) {
+        for (int k = 0; k < 3; ++k) {
+          if (i == k ? p(b + i, c + k) != p(b, c) : p(b + i, c + k) != 0.0) return false;
+        }
+      }
+    }
+  }
+  return true;
+}
+
 /// J P J^T for a J that is the identity but for `r` on the diagonal 3x3 blocks at `blocks` (-1: none): the
 /// terms of the dense product that are not exact zeros, added in the dense product's order (k ascending),
-/// so the same bits at a tenth of the work.
+/// so the same bits at a tenth of the work; P itself when it turns into itself.
 template <int N>
 Eigen::Matrix<double, N, N> rotate_blocks(const Eigen::Matrix<double, N, N>& p,
                                           const Eigen::Matrix3d& r,
                                           const std::array<int, 3>& blocks) {
+  if (turns_into_itself(p, blocks)) return p;
   Eigen::Matrix<double, N, N> a = p;  // J P: the rows of each block rotated
   for (const int b : blocks) {
     if (b < 0) continue;

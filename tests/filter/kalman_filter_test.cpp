@@ -226,6 +226,67 @@ TEST(KalmanFilter, ACovarianceOffThePatternTakesTheDenseGain) {
   EXPECT_EQ(std::memcmp(g.k.data(), dense.k.data(), sizeof(double) * 70), 0);
 }
 
+TEST(KalmanFilter, CovariancesTurnedByEgoMotionTakeTheDenseGainWithEigensBits) {
+  // Ego motion turns the centre and velocity blocks of P about the vertical axis: x-z and vx-vz mix, the
+  // other entries stay on the diagonal, so P is three quarters zeros, and the dense gain skips the zero
+  // terms of its products. Random turns between hits and misses, zero variances now and then, and a -0
+  // measurement: the filter through gain() equals Eigen's expressions bit for bit.
+  std::mt19937 rng(47);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  std::uniform_real_distribution<double> exponent(-6.0, 6.0);
+  const auto variance = [&] { return rng() % 9 == 0 ? 0.0 : std::pow(10.0, exponent(rng)); };
+  const auto turn = [&](Filter::StateCov& p) {
+    const double yaw = u(rng);
+    Filter::StateCov j = Filter::StateCov::Identity();
+    for (const int b : {0, 7}) {
+      j(b, b) = std::cos(yaw);
+      j(b, b + 2) = std::sin(yaw);
+      j(b + 2, b) = -std::sin(yaw);
+      j(b + 2, b + 2) = std::cos(yaw);
+    }
+    p = j * p * j.transpose();
+  };
+  int dense = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Model m;
+    for (int i = 0; i < 10; ++i) {
+      m.p0(i, i) = variance();
+      m.q(i, i) = variance();
+    }
+    for (int i = 0; i < 7; ++i) m.r(i, i) = variance() + 1e-9;
+    const Filter::Sensor sensor(m.h, m.r);
+    Filter::State x0;
+    for (int i = 0; i < 10; ++i) x0(i) = u(rng);
+    Filter kf(x0, m.p0);
+    DenseFilter reference{x0, m.p0};
+    for (int step = 0; step < 10; ++step) {
+      kf.predict(m.f, m.q);
+      reference.predict(m);
+      if (step % 3 != 2) {
+        Filter::StateCov p = kf.p();
+        turn(p);
+        kf = Filter(kf.x(), p);
+        reference.p = p;
+      }
+      if (rng() % 4 == 0) continue;  // a miss
+      Filter::Gain unused;
+      if (!Filter::structured_gain(kf.p(), sensor, unused)) ++dense;
+      BoxMeasurement z;
+      for (int i = 0; i < 7; ++i) z(i) = reference.x(i) + u(rng);
+      if (step == 4) z(0) = -0.0;
+      ASSERT_TRUE(kf.update(z, sensor));
+      reference.update(z, m);
+      for (int i = 0; i < 10; ++i) ASSERT_TRUE(same_bits(kf.x()(i), reference.x(i))) << trial << " x " << i;
+      for (int i = 0; i < 100; ++i) {
+        ASSERT_TRUE(same_bits(kf.p().data()[i], reference.p.data()[i]))
+            << trial << " step " << step << " P " << i << ": " << std::hexfloat << kf.p().data()[i] << " vs "
+            << reference.p.data()[i];
+      }
+    }
+  }
+  EXPECT_GT(dense, 1500);
+}
+
 TEST(KalmanFilter, AGeneralTransitionTakesTheDenseProducts) {
   // F with a coefficient that is not 1 (a real time step) and a chained coupling: the dense path.
   Model m;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <random>
 #include <set>
@@ -472,6 +473,38 @@ TEST(EgoMotion, AMovingTracksVelocityTurnsWithTheAxes) {
   const Eigen::Vector3d p = turn.apply(Eigen::Vector3d(1.0, 1.6, 20.0));
   EXPECT_NEAR(out[0].box.x, p.x(), 1e-9);
   EXPECT_NEAR(out[0].box.z, p.z(), 1e-9);
+}
+
+TEST(EgoMotion, AnIsotropicCovarianceComesThroughATurnBitForBitAndAnotherTurns) {
+  // The same noise on the three axes keeps each axis's position and velocity alike and apart, so
+  // J P J^T = P exactly: the covariance is kept as it is, not scattered with the rotation's rounding (which
+  // would break the pattern the structured gain and its memo serve). A detector velocity (x and z, not y)
+  // breaks the symmetry, and then the covariance is turned.
+  const RigidTransform turn = ego_step(0.5, 0.3);
+  const auto run = [&](const TrackerConfig& c, bool turning) {
+    Tracker t(c);
+    for (double z : {20.0, 21.0, 22.0}) {
+      Detection d = car_at(1.0, z);
+      if (c.detection_velocity) d.velocity = Eigen::Vector2d(2.0, 5.0);
+      (void)t.update(std::vector<Detection>{d});
+    }
+    (void)t.update({}, turning ? moved(turn) : FrameContext{});
+    return t.covariance(0);
+  };
+  const TrackerConfig plain = reporting_at_once();
+  const Eigen::MatrixXd turned = run(plain, true), still = run(plain, false);
+  EXPECT_EQ(std::memcmp(turned.data(), still.data(), sizeof(double) * 100), 0);
+  EXPECT_EQ(still(0, 2), 0.0);
+  EXPECT_EQ(still(7, 9), 0.0);
+
+  TrackerConfig with_velocity = reporting_at_once();
+  with_velocity.detection_velocity = true;
+  const Eigen::MatrixXd p = run(with_velocity, false), q = run(with_velocity, true);
+  Eigen::MatrixXd j = Eigen::MatrixXd::Identity(10, 10);
+  j.block<3, 3>(0, 0) = turn.rotation;
+  j.block<3, 3>(7, 7) = turn.rotation;
+  EXPECT_NE(q(7, 9), 0.0);  // vx and vz now correlated
+  EXPECT_TRUE(q.isApprox(j * p * j.transpose(), 1e-12));
 }
 
 TEST(EgoMotion, ANonRigidMotionIsRefused) {
