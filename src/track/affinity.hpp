@@ -96,6 +96,11 @@ class Affinities {
   [[nodiscard]] double threshold() const noexcept { return threshold_; }
   [[nodiscard]] std::size_t detection_count() const noexcept { return dets_.size(); }
   [[nodiscard]] std::size_t track_count() const noexcept { return tracks_.size(); }
+  /// The frame's detections, tracks and predictions as prepare() took them (detections and tracks with
+  /// their headings at 0 under aligned_overlap).
+  [[nodiscard]] std::span<const Detection> detections() const noexcept { return dets_; }
+  [[nodiscard]] std::span<const Track> tracks() const noexcept { return tracks_; }
+  [[nodiscard]] std::span<const MeasurementPrediction> predictions() const noexcept { return predictions_; }
   /// The box of detection `index` (side 0) or track `index` (side 1).
   [[nodiscard]] const Box3D& box(int side, std::size_t index) const noexcept {
     return side == 0 ? dets_[index].box : tracks_[index].box;

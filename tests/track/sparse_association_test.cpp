@@ -143,40 +143,78 @@ TEST(SparseAssociation, EqualsTheFullMatrixOnSyntheticDenseScenes) {
   }
 }
 
-TEST(SparseAssociation, EqualsTheFullMatrixOnRandomScenesAroundTheGates) {
-  // Boxes of every shape (slivers, squares, tall and flat), scattered so that many pairs sit near each
-  // gate's edge, moving at random so that tracks coast, die and are reborn.
-  std::mt19937 rng(5);
+/// Boxes of every shape (slivers, squares, tall and flat), scattered so that many pairs sit near each
+/// gate's edge, moving at random so that tracks coast, die and are reborn; with `scores`, each detection
+/// scores in [0, 1) (else the default).
+Frames random_scene(std::mt19937& rng, bool scores) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (int scene = 0; scene < (kFull ? 40 : 3); ++scene) {
-    const double spread = 4.0 + 30.0 * u(rng);
-    const int objects = 5 + static_cast<int>(rng() % 40);
-    std::vector<Box3D> boxes(static_cast<std::size_t>(objects));
-    std::vector<std::array<double, 2>> velocity(boxes.size());
+  const double spread = 4.0 + 30.0 * u(rng);
+  const int objects = 5 + static_cast<int>(rng() % 40);
+  std::vector<Box3D> boxes(static_cast<std::size_t>(objects));
+  std::vector<std::array<double, 2>> velocity(boxes.size());
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    Box3D& b = boxes[i];
+    b = {spread * u(rng),    1.6 + 0.5 * u(rng), spread * u(rng),   6.3 * u(rng) - 3.15,
+         0.1 + 6.0 * u(rng), 0.1 + 3.0 * u(rng), 0.2 + 3.0 * u(rng)};
+    velocity[i] = {u(rng) - 0.5, u(rng) - 0.5};
+  }
+  Frames frames(12);
+  for (std::size_t f = 0; f < frames.size(); ++f) {
     for (std::size_t i = 0; i < boxes.size(); ++i) {
-      Box3D& b = boxes[i];
-      b = {spread * u(rng),    1.6 + 0.5 * u(rng), spread * u(rng),   6.3 * u(rng) - 3.15,
-           0.1 + 6.0 * u(rng), 0.1 + 3.0 * u(rng), 0.2 + 3.0 * u(rng)};
-      velocity[i] = {u(rng) - 0.5, u(rng) - 0.5};
+      if (u(rng) < 0.2) continue;  // missed
+      Detection d;
+      d.box = boxes[i];
+      d.box.x += velocity[i][0] * static_cast<double>(f) + 0.3 * (u(rng) - 0.5);
+      d.box.z += velocity[i][1] * static_cast<double>(f) + 0.3 * (u(rng) - 0.5);
+      d.box.yaw += 0.2 * (u(rng) - 0.5);
+      d.tag = static_cast<std::int64_t>(i);
+      if (scores) d.score = u(rng);
+      frames[f].push_back(d);
     }
-    Frames frames(12);
-    for (std::size_t f = 0; f < frames.size(); ++f) {
-      for (std::size_t i = 0; i < boxes.size(); ++i) {
-        if (u(rng) < 0.2) continue;  // missed
-        Detection d;
-        d.box = boxes[i];
-        d.box.x += velocity[i][0] * static_cast<double>(f) + 0.3 * (u(rng) - 0.5);
-        d.box.z += velocity[i][1] * static_cast<double>(f) + 0.3 * (u(rng) - 0.5);
-        d.box.yaw += 0.2 * (u(rng) - 0.5);
-        d.tag = static_cast<std::int64_t>(i);
-        frames[f].push_back(d);
-      }
-    }
+  }
+  return frames;
+}
+
+TEST(SparseAssociation, EqualsTheFullMatrixOnRandomScenesAroundTheGates) {
+  std::mt19937 rng(5);
+  for (int scene = 0; scene < (kFull ? 40 : 3); ++scene) {
+    const Frames frames = random_scene(rng, false);
     for (const TrackerConfig& c : metric_configs(true)) {
       ASSERT_EQ(compare_paths(frames, c), "")
           << "scene " << scene << ", " << to_string(c.metric) << " " << c.threshold << " " << to_string(c.algorithm);
     }
   }
+}
+
+TEST(SparseAssociation, TheSecondStageEqualsItsFullBlock) {
+  // Two stages (SimpleTrack's): the detections scoring below two_stage_score only extend the tracks the
+  // first stage left unmatched. Sparse, that block is a frame of its own matched on its candidate pairs;
+  // dense, it is scored whole. Every metric, both algorithms, a low and a high score split.
+  std::mt19937 rng(17);
+  int second_stage_matches = 0;
+  for (int scene = 0; scene < (kFull ? 30 : 3); ++scene) {
+    const Frames frames = random_scene(rng, true);
+    for (TrackerConfig c : metric_configs(false)) {
+      for (const double split : {0.3, 0.7}) {
+        c.two_stage_score = split;
+        ASSERT_EQ(compare_paths(frames, c), "") << "scene " << scene << ", " << to_string(c.metric) << " "
+                                                << c.threshold << " " << to_string(c.algorithm) << " split " << split;
+      }
+    }
+    // The second stage is reached: some low-score detection extends a track.
+    TrackerConfig c;
+    c.metric = AffinityMetric::kGiou3d;
+    c.threshold = -0.5;
+    c.two_stage_score = 0.7;
+    c.min_hits = 1;
+    Tracker t(c);
+    for (const auto& frame : frames) {
+      for (const Track& k : t.update(frame)) {
+        if (k.time_since_update == 0 && k.detection.score < 0.7) ++second_stage_matches;
+      }
+    }
+  }
+  EXPECT_GT(second_stage_matches, 50);
 }
 
 TEST(BevGrid, FindsEveryPointWithinTheRadius) {
