@@ -94,22 +94,32 @@ std::vector<std::string> setting_warnings(const std::vector<SequenceDetections>&
       preset.score_scale.empty() ? std::string() : fmt::format(" ({} assumes {})", preset.name, preset.score_scale);
   bool timestamps = false;
   for (const SequenceDetections& s : sequences) timestamps = timestamps || !s.timestamps.empty();
-  for (const ClassConfig& c : classes) {
-    const TrackerConfig& k = c.config;
+  // Each class's counts and score range, in one pass over the detections (a Waymo run has millions).
+  struct Counts {
     std::size_t n = 0, below_floor = 0, below_stage = 0, with_velocity = 0;
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (const SequenceDetections& s : sequences) {
-      for (const io::FrameDetection& d : s.detections) {
-        if (d.detection.class_id != c.object_class.id) continue;
-        ++n;
+    double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  };
+  std::vector<Counts> counts(classes.size());
+  for (const SequenceDetections& s : sequences) {
+    for (const io::FrameDetection& d : s.detections) {
+      for (std::size_t i = 0; i < classes.size(); ++i) {
+        if (d.detection.class_id != classes[i].object_class.id) continue;
+        const TrackerConfig& k = classes[i].config;
+        Counts& c = counts[i];
+        ++c.n;
         const double score = d.detection.score;
-        lo = std::min(lo, score);
-        hi = std::max(hi, score);
-        below_floor += score < k.score_floor;
-        below_stage += score < k.two_stage_score;
-        with_velocity += d.detection.velocity.has_value();
+        c.lo = std::min(c.lo, score);
+        c.hi = std::max(c.hi, score);
+        c.below_floor += score < k.score_floor;
+        c.below_stage += score < k.two_stage_score;
+        c.with_velocity += d.detection.velocity.has_value();
       }
     }
+  }
+  for (std::size_t i = 0; i < classes.size(); ++i) {
+    const ClassConfig& c = classes[i];
+    const TrackerConfig& k = c.config;
+    const auto [n, below_floor, below_stage, with_velocity, lo, hi] = counts[i];
     const std::string_view name = c.object_class.name;
     if (n > 0 && std::isfinite(k.score_floor) && (below_floor == n || below_floor == 0)) {
       out.push_back(fmt::format("{}: score_floor {} {} of its {} detections (scores {:.3g}..{:.3g}){}", name,
