@@ -270,9 +270,11 @@ ClassCounts track_one(const SequenceDetections& in,
   return counts;
 }
 
-}  // namespace
-
-TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences, const TrackRunOptions& options) {
+/// track_sequences(), and with `release` (the same vector as `sequences`) each sequence's detections freed
+/// once it is tracked: each worker touches its own sequence's alone.
+TrackRunResult track_sequences_impl(const std::vector<SequenceDetections>& sequences,
+                                    const TrackRunOptions& options,
+                                    std::vector<SequenceDetections>* release) {
   if (options.classes.empty()) throw std::invalid_argument("no class to track");
   if (options.threads < 1)
     throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", options.threads));
@@ -297,6 +299,7 @@ TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences,
       SequenceTracks tracks;
       counts[i] = track_one(sequences[i], options, trackers, tracks);
       result.sequences[i] = std::move(tracks);
+      if (release) std::vector<io::FrameDetection>().swap((*release)[i].detections);
     };
   });
   result.tracking_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -329,6 +332,16 @@ TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences,
     };
   });
   return result;
+}
+
+}  // namespace
+
+TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences, const TrackRunOptions& options) {
+  return track_sequences_impl(sequences, options, nullptr);
+}
+
+TrackRunResult track_sequences_releasing(std::vector<SequenceDetections>& sequences, const TrackRunOptions& options) {
+  return track_sequences_impl(sequences, options, &sequences);
 }
 
 namespace {

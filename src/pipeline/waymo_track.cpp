@@ -126,12 +126,12 @@ TrackSummary run_waymo_tracking(const WaymoTrackRequest& r) {
   if (r.config) inputs.push_back(*r.config);
   io::refuse_overwriting_inputs("the tracks", r.out, inputs);
 
-  const WaymoTrackInput input = read_waymo_track_input(r.detections, r.poses);
+  WaymoTrackInput input = read_waymo_track_input(r.detections, r.poses);
   s.warnings = setting_warnings(input.sequences, s.classes, preset);
   TrackRunOptions options;
   options.classes = s.classes;
   options.threads = r.threads;
-  s.result = track_sequences(input.sequences, options);
+  s.result = track_sequences_releasing(input.sequences, options);  // for_each_waymo_track needs the names alone
 
   // Written in pieces: a validation set's tracks are a few hundred MB, which need not be held whole.
   constexpr std::size_t kPiece = std::size_t{4} << 20;

@@ -45,6 +45,34 @@ TEST(TrackSequences, MergesFoldersAndNumbersIdsAcrossSequencesAndClasses) {
   EXPECT_NE(text.find(" Pedestrian 0 0 "), std::string::npos);
 }
 
+TEST(TrackSequences, TheReleasingRunFreesEachSequencesDetectionsAndTracksTheSame) {
+  // KITTI val Car, every sequence, on one thread and on two: the same rows and IDs as track_sequences,
+  // every detection list emptied, the names kept.
+  MOT3D_REQUIRE_DATA(data);
+  const auto read = [&] {
+    return read_detection_folders({data / "kitti/detection/pointrcnn_Car_val"}, kitti_dataset(), std::nullopt);
+  };
+  const std::vector<SequenceDetections> kept = read();
+  TrackRunOptions options;
+  options.classes = {*find_preset("kitti-2020")->find("Car")};
+  const TrackRunResult expected = track_sequences(kept, options);
+  for (const int threads : {1, 2}) {
+    options.threads = threads;
+    std::vector<SequenceDetections> consumed = read();
+    const TrackRunResult got = track_sequences_releasing(consumed, options);
+    ASSERT_EQ(got.sequences.size(), expected.sequences.size());
+    EXPECT_EQ(got.tracks, expected.tracks);
+    EXPECT_EQ(got.frames, expected.frames);
+    for (std::size_t i = 0; i < consumed.size(); ++i) {
+      EXPECT_TRUE(consumed[i].detections.empty()) << i;
+      EXPECT_EQ(consumed[i].name, kept[i].name);
+      EXPECT_EQ(format_kitti_results(got.sequences[i], options.classes),
+                format_kitti_results(expected.sequences[i], options.classes))
+          << kept[i].name;
+    }
+  }
+}
+
 TEST(TrackSequences, FramesWithoutDetectionsAreTracked) {
   TempDir dir;
   write_text(dir / "d/0003.txt", det_line(5, 2, 0, 10) + det_line(9, 2, 0, 10));

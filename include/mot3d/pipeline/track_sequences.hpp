@@ -133,6 +133,12 @@ struct TrackRunResult {
 [[nodiscard]] TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences,
                                              const TrackRunOptions& options);
 
+/// track_sequences() that frees each sequence's detections as soon as it is tracked (its name, poses and
+/// the rest stay), so that a large run does not hold all its detections and all its tracks at once: the
+/// tracks of the sequences done reuse the memory of their detections.
+[[nodiscard]] TrackRunResult track_sequences_releasing(std::vector<SequenceDetections>& sequences,
+                                                       const TrackRunOptions& options);
+
 /// The KITTI tracking result file of one sequence (io::append_kitti_result rows).
 [[nodiscard]] std::string format_kitti_results(const SequenceTracks& sequence, const std::vector<ClassConfig>& classes);
 
