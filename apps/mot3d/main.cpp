@@ -1,5 +1,7 @@
 // mot3d: 3D multi-object tracking and evaluation from the command line.
 
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 #include <stdexcept>
@@ -25,10 +27,22 @@ int finish(int code) {
   return code;
 }
 
+/// A run allocates and frees blocks of megabytes over and over (a sequence's detections and rows, a sort's
+/// buffer). By default glibc maps each such block afresh and unmaps it on free, and trims the heap's top,
+/// so the same memory is page-faulted and zeroed again and again: on a validation-sized Waymo run 311,000
+/// faults for a 715 MB peak. Blocks up to glibc's largest mmap threshold (32 MB) are kept in the heap
+/// instead, and freed memory stays for the next: 183,000 faults, the peak about the same. A short-lived
+/// process loses nothing by keeping what it freed; the library itself leaves malloc alone.
+void keep_freed_memory() noexcept {
+  (void)mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  (void)mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace mot3d;
+  keep_freed_memory();
   CLI::App app{"mot3d: real-time 3D multi-object tracking (AB3DMOT) and 3D MOT evaluation", "mot3d"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "mot3d 0.1.0");
