@@ -248,9 +248,13 @@ def write_waymo_objects(
     score=None,
     overlap_with_nlz=None,
     tracking_difficulty=None,
+    detection_difficulty=None,
+    num_lidar_points=None,
 ) -> None:
-    """Writes boxes as a Waymo ``Objects`` file (atomically), the columns of read_waymo_objects. score
-    defaults to 1.0, overlap_with_nlz to False, tracking_difficulty to 0 (unset)."""
+    """Writes boxes as a Waymo ``Objects`` file (atomically), the columns of read_waymo_objects, so that
+    ``write_waymo_objects(out, **read_waymo_objects(f))`` copies a file. score defaults to 1.0,
+    overlap_with_nlz to False, tracking_difficulty, detection_difficulty and num_lidar_points to 0
+    (unset)."""
     import numpy as _np
 
     n = len(context_name)
@@ -264,6 +268,8 @@ def write_waymo_objects(
         _np.ones(n) if score is None else score,
         _np.zeros(n) if overlap_with_nlz is None else _np.asarray(overlap_with_nlz, dtype=bool).astype(float),
         _np.zeros(n) if tracking_difficulty is None else tracking_difficulty,
+        _np.zeros(n) if detection_difficulty is None else detection_difficulty,
+        _np.zeros(n) if num_lidar_points is None else num_lidar_points,
     )
 
 

@@ -139,6 +139,8 @@ def write_waymo_objects(
     score: Any = ...,
     overlap_with_nlz: Any = ...,
     tracking_difficulty: Any = ...,
+    detection_difficulty: Any = ...,
+    num_lidar_points: Any = ...,
 ) -> None: ...
 def convert_waymo(
     tfrecords: Union[PathLike, Sequence[PathLike]], out: PathLike, poses: Optional[PathLike] = ...

@@ -66,7 +66,9 @@ void write_objects(const std::filesystem::path& path,
                    const std::vector<std::string>& id,
                    const py::object& score_obj,
                    const py::object& nlz_obj,
-                   const py::object& tracking_obj) {
+                   const py::object& tracking_obj,
+                   const py::object& detection_obj,
+                   const py::object& points_obj) {
   const DoubleArray boxes = real_array(boxes_obj, "boxes");
   const py::ssize_t n = require_rows(boxes, 7, "boxes");
   const auto column = [&](const py::object& obj, const char* what) {
@@ -76,7 +78,9 @@ void write_objects(const std::filesystem::path& path,
   };
   const DoubleArray timestamp = column(timestamp_obj, "timestamp_micros"), type = column(type_obj, "type"),
                     score = column(score_obj, "score"), nlz = column(nlz_obj, "overlap_with_nlz"),
-                    tracking = column(tracking_obj, "tracking_difficulty");
+                    tracking = column(tracking_obj, "tracking_difficulty"),
+                    detection = column(detection_obj, "detection_difficulty"),
+                    points = column(points_obj, "num_lidar_points");
   if (static_cast<py::ssize_t>(context.size()) != n || static_cast<py::ssize_t>(id.size()) != n) {
     throw py::value_error(fmt::format("context_name and id must have {} entries", n));
   }
@@ -98,6 +102,8 @@ void write_objects(const std::filesystem::path& path,
     o.score = static_cast<float>(score.at(i));
     o.overlap_with_nlz = nlz.at(i) != 0.0;
     o.tracking_difficulty = static_cast<int>(tracking.at(i));
+    o.detection_difficulty = static_cast<int>(detection.at(i));
+    o.num_lidar_points = static_cast<int>(points.at(i));
   }
   // What the readers refuse is refused before anything is written.
   const std::string bytes = io::serialize_waymo_objects(objects);
@@ -132,7 +138,7 @@ void bind_waymo(py::module_& m) {
   m.def("_read_waymo_objects", &read_objects, py::arg("path"));
   m.def("_write_waymo_objects", &write_objects, py::arg("path"), py::arg("context_name"), py::arg("timestamp_micros"),
         py::arg("boxes"), py::arg("type"), py::arg("id"), py::arg("score"), py::arg("overlap_with_nlz"),
-        py::arg("tracking_difficulty"));
+        py::arg("tracking_difficulty"), py::arg("detection_difficulty"), py::arg("num_lidar_points"));
   m.def("_convert_waymo", &convert, py::arg("tfrecords"), py::arg("out"), py::arg("poses"));
   m.def(
       "_evaluate_waymo",

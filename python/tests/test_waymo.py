@@ -40,6 +40,22 @@ def test_written_objects_read_back(tmp_path):
     assert back["tracking_difficulty"].tolist() == [1, 2]
 
 
+@pytest.mark.skipif(not SYNTH.is_dir(), reason="shared data not found")
+def test_what_is_read_writes_back_to_the_same_bytes(tmp_path):
+    # Every column read_waymo_objects returns is one write_waymo_objects takes: the ground truth's
+    # difficulty levels and lidar point counts included.
+    for name in ("gt.bin", "pred.bin"):
+        columns = mot3d.read_waymo_objects(SYNTH / name)
+        mot3d.write_waymo_objects(tmp_path / name, **columns)
+        back = mot3d.read_waymo_objects(tmp_path / name)
+        assert back.keys() == columns.keys()
+        for key, value in columns.items():
+            np.testing.assert_array_equal(np.asarray(back[key]), np.asarray(value), err_msg=f"{name} {key}")
+    gt = mot3d.read_waymo_objects(tmp_path / "gt.bin")
+    assert int((gt["num_lidar_points"] > 0).sum()) > 0
+    assert int((gt["detection_difficulty"] > 0).sum()) > 0
+
+
 def test_bad_boxes_and_files_are_refused(tmp_path):
     boxes = np.array([[1.0, 2.0, 0.5, 4.5, 0.0, 1.6, 0.1]])  # width 0
     with pytest.raises(mot3d.ParseError, match="box 0: width is 0"):
