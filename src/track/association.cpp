@@ -25,9 +25,14 @@ void Associator::match(Affinities& a, std::size_t first_stage) {
     }
   }
   if (first_stage < a.detection_count()) {
-    if (sparse_) {
+    first_.det_to_trk.resize(a.detection_count(), kUnassigned);
+    second_cols_.clear();
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (!first_.trk_matched[t]) second_cols_.push_back(static_cast<int>(t));
+    }
+    if (!second_cols_.empty() && sparse_) {
       match_second_stage_sparse(a, first_stage);
-    } else {
+    } else if (!second_cols_.empty()) {
       match_second_stage(a, first_stage);
     }
   }
@@ -155,26 +160,21 @@ void Associator::greedy_sparse(const Affinities& a, std::size_t nd, Matching& ou
 }
 
 /// The second stage: the low-score detections (those after first_stage) against the tracks the first
-/// stage left unmatched, on the full block between them, with the same metric, algorithm and threshold.
+/// stage left unmatched (second_cols_, not empty), on the full block between them, with the same metric,
+/// algorithm and threshold.
 void Associator::match_second_stage(const Affinities& a, std::size_t n1) {
   const std::size_t n2 = a.detection_count() - n1;
-  first_.det_to_trk.resize(a.detection_count(), kUnassigned);
-  free_trks_.clear();
-  for (std::size_t t = 0; t < a.track_count(); ++t) {
-    if (!first_.trk_matched[t]) free_trks_.push_back(static_cast<int>(t));
-  }
-  const std::size_t ft = free_trks_.size();
-  if (ft == 0) return;
+  const std::size_t ft = second_cols_.size();
   rows_.resize(n2);
   std::iota(rows_.begin(), rows_.end(), static_cast<int>(n1));
-  a.fill_block(rows_, free_trks_, block_);
+  a.fill_block(rows_, second_cols_, block_);
   const MatrixView view{block_.data(), static_cast<int>(n2), static_cast<int>(ft)};
   block_pick_.assign(n2, kUnassigned);
   assign(view, block_pick_);
   for (std::size_t i = 0; i < n2; ++i) {
     const int j = block_pick_[i];
     if (j >= 0) {
-      first_.settle(n1 + i, free_trks_[static_cast<std::size_t>(j)], view(static_cast<int>(i), j), a.min_affinity());
+      first_.settle(n1 + i, second_cols_[static_cast<std::size_t>(j)], view(static_cast<int>(i), j), a.min_affinity());
     }
   }
 }
@@ -184,12 +184,6 @@ void Associator::match_second_stage(const Affinities& a, std::size_t n1) {
 /// match_sparse). Its boxes are copied in order (rows and columns keep the block's order, and so its ties).
 void Associator::match_second_stage_sparse(const Affinities& a, std::size_t n1) {
   const std::size_t n2 = a.detection_count() - n1;
-  first_.det_to_trk.resize(a.detection_count(), kUnassigned);
-  second_cols_.clear();
-  for (std::size_t t = 0; t < a.track_count(); ++t) {
-    if (!first_.trk_matched[t]) second_cols_.push_back(static_cast<int>(t));
-  }
-  if (second_cols_.empty()) return;
   const std::span<const Detection> dets = a.detections();
   second_dets_.assign(dets.begin() + static_cast<std::ptrdiff_t>(n1), dets.end());
   second_trks_.clear();

@@ -64,7 +64,7 @@ class Associator {
   // The sparse second stage: its detections and the unmatched tracks, copied, with their own Affinities.
   Affinities second_affinities_;
   Matching second_;
-  std::vector<int> second_cols_;  // the unmatched tracks, the block's columns
+  std::vector<int> second_cols_;  // the second stage's columns: the tracks the first left unmatched
   std::vector<Detection> second_dets_;
   std::vector<Track> second_trks_;
   std::vector<MeasurementPrediction> second_predictions_;

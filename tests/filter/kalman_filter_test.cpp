@@ -148,6 +148,19 @@ TEST(KalmanFilter, StructuredProductsEqualTheDenseOnesToTheBit) {
   }
 }
 
+/// A model whose P0, Q and R are diagonal with entries drawn from `variance` (R's kept positive, so that S
+/// is positive definite).
+template <typename Variance>
+Model diagonal_model(Variance&& variance) {
+  Model m;
+  for (int i = 0; i < 10; ++i) {
+    m.p0(i, i) = variance();
+    m.q(i, i) = variance();
+  }
+  for (int i = 0; i < 7; ++i) m.r(i, i) = variance() + 1e-9;
+  return m;
+}
+
 TEST(KalmanFilter, PatternedCovariancesTakeTheStructuredGainWithTheDenseBits) {
   // Diagonal P0, Q and R of every scale (zeros too), random runs of hits and misses: every covariance
   // keeps the position-velocity pattern, takes structured_gain(), and gives the dense gain's bits and
@@ -158,12 +171,7 @@ TEST(KalmanFilter, PatternedCovariancesTakeTheStructuredGainWithTheDenseBits) {
   const auto variance = [&] { return rng() % 9 == 0 ? 0.0 : std::pow(10.0, exponent(rng)); };
   int structured = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    Model m;
-    for (int i = 0; i < 10; ++i) {
-      m.p0(i, i) = variance();
-      m.q(i, i) = variance();
-    }
-    for (int i = 0; i < 7; ++i) m.r(i, i) = variance() + 1e-9;  // S must be positive definite
+    const Model m = diagonal_model(variance);
     const Filter::Sensor sensor(m.h, m.r);
     Filter::State x0;
     for (int i = 0; i < 10; ++i) x0(i) = u(rng);
@@ -248,12 +256,7 @@ TEST(KalmanFilter, CovariancesTurnedByEgoMotionTakeTheDenseGainWithEigensBits) {
   };
   int dense = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    Model m;
-    for (int i = 0; i < 10; ++i) {
-      m.p0(i, i) = variance();
-      m.q(i, i) = variance();
-    }
-    for (int i = 0; i < 7; ++i) m.r(i, i) = variance() + 1e-9;
+    const Model m = diagonal_model(variance);
     const Filter::Sensor sensor(m.h, m.r);
     Filter::State x0;
     for (int i = 0; i < 10; ++i) x0(i) = u(rng);
