@@ -28,15 +28,12 @@ int finish(int code) {
 }
 
 /// A run allocates and frees blocks of megabytes over and over (a sequence's detections and rows, a sort's
-/// buffer). By default glibc maps each such block afresh and unmaps it on free, and trims the heap's top,
-/// so the same memory is page-faulted and zeroed again and again: on a validation-sized Waymo run 311,000
-/// faults for a 715 MB peak. Blocks up to glibc's largest mmap threshold (32 MB) are kept in the heap
-/// instead, and freed memory stays for the next: 183,000 faults, the peak about the same. A short-lived
-/// process loses nothing by keeping what it freed; the library itself leaves malloc alone.
-void keep_freed_memory() noexcept {
-  (void)mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
-  (void)mallopt(M_TRIM_THRESHOLD, 1 << 30);
-}
+/// buffer). By default glibc maps each such block afresh and unmaps it on free, so the same memory is
+/// page-faulted and zeroed again and again. Blocks up to glibc's largest mmap threshold (32 MB) are served
+/// from the heap instead, where freed memory is reused: a validation-sized Waymo run takes 116,700 page
+/// faults instead of 311,600 and about a second less system time, for a higher peak (471 MB against 411;
+/// a 150-scene nuScenes evaluation on two threads 180 MB against 160). The library leaves malloc alone.
+void keep_freed_memory() noexcept { (void)mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024); }
 
 }  // namespace
 
