@@ -4,9 +4,12 @@
 #include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <benchmark/benchmark.h>
 
+#include "mot3d/io/detections.hpp"
 #include "mot3d/pipeline/track_run.hpp"
 #include "mot3d/pipeline/track_sequences.hpp"
 
@@ -79,6 +82,44 @@ void BM_PipelineWhole(benchmark::State& state) {
   set_frames(state, frames);
 }
 
+/// Parsing alone: the 29 files' text already in memory, as the reader gets it.
+void BM_ParseDetections(benchmark::State& state) {
+  std::vector<std::pair<std::string, std::string>> files;
+  std::int64_t bytes = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(car_test())) {
+    std::ostringstream text;
+    text << std::ifstream(e.path(), std::ios::binary).rdbuf();
+    files.emplace_back(e.path().string(), text.str());
+    bytes += static_cast<std::int64_t>(files.back().second.size());
+  }
+  for (auto _ : state) {
+    for (const auto& [name, text] : files) {
+      auto dets = mot3d::io::parse_ab3dmot_detections(text, name, mot3d::kitti_dataset());
+      benchmark::DoNotOptimize(dets.data());
+    }
+  }
+  state.SetBytesProcessed(state.iterations() * bytes);
+}
+
+/// Formatting alone: every sequence's result rows into its file's text.
+void BM_FormatResults(benchmark::State& state) {
+  const auto seqs = mot3d::read_detection_folders({car_test()}, mot3d::kitti_dataset(), std::nullopt);
+  const mot3d::TrackRunOptions options = car_options(1);
+  const mot3d::TrackRunResult r = mot3d::track_sequences(seqs, options);
+  std::int64_t bytes = 0;
+  for (auto _ : state) {
+    bytes = 0;
+    for (const mot3d::SequenceTracks& s : r.sequences) {
+      const std::string text = mot3d::format_kitti_results(s, options.classes);
+      bytes += static_cast<std::int64_t>(text.size());
+      benchmark::DoNotOptimize(text.data());
+    }
+  }
+  state.SetBytesProcessed(state.iterations() * bytes);
+}
+
+BENCHMARK(BM_ParseDetections)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FormatResults)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PipelineRead)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PipelineTrack)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PipelineWrite)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);

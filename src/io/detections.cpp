@@ -18,7 +18,7 @@ std::vector<FrameDetection> parse_ab3dmot_detections(std::string_view text,
   int prev_frame = -1;
   while (scan.next()) {
     scan.expect_fields(15);
-    FrameDetection fd;
+    FrameDetection& fd = out.emplace_back();  // filled in place (a bad line throws, and `out` with it)
     fd.line = scan.line();
     const long long frame = scan.integer(0, "frame");
     if (frame < 0 || frame > kMaxFrame) scan.fail(fmt::format("frame must be in 0..{}, got {}", kMaxFrame, frame), 0);
@@ -51,7 +51,6 @@ std::vector<FrameDetection> parse_ab3dmot_detections(std::string_view text,
     if (d.box.h <= 0.0) scan.fail(fmt::format("h must be positive, got {}", d.box.h), 7);
     if (d.box.w <= 0.0) scan.fail(fmt::format("w must be positive, got {}", d.box.w), 8);
     if (d.box.l <= 0.0) scan.fail(fmt::format("l must be positive, got {}", d.box.l), 9);
-    out.push_back(fd);
   }
   return out;
 }

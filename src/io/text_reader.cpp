@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -52,20 +53,21 @@ std::string read_file(const std::string& path) {
 }
 
 LineScanner::LineScanner(std::string file, std::string_view text, char delimiter)
-    : file_(std::move(file)), text_(text), delimiter_(delimiter) {}
+    : file_(std::move(file)), text_(text), limit_(text.data() + text.size()), delimiter_(delimiter) {}
 
 bool LineScanner::next() {
   while (pos_ < text_.size()) {
-    const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
-    const std::string_view line = text_.substr(pos_, end - pos_);
-    const std::size_t line_start = pos_;
-    pos_ = end + 1;
+    const char* const begin = text_.data() + pos_;
+    const void* newline = std::memchr(begin, '\n', static_cast<std::size_t>(limit_ - begin));
+    const char* const end = newline != nullptr ? static_cast<const char*>(newline) : limit_;
+    const std::string_view line(begin, static_cast<std::size_t>(end - begin));
+    pos_ = static_cast<std::size_t>(end - text_.data()) + 1;
     ++line_no_;
-    if (trim(line).empty()) continue;
-    if (line.find('\0') != std::string_view::npos) fail("binary data (NUL byte) in a text file");
+    if ((line.empty() || is_blank(line.front())) && trim(line).empty()) continue;
     fields_.clear();
-    std::size_t i = 0;
     if (delimiter_ == ' ') {
+      if (line.find('\0') != std::string_view::npos) fail("binary data (NUL byte) in a text file");
+      std::size_t i = 0;
       while (i < line.size()) {
         while (i < line.size() && is_blank(line[i])) ++i;
         if (i >= line.size()) break;
@@ -74,21 +76,45 @@ bool LineScanner::next() {
         fields_.push_back({line.substr(start, i - start), static_cast<int>(start + 1)});
       }
     } else {
-      std::size_t start = 0;
-      while (true) {
-        const std::size_t stop = std::min(line.find(delimiter_, start), line.size());
-        std::string_view raw = line.substr(start, stop - start);
-        std::size_t lead = 0;
-        while (lead < raw.size() && is_blank(raw[lead])) ++lead;
-        fields_.push_back({trim(raw), static_cast<int>(start + lead + 1)});
-        if (stop >= line.size()) break;
-        start = stop + 1;
-      }
+      split_delimited(begin, end);
     }
-    (void)line_start;
     return true;
   }
   return false;
+}
+
+void LineScanner::add_field(const char* line, const char* first, const char* last) {
+  while (first != last && is_blank(*first)) ++first;
+  while (last != first && is_blank(last[-1])) --last;
+  fields_.push_back(
+      {std::string_view(first, static_cast<std::size_t>(last - first)), static_cast<int>(first - line + 1)});
+}
+
+void LineScanner::split_delimited(const char* line, const char* end) {
+  // Eight bytes at a time: each word's delimiters found at once, and its NUL bytes gathered; the tail a byte
+  // at a time.
+  const std::uint64_t delimiters = 0x0101010101010101ULL * static_cast<unsigned char>(delimiter_);
+  const char* field = line;
+  const char* p = line;
+  std::uint64_t nul = 0;
+  for (; end - p >= 8; p += 8) {
+    const std::uint64_t w = load8(p);
+    nul |= zero_bytes(w);
+    for (std::uint64_t m = zero_bytes(w ^ delimiters); m != 0; m &= m - 1) {
+      const char* const stop = p + std::countr_zero(m) / 8;
+      add_field(line, field, stop);
+      field = stop + 1;
+    }
+  }
+  for (; p != end; ++p) {
+    nul |= *p == '\0' ? 1 : 0;
+    if (*p == delimiter_) {
+      add_field(line, field, p);
+      field = p + 1;
+    }
+  }
+  if (nul != 0) fail("binary data (NUL byte) in a text file");
+  add_field(line, field, end);
 }
 
 void LineScanner::fail(const std::string& message, std::size_t i) const {
@@ -134,7 +160,7 @@ std::optional<double> plain_decimal(const char* p, const char* end) {
 
 }  // namespace
 
-double LineScanner::number(std::size_t i, std::string_view what) const {
+double LineScanner::parse_number(std::size_t i, std::string_view what) const {
   const std::string_view s = fields_.at(i).text;
   double v = 0.0;
   const char* first = s.data();
@@ -153,7 +179,7 @@ double LineScanner::number(std::size_t i, std::string_view what) const {
   return v;
 }
 
-long long LineScanner::integer(std::size_t i, std::string_view what) const {
+long long LineScanner::parse_integer(std::size_t i, std::string_view what) const {
   const std::string_view s = fields_.at(i).text;
   long long v = 0;
   const char* first = s.data();

@@ -143,6 +143,79 @@ TEST(Detections, NumbersReadAsFromCharsReadsThem) {
   }
 }
 
+// The splitter reads eight bytes at a time: fields must come out the same wherever a line's commas, blanks,
+// ends and bad fields fall against those words. Random lines of kLine's fields, each padded with blanks and
+// tabs, in files of one to three lines (the last with or without its newline): every value as in kLine, and a
+// field made bad named at its own column.
+TEST(Detections, FieldsSplitTheSameWhereverTheyFallInTheLine) {
+  std::vector<std::string> fields;
+  for (std::size_t start = 0;;) {
+    const std::size_t stop = kLine.find(',', start);
+    fields.push_back(kLine.substr(start, stop - start));
+    if (stop == std::string::npos) break;
+    start = stop + 1;
+  }
+  const Detection want = parse_ab3dmot_detections(kLine, "d", kitti_dataset()).at(0).detection;
+  std::mt19937 rng(20261221);
+  const auto blanks = [&] {
+    std::string b;
+    for (int n = static_cast<int>(rng() % 4); n > 0; --n) b += rng() % 3 == 0 ? '\t' : ' ';
+    return b;
+  };
+  for (int k = 0; k < 3000; ++k) {
+    const int lines = 1 + static_cast<int>(rng() % 3);
+    const int bad_line = rng() % 3 == 0 ? static_cast<int>(rng() % lines) : -1;
+    const int bad_field = static_cast<int>(rng() % fields.size());
+    std::string text;
+    int bad_column = 0;
+    for (int l = 0; l < lines; ++l) {
+      std::string line;
+      for (std::size_t f = 0; f < fields.size(); ++f) {
+        if (f > 0) line += ',';
+        line.append(blanks());
+        if (l == bad_line && static_cast<int>(f) == bad_field) {
+          bad_column = static_cast<int>(line.size()) + 1;
+          line += "1x";
+        } else {
+          line += fields[f];
+        }
+        line.append(blanks());
+      }
+      text.append(line);
+      if (l + 1 < lines || rng() % 2 != 0) text.append(rng() % 2 != 0 ? "\n" : "\r\n");
+    }
+    if (bad_line >= 0) {
+      try {
+        (void)parse_ab3dmot_detections(text, "d", kitti_dataset());
+        FAIL() << text;
+      } catch (const ParseError& e) {
+        EXPECT_EQ(e.line(), bad_line + 1) << text;
+        EXPECT_EQ(e.column(), bad_column) << text << e.what();
+      }
+      continue;
+    }
+    const auto dets = parse_ab3dmot_detections(text, "d", kitti_dataset());
+    ASSERT_EQ(dets.size(), static_cast<std::size_t>(lines)) << text;
+    for (const FrameDetection& fd : dets) {
+      const Detection& d = fd.detection;
+      ASSERT_EQ(d.class_id, want.class_id) << text;
+      ASSERT_EQ(d.bbox_2d, want.bbox_2d) << text;
+      ASSERT_EQ(d.score, want.score) << text;
+      ASSERT_EQ(d.box.x, want.box.x) << text;
+      ASSERT_EQ(d.box.yaw, want.box.yaw) << text;
+      ASSERT_EQ(d.alpha, want.alpha) << text;
+    }
+  }
+}
+
+TEST(Detections, ANulByteAnywhereIsBinaryData) {
+  for (std::size_t at = 0; at < kLine.size(); ++at) {
+    std::string line = kLine;
+    line[at] = '\0';
+    EXPECT_EQ(error_of(line + "\n" + kLine), "dets/0007.txt:1: binary data (NUL byte) in a text file") << at;
+  }
+}
+
 TEST(Detections, NegativeAndZeroSizes) {
   EXPECT_EQ(error_of(with_field(7, "-1.9605")), "dets/0007.txt:1:48: h must be positive, got -1.9605");
   EXPECT_EQ(error_of(with_field(9, "0")), "dets/0007.txt:1:62: l must be positive, got 0");
