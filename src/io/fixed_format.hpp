@@ -24,9 +24,49 @@ inline constexpr char kDigitPairs[] =
 /// The most write_fixed6 writes: the longest finite double in fixed notation with 6 decimals, and a sign.
 inline constexpr std::size_t kMaxFixed6 = 400;
 
+/// Writes "[-]whole.ffffff" for n = round(|v| * 10^6) into p and returns the end.
+inline char* write_scaled6(char* p, bool negative, std::uint64_t n) noexcept {
+  if (negative) *p++ = '-';  // "%f" keeps the sign of -0.0 and of what rounds to it
+  std::uint64_t whole = n / 1000000;
+  auto frac = static_cast<std::uint32_t>(n % 1000000);
+  if (whole < 100) {  // most of a result file: a digit or two
+    if (whole >= 10) *p++ = kDigitPairs[2 * whole];
+    *p++ = kDigitPairs[2 * whole + 1];
+  } else {
+    char digits[20];
+    char* q = digits + sizeof digits;
+    do {
+      *--q = static_cast<char>('0' + whole % 10);
+      whole /= 10;
+    } while (whole != 0);
+    for (; q != digits + sizeof digits; ++q) *p++ = *q;
+  }
+  *p++ = '.';
+  for (int k = 4; k >= 0; k -= 2) {  // three digit pairs, last first
+    const std::uint32_t pair = frac % 100;
+    frac /= 100;
+    p[k] = kDigitPairs[2 * pair];
+    p[k + 1] = kDigitPairs[2 * pair + 1];
+  }
+  return p + 6;
+}
+
 /// Writes v as "%f" would into buf (at least kMaxFixed6 bytes) and returns the end.
 inline char* write_fixed6(char* buf, double v) noexcept {
   const auto bits = std::bit_cast<std::uint64_t>(v);
+  const bool negative = (bits >> 63) != 0;
+  // Most values in double arithmetic: p = |v| * 10^6 is the exact product rounded, off by at most half an
+  // ulp, below p * 2^-52. Where p's fraction is further than that from one half, the exact product's
+  // fraction is on the same side of it (and an integer part a rounding away only happens next to a whole
+  // number, far from a half), so rounding p gives the exact product's rounding. Ties and near-ties (and NaN,
+  // infinities, magnitudes from 2^52 / 10^6 up) take the exact path below.
+  const double scaled = std::fabs(v) * 1e6;
+  if (scaled < 0x1p52) {
+    const auto n = static_cast<std::uint64_t>(scaled);
+    const double fraction = scaled - static_cast<double>(n);  // exact below 2^52
+    if (std::fabs(fraction - 0.5) > scaled * 0x1p-52) return write_scaled6(buf, negative, n + (fraction > 0.5));
+  }
+
   const auto biased = static_cast<int>((bits >> 52) & 0x7FF);
   const std::uint64_t fraction = bits & ((std::uint64_t{1} << 52) - 1);
   // v = m * 2^e exactly.
@@ -54,31 +94,7 @@ inline char* write_fixed6(char* buf, double v) noexcept {
     const auto [end, ec] = std::to_chars(buf, buf + 400, v, std::chars_format::fixed, 6);
     return end;
   }
-  const auto n = static_cast<std::uint64_t>(r);
-  char* p = buf;
-  if ((bits >> 63) != 0) *p++ = '-';  // "%f" keeps the sign of -0.0 and of what rounds to it
-  std::uint64_t whole = n / 1000000;
-  auto frac = static_cast<std::uint32_t>(n % 1000000);
-  if (whole < 100) {  // most of a result file: a digit or two
-    if (whole >= 10) *p++ = kDigitPairs[2 * whole];
-    *p++ = kDigitPairs[2 * whole + 1];
-  } else {
-    char digits[20];
-    char* q = digits + sizeof digits;
-    do {
-      *--q = static_cast<char>('0' + whole % 10);
-      whole /= 10;
-    } while (whole != 0);
-    for (; q != digits + sizeof digits; ++q) *p++ = *q;
-  }
-  *p++ = '.';
-  for (int k = 4; k >= 0; k -= 2) {  // three digit pairs, last first
-    const std::uint32_t pair = frac % 100;
-    frac /= 100;
-    p[k] = kDigitPairs[2 * pair];
-    p[k + 1] = kDigitPairs[2 * pair + 1];
-  }
-  return p + 6;
+  return write_scaled6(buf, negative, static_cast<std::uint64_t>(r));
 }
 
 }  // namespace mot3d::io::detail
