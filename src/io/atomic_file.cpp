@@ -48,15 +48,20 @@ void AtomicFileWriter::fail(const char* what, int err) {
 }
 
 void AtomicFileWriter::write(std::string_view piece) {
-  if (file_ == nullptr) throw std::logic_error("AtomicFileWriter::write after commit");
+  if (file_ == nullptr) throw std::logic_error("AtomicFileWriter::write after close or commit");
   if (std::fwrite(piece.data(), 1, piece.size(), file_) != piece.size()) fail("write failed", errno);
 }
 
-void AtomicFileWriter::commit() {
-  if (file_ == nullptr) throw std::logic_error("AtomicFileWriter::commit twice");
+void AtomicFileWriter::close() {
+  if (file_ == nullptr) throw std::logic_error("AtomicFileWriter::close after close or commit");
   std::FILE* f = file_;
   file_ = nullptr;
   if (std::fclose(f) != 0) fail("write failed", errno);
+}
+
+void AtomicFileWriter::commit() {
+  if (tmp_.empty()) throw std::logic_error("AtomicFileWriter::commit twice");
+  if (file_ != nullptr) close();
   std::error_code ec;
   std::filesystem::rename(tmp_, path_, ec);
   if (ec) {

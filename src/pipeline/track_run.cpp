@@ -86,40 +86,67 @@ std::string TrackSummary::to_json() const {
   return j.dump(2) + "\n";
 }
 
+void DetectionTally::add(const SequenceDetections& sequence, const std::vector<ClassConfig>& classes) {
+  per_class.resize(classes.size());
+  timestamps = timestamps || !sequence.timestamps.empty();
+  // Every class in one pass over the detections (a Waymo run has millions).
+  for (const io::FrameDetection& d : sequence.detections) {
+    for (std::size_t i = 0; i < classes.size(); ++i) {
+      if (d.detection.class_id != classes[i].object_class.id) continue;
+      const TrackerConfig& k = classes[i].config;
+      Class& c = per_class[i];
+      ++c.n;
+      const double score = d.detection.score;
+      c.lo = std::min(c.lo, score);
+      c.hi = std::max(c.hi, score);
+      c.below_floor += score < k.score_floor;
+      c.below_stage += score < k.two_stage_score;
+      c.with_velocity += d.detection.velocity.has_value();
+    }
+  }
+}
+
+void DetectionTally::merge(const DetectionTally& other) {
+  per_class.resize(std::max(per_class.size(), other.per_class.size()));
+  for (std::size_t i = 0; i < other.per_class.size(); ++i) {
+    Class& c = per_class[i];
+    const Class& o = other.per_class[i];
+    c.n += o.n;
+    c.below_floor += o.below_floor;
+    c.below_stage += o.below_stage;
+    c.with_velocity += o.with_velocity;
+    c.lo = std::min(c.lo, o.lo);
+    c.hi = std::max(c.hi, o.hi);
+  }
+  timestamps = timestamps || other.timestamps;
+}
+
 std::vector<std::string> setting_warnings(const std::vector<SequenceDetections>& sequences,
                                           const std::vector<ClassConfig>& classes,
                                           const Preset& preset) {
+  DetectionTally tally;
+  tally.per_class.resize(classes.size());
+  for (const SequenceDetections& s : sequences) tally.add(s, classes);
+  return setting_warnings(tally, classes, preset);
+}
+
+std::vector<std::string> setting_warnings(const DetectionTally& tally,
+                                          const std::vector<ClassConfig>& classes,
+                                          const Preset& preset) {
+  if (tally.per_class.size() != classes.size() && !tally.per_class.empty()) {
+    throw std::invalid_argument(
+        fmt::format("a tally of {} classes for a run of {}", tally.per_class.size(), classes.size()));
+  }
   std::vector<std::string> out;
   const std::string scale =
       preset.score_scale.empty() ? std::string() : fmt::format(" ({} assumes {})", preset.name, preset.score_scale);
-  bool timestamps = false;
-  for (const SequenceDetections& s : sequences) timestamps = timestamps || !s.timestamps.empty();
-  // Each class's counts and score range, in one pass over the detections (a Waymo run has millions).
-  struct Counts {
-    std::size_t n = 0, below_floor = 0, below_stage = 0, with_velocity = 0;
-    double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
-  };
-  std::vector<Counts> counts(classes.size());
-  for (const SequenceDetections& s : sequences) {
-    for (const io::FrameDetection& d : s.detections) {
-      for (std::size_t i = 0; i < classes.size(); ++i) {
-        if (d.detection.class_id != classes[i].object_class.id) continue;
-        const TrackerConfig& k = classes[i].config;
-        Counts& c = counts[i];
-        ++c.n;
-        const double score = d.detection.score;
-        c.lo = std::min(c.lo, score);
-        c.hi = std::max(c.hi, score);
-        c.below_floor += score < k.score_floor;
-        c.below_stage += score < k.two_stage_score;
-        c.with_velocity += d.detection.velocity.has_value();
-      }
-    }
-  }
+  const bool timestamps = tally.timestamps;
   for (std::size_t i = 0; i < classes.size(); ++i) {
     const ClassConfig& c = classes[i];
     const TrackerConfig& k = c.config;
-    const auto [n, below_floor, below_stage, with_velocity, lo, hi] = counts[i];
+    const DetectionTally::Class none;
+    const auto [n, below_floor, below_stage, with_velocity, lo, hi] =
+        tally.per_class.empty() ? none : tally.per_class[i];
     const std::string_view name = c.object_class.name;
     if (n > 0 && std::isfinite(k.score_floor) && (below_floor == n || below_floor == 0)) {
       out.push_back(fmt::format("{}: score_floor {} {} of its {} detections (scores {:.3g}..{:.3g}){}", name,
@@ -145,50 +172,62 @@ std::vector<std::string> setting_warnings(const std::vector<SequenceDetections>&
   return out;
 }
 
-void attach_poses(std::vector<SequenceDetections>& sequences, const TrackRequest& r) {
+namespace {
+
+/// Whether `r` asks for poses, its pose arguments checked (std::invalid_argument).
+bool asks_for_poses(const TrackRequest& r) {
   if (r.poses && r.oxts) throw std::invalid_argument("give poses or oxts, not both");
   if (r.oxts && !r.calib) throw std::invalid_argument("oxts poses need the calibration folder (calib)");
   if (r.calib && !r.oxts) throw std::invalid_argument("a calibration folder is only used with oxts");
-  const bool release_2022 = r.compat == "ab3dmot-2022";
-  if (release_2022 && r.poses) {
+  if (r.compat == "ab3dmot-2022" && r.poses) {
     throw std::invalid_argument(
         "compat ab3dmot-2022 compensates the ego's motion the release's way, from oxts: give oxts and calib, not "
         "pose files");
   }
-  if (!r.poses && !r.oxts) return;
-  for (SequenceDetections& seq : sequences) {
-    const std::filesystem::path file = (r.poses ? *r.poses : *r.oxts) / (seq.name + ".txt");
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(file, ec)) {
-      throw io::ParseError(file.string(), 0, 0, fmt::format("missing: no pose file for sequence {}", seq.name));
-    }
-    std::size_t count = 0;
-    if (r.poses) {
-      seq.poses = io::read_poses(file.string());
-      count = seq.poses.size();
-    } else if (release_2022) {
-      seq.centre_motion = io::read_ab3dmot_2022_centre_motion(file.string(), (*r.calib / (seq.name + ".txt")).string());
-      count = seq.centre_motion.size();
-    } else {
-      seq.poses = io::read_oxts_poses(file.string(), (*r.calib / (seq.name + ".txt")).string());
-      count = seq.poses.size();
-    }
-    const std::size_t needed =
-        std::max(seq.detections.empty() ? 0 : static_cast<std::size_t>(seq.detections.back().frame) + 1,
-                 static_cast<std::size_t>(std::max(seq.end_frame, 0)));
-    if (count < needed) {
-      throw io::ParseError(
-          file.string(), 0, 0,
-          fmt::format(
-              "{} poses, but sequence {} {} up to frame {}", count, seq.name,
-              seq.end_frame > 0 && static_cast<std::size_t>(seq.end_frame) == needed ? "has frames" : "has detections",
-              needed - 1));
-    }
-    if (seq.end_frame <= seq.first_frame) {
-      seq.first_frame = 0;
-      seq.end_frame = static_cast<int>(count);
-    }
+  return r.poses || r.oxts;
+}
+
+}  // namespace
+
+void attach_poses(SequenceDetections& seq, const TrackRequest& r) {
+  if (!asks_for_poses(r)) return;
+  const bool release_2022 = r.compat == "ab3dmot-2022";
+  const std::filesystem::path file = (r.poses ? *r.poses : *r.oxts) / (seq.name + ".txt");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    throw io::ParseError(file.string(), 0, 0, fmt::format("missing: no pose file for sequence {}", seq.name));
   }
+  std::size_t count = 0;
+  if (r.poses) {
+    seq.poses = io::read_poses(file.string());
+    count = seq.poses.size();
+  } else if (release_2022) {
+    seq.centre_motion = io::read_ab3dmot_2022_centre_motion(file.string(), (*r.calib / (seq.name + ".txt")).string());
+    count = seq.centre_motion.size();
+  } else {
+    seq.poses = io::read_oxts_poses(file.string(), (*r.calib / (seq.name + ".txt")).string());
+    count = seq.poses.size();
+  }
+  const std::size_t needed =
+      std::max(seq.detections.empty() ? 0 : static_cast<std::size_t>(seq.detections.back().frame) + 1,
+               static_cast<std::size_t>(std::max(seq.end_frame, 0)));
+  if (count < needed) {
+    throw io::ParseError(
+        file.string(), 0, 0,
+        fmt::format(
+            "{} poses, but sequence {} {} up to frame {}", count, seq.name,
+            seq.end_frame > 0 && static_cast<std::size_t>(seq.end_frame) == needed ? "has frames" : "has detections",
+            needed - 1));
+  }
+  if (seq.end_frame <= seq.first_frame) {
+    seq.first_frame = 0;
+    seq.end_frame = static_cast<int>(count);
+  }
+}
+
+void attach_poses(std::vector<SequenceDetections>& sequences, const TrackRequest& r) {
+  if (!asks_for_poses(r)) return;
+  for (SequenceDetections& seq : sequences) attach_poses(seq, r);
 }
 
 TrackSummary start_summary(const Preset& preset,
@@ -238,9 +277,8 @@ TrackSummary run_tracking(const TrackRequest& r) {
   }
   std::optional<std::vector<io::SeqmapEntry>> seqmap;
   if (r.seqmap) seqmap = io::read_seqmap(r.seqmap->string());
-  std::vector<SequenceDetections> sequences = read_detection_folders(r.detections, *preset.dataset, seqmap, r.threads);
-  attach_poses(sequences, r);
-  s.warnings = setting_warnings(sequences, s.classes, preset);
+  const std::vector<DetectionSource> sources = list_detection_folders(r.detections, seqmap);
+  (void)asks_for_poses(r);  // a bad combination is refused before anything is read
   TrackRunOptions options;
   options.classes = s.classes;
   options.threads = r.threads;
@@ -248,9 +286,32 @@ TrackSummary run_tracking(const TrackRequest& r) {
     options.frame_range = FrameRange::kSequence;
     options.id_order = IdOrder::kClassMajor;
   }
-  s.result = track_sequences(sequences, options);
-  std::vector<SequenceDetections>().swap(sequences);  // the detections are done with: not held while writing
-  write_kitti_results(s.result, s.classes, r.out, r.threads);
+  // Each sequence is read, given its poses and tallied on the worker that tracks it, then dropped: the run
+  // holds one sequence's detections a worker, not all of them. Every input is still checked before anything
+  // is written, and the error reported is that of the first sequence by name, as a serial run reports it.
+  std::vector<std::uintmax_t> bytes(sources.size());
+  for (std::size_t i = 0; i < sources.size(); ++i) bytes[i] = sources[i].bytes;
+  // Each sequence's result file is written aside as soon as its IDs are final, and its rows dropped; the files
+  // are put in place together once every sequence is tracked.
+  std::vector<DetectionTally> tallies(sources.size());
+  KittiResultsWriter results(r.out, s.classes, sources.size());
+  s.result = track_sequences_as_read(
+      sources.size(), bytes,
+      [&](std::size_t i) {
+        SequenceDetections seq = read_detection_source(sources[i], *preset.dataset);
+        attach_poses(seq, r);
+        return seq;
+      },
+      [&](std::size_t i, const SequenceDetections& seq) { tallies[i].add(seq, s.classes); }, options,
+      [&](std::size_t i, SequenceTracks& tracks) {
+        results.write(i, tracks);
+        std::vector<TrackedObject>().swap(tracks.objects);
+      });
+  results.commit();
+  DetectionTally tally;
+  tally.per_class.resize(s.classes.size());
+  for (const DetectionTally& t : tallies) tally.merge(t);
+  s.warnings = setting_warnings(tally, s.classes, preset);
   s.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
 }

@@ -1,9 +1,11 @@
 #include "mot3d/pipeline/track_sequences.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <stdexcept>
 #include <unordered_map>
@@ -19,27 +21,23 @@
 namespace mot3d {
 namespace fs = std::filesystem;
 
-namespace {
-
-/// One sequence's detections: its files (one a folder) merged frame by frame, checked against its seqmap range.
-SequenceDetections read_sequence(const std::string& name,
-                                 const std::vector<fs::path>& paths,
-                                 const Dataset& dataset,
-                                 const io::SeqmapEntry* range) {
+SequenceDetections read_detection_source(const DetectionSource& source, const Dataset& dataset) {
   SequenceDetections seq;
-  seq.name = name;
+  seq.name = source.name;
+  const io::SeqmapEntry* range = source.range ? &*source.range : nullptr;
   if (range != nullptr) {
     seq.first_frame = range->first_frame;
     seq.end_frame = range->last_frame_plus_one;
   }
-  for (const fs::path& p : paths) {
+  for (const fs::path& p : source.files) {
     std::vector<io::FrameDetection> dets = io::read_ab3dmot_detections(p.string(), dataset);
     if (range != nullptr) {
       for (std::size_t i = 0; i < dets.size(); ++i) {
         if (dets[i].frame < range->first_frame || dets[i].frame >= range->last_frame_plus_one) {
-          throw io::ParseError(p.string(), dets[i].line, 1,
-                               fmt::format("frame {} is outside the seqmap's range {}..{} for sequence {}",
-                                           dets[i].frame, range->first_frame, range->last_frame_plus_one - 1, name));
+          throw io::ParseError(
+              p.string(), dets[i].line, 1,
+              fmt::format("frame {} is outside the seqmap's range {}..{} for sequence {}", dets[i].frame,
+                          range->first_frame, range->last_frame_plus_one - 1, source.name));
         }
       }
     }
@@ -56,13 +54,8 @@ SequenceDetections read_sequence(const std::string& name,
   return seq;
 }
 
-}  // namespace
-
-std::vector<SequenceDetections> read_detection_folders(const std::vector<fs::path>& folders,
-                                                       const Dataset& dataset,
-                                                       const std::optional<std::vector<io::SeqmapEntry>>& seqmap,
-                                                       int threads) {
-  if (threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", threads));
+std::vector<DetectionSource> list_detection_folders(const std::vector<fs::path>& folders,
+                                                    const std::optional<std::vector<io::SeqmapEntry>>& seqmap) {
   if (folders.empty()) throw io::ParseError("<detections>", 0, 0, "no detection folder given");
   // sequence name -> files holding it, in folder order
   std::map<std::string, std::vector<fs::path>> files;
@@ -82,38 +75,44 @@ std::vector<SequenceDetections> read_detection_folders(const std::vector<fs::pat
   }
   for (auto& [name, paths] : files) std::sort(paths.begin(), paths.end());
 
-  std::vector<std::pair<std::string, const io::SeqmapEntry*>> wanted;
+  std::vector<DetectionSource> out;
   if (seqmap) {
     for (const io::SeqmapEntry& e : *seqmap) {
       if (!files.contains(e.name)) {
         throw io::ParseError((folders.front() / (e.name + ".txt")).string(), 0, 0,
                              "missing: the seqmap lists this sequence but no folder has its detection file");
       }
-      wanted.emplace_back(e.name, &e);
+      out.push_back({e.name, files.at(e.name), e, 0});
     }
-    std::sort(wanted.begin(), wanted.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
   } else {
-    for (const auto& [name, paths] : files) wanted.emplace_back(name, nullptr);
-    if (wanted.empty()) throw io::ParseError(folders.front().string(), 0, 0, "no detection files (*.txt) found");
+    for (auto& [name, paths] : files) out.push_back({name, std::move(paths), std::nullopt, 0});
+    if (out.empty()) throw io::ParseError(folders.front().string(), 0, 0, "no detection files (*.txt) found");
   }
-
-  // Each sequence read on its own (its files merged frame by frame), largest first so no worker is left
-  // with a big file at the end.
-  std::vector<std::uintmax_t> bytes(wanted.size(), 0);
-  for (std::size_t i = 0; i < wanted.size(); ++i) {
-    for (const fs::path& p : files.at(wanted[i].first)) {
+  for (DetectionSource& s : out) {
+    for (const fs::path& p : s.files) {
       std::error_code ec;
       const std::uintmax_t size = fs::file_size(p, ec);
-      if (!ec) bytes[i] += size;
+      if (!ec) s.bytes += size;
     }
   }
+  return out;
+}
+
+std::vector<SequenceDetections> read_detection_folders(const std::vector<fs::path>& folders,
+                                                       const Dataset& dataset,
+                                                       const std::optional<std::vector<io::SeqmapEntry>>& seqmap,
+                                                       int threads) {
+  if (threads < 1) throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", threads));
+  const std::vector<DetectionSource> sources = list_detection_folders(folders, seqmap);
+  // Each sequence read on its own (its files merged frame by frame), largest first so no worker is left
+  // with a big file at the end.
+  std::vector<std::uintmax_t> bytes(sources.size());
+  for (std::size_t i = 0; i < sources.size(); ++i) bytes[i] = sources[i].bytes;
   const std::vector<std::size_t> order = detail::largest_first(bytes);
-  std::vector<SequenceDetections> out(wanted.size());
-  detail::parallel_for(order, threads, [&] {
-    return [&](std::size_t i) {
-      out[i] = read_sequence(wanted[i].first, files.at(wanted[i].first), dataset, wanted[i].second);
-    };
-  });
+  std::vector<SequenceDetections> out(sources.size());
+  detail::parallel_for(order, threads,
+                       [&] { return [&](std::size_t i) { out[i] = read_detection_source(sources[i], dataset); }; });
   return out;
 }
 
@@ -270,44 +269,88 @@ ClassCounts track_one(const SequenceDetections& in,
   return counts;
 }
 
-/// track_sequences(), and with `release` (the same vector as `sequences`) each sequence's detections freed
-/// once it is tracked: each worker touches its own sequence's alone.
-TrackRunResult track_sequences_impl(const std::vector<SequenceDetections>& sequences,
-                                    const TrackRunOptions& options,
-                                    std::vector<SequenceDetections>* release) {
+/// The tracking of count sequences, whatever their source: the worker that takes sequence i gets it from
+/// get(i, scratch) (a sequence held elsewhere, or one read into the worker's `scratch`) and calls
+/// done(i, scratch) once it is tracked. With `busiest`, tracking_seconds is the busiest worker's time in the
+/// trackers; else the wall time of the whole tracking. `final` as track_sequences_as_read's.
+template <typename Get, typename Done>
+TrackRunResult track_all(std::size_t count,
+                         std::span<const std::uintmax_t> weight,
+                         Get&& get,
+                         Done&& done,
+                         const TrackRunOptions& options,
+                         bool busiest,
+                         const std::function<void(std::size_t, SequenceTracks&)>& final = {}) {
   if (options.classes.empty()) throw std::invalid_argument("no class to track");
   if (options.threads < 1)
     throw std::invalid_argument(fmt::format("threads must be at least 1, got {}", options.threads));
   for (const ClassConfig& c : options.classes) validate(c.config);
 
+  using Clock = std::chrono::steady_clock;
   TrackRunResult result;
-  result.sequences.resize(sequences.size());
-  std::vector<ClassCounts> counts(sequences.size());
-  const auto t0 = std::chrono::steady_clock::now();
-  // Longest first (by detections): a long sequence started last would leave the other workers idle.
-  // Results land by index, so the order of work changes nothing in them.
-  std::vector<std::uintmax_t> sizes(sequences.size());
-  for (std::size_t i = 0; i < sequences.size(); ++i) sizes[i] = sequences[i].detections.size();
-  const std::vector<std::size_t> order = detail::largest_first(sizes);
+  result.sequences.resize(count);
+  std::vector<ClassCounts> counts(count);
+  const auto t0 = Clock::now();
+  // Heaviest first: a long sequence started last would leave the other workers idle. Results land by index,
+  // so the order of work changes nothing in them.
+  // One worker takes them in index order, which lets the frontier below pass each as soon as it is tracked.
+  std::vector<std::size_t> order(count);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  if (options.threads > 1) order = detail::largest_first(weight);
+  std::vector<Clock::duration> busy(static_cast<std::size_t>(options.threads), Clock::duration::zero());
+  std::atomic<std::size_t> workers{0};
+  // Sequence-major IDs are final for a sequence once every sequence before it is tracked: the frontier moves
+  // over the tracked ones in index order, giving each its IDs' offset (what the numbering below gives it).
+  const bool early = final && options.id_order == IdOrder::kSequenceMajor;
+  std::mutex frontier_mutex;
+  std::size_t frontier = 0;
+  std::int64_t frontier_offset = 0;
+  std::vector<char> tracked(count, 0);
+  const auto advance = [&](std::size_t i) {
+    std::vector<std::pair<std::size_t, std::vector<std::int64_t>>> ready;
+    {
+      const std::lock_guard lock(frontier_mutex);
+      tracked[i] = 1;
+      for (; frontier < count && tracked[frontier] != 0; ++frontier) {
+        std::vector<std::int64_t> base(options.classes.size());
+        for (std::size_t c = 0; c < base.size(); ++c) {
+          base[c] = frontier_offset;
+          frontier_offset += counts[frontier].started[c];
+        }
+        ready.emplace_back(frontier, std::move(base));
+      }
+    }
+    // Outside the lock: each sequence is made final by the one worker that moved the frontier past it.
+    for (const auto& [k, base] : ready) {
+      for (TrackedObject& o : result.sequences[k].objects) o.id += base[static_cast<std::size_t>(o.class_index)];
+      final(k, result.sequences[k]);
+    }
+  };
   detail::parallel_for(order, options.threads, [&] {
     std::vector<Tracker> trackers;
     trackers.reserve(options.classes.size());
     for (const ClassConfig& c : options.classes) trackers.emplace_back(c.config, 1);
-    return [&, trackers = std::move(trackers)](std::size_t i) mutable {
+    Clock::duration& mine = busy[workers++];
+    return [&, trackers = std::move(trackers), scratch = SequenceDetections()](std::size_t i) mutable {
+      const SequenceDetections& in = get(i, scratch);
       // Built apart and moved in: neighbouring results share cache lines, and a worker appending to its
       // vector would keep stealing them from the other workers.
       SequenceTracks tracks;
-      counts[i] = track_one(sequences[i], options, trackers, tracks);
+      const auto start = Clock::now();
+      counts[i] = track_one(in, options, trackers, tracks);
+      mine += Clock::now() - start;
       result.sequences[i] = std::move(tracks);
-      if (release) std::vector<io::FrameDetection>().swap((*release)[i].detections);
+      done(i, scratch);
+      if (early) advance(i);
     };
   });
-  result.tracking_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.tracking_seconds =
+      std::chrono::duration<double>(busiest ? *std::max_element(busy.begin(), busy.end()) : Clock::now() - t0).count();
 
   // Run-wide IDs: offset each (sequence, class) block by the tracks started before it in options.id_order.
   // The blocks' IDs are disjoint, so the distinct tracks of the run are the sum of each block's.
   std::int64_t offset = 0;
-  std::vector<std::vector<std::int64_t>> base(sequences.size(), std::vector<std::int64_t>(options.classes.size()));
+  std::vector<std::vector<std::int64_t>> base(count, std::vector<std::int64_t>(options.classes.size()));
   const auto number = [&](std::size_t i, std::size_t c) {
     base[i][c] = offset;
     offset += counts[i].started[c];
@@ -316,32 +359,69 @@ TrackRunResult track_sequences_impl(const std::vector<SequenceDetections>& seque
   };
   if (options.id_order == IdOrder::kClassMajor) {
     for (std::size_t c = 0; c < options.classes.size(); ++c) {
-      for (std::size_t i = 0; i < sequences.size(); ++i) number(i, c);
+      for (std::size_t i = 0; i < count; ++i) number(i, c);
     }
   } else {
-    for (std::size_t i = 0; i < sequences.size(); ++i) {
+    for (std::size_t i = 0; i < count; ++i) {
       for (std::size_t c = 0; c < options.classes.size(); ++c) number(i, c);
     }
   }
   for (const SequenceTracks& s : result.sequences) result.frames += s.frames;
+  if (early) return result;  // every sequence was made final as the frontier passed it
   detail::parallel_for(order, options.threads, [&] {
     return [&](std::size_t i) {
       for (TrackedObject& o : result.sequences[i].objects) {
         o.id += base[i][static_cast<std::size_t>(o.class_index)];
       }
+      if (final) final(i, result.sequences[i]);
     };
   });
   return result;
 }
 
+/// Each sequence's detection count: the weight of its work.
+std::vector<std::uintmax_t> detection_counts(const std::vector<SequenceDetections>& sequences) {
+  std::vector<std::uintmax_t> sizes(sequences.size());
+  for (std::size_t i = 0; i < sequences.size(); ++i) sizes[i] = sequences[i].detections.size();
+  return sizes;
+}
+
 }  // namespace
 
 TrackRunResult track_sequences(const std::vector<SequenceDetections>& sequences, const TrackRunOptions& options) {
-  return track_sequences_impl(sequences, options, nullptr);
+  return track_all(
+      sequences.size(), detection_counts(sequences),
+      [&](std::size_t i, SequenceDetections&) -> const SequenceDetections& { return sequences[i]; },
+      [](std::size_t, SequenceDetections&) {}, options, false);
 }
 
 TrackRunResult track_sequences_releasing(std::vector<SequenceDetections>& sequences, const TrackRunOptions& options) {
-  return track_sequences_impl(sequences, options, &sequences);
+  // Each worker touches its own sequence's detections alone.
+  return track_all(
+      sequences.size(), detection_counts(sequences),
+      [&](std::size_t i, SequenceDetections&) -> const SequenceDetections& { return sequences[i]; },
+      [&](std::size_t i, SequenceDetections&) { std::vector<io::FrameDetection>().swap(sequences[i].detections); },
+      options, false);
+}
+
+TrackRunResult track_sequences_as_read(std::size_t count,
+                                       std::span<const std::uintmax_t> weight,
+                                       const std::function<SequenceDetections(std::size_t)>& load,
+                                       const std::function<void(std::size_t, const SequenceDetections&)>& seen,
+                                       const TrackRunOptions& options,
+                                       const std::function<void(std::size_t, SequenceTracks&)>& final) {
+  if (weight.size() != count) {
+    throw std::invalid_argument(fmt::format("{} weights for {} sequences", weight.size(), count));
+  }
+  return track_all(
+      count, weight,
+      [&](std::size_t i, SequenceDetections& scratch) -> const SequenceDetections& {
+        scratch = load(i);
+        seen(i, scratch);
+        return scratch;
+      },
+      // The sequence's detections go now, and their memory serves the next sequence read.
+      [](std::size_t, SequenceDetections& scratch) { scratch = SequenceDetections(); }, options, true, final);
 }
 
 namespace {
@@ -361,6 +441,39 @@ std::string format_kitti_results(const SequenceTracks& sequence, const std::vect
   fmt::memory_buffer buf;
   format_into(buf, sequence, classes);
   return fmt::to_string(buf);
+}
+
+KittiResultsWriter::KittiResultsWriter(fs::path out_dir, std::vector<ClassConfig> classes, std::size_t count)
+    : data_dir_(out_dir / "data"), classes_(std::move(classes)), files_(count) {
+  // The folders that are not there yet: a run that fails removes them again, as it found them.
+  std::error_code ec;
+  for (fs::path d = data_dir_; !d.empty() && !fs::exists(d, ec); d = d.parent_path()) {
+    created_.push_back(d);
+    if (d == d.parent_path()) break;
+  }
+}
+
+KittiResultsWriter::~KittiResultsWriter() {
+  if (committed_) return;
+  files_.clear();  // each removes its file written aside
+  std::error_code ignored;
+  for (const fs::path& d : created_) fs::remove(d, ignored);  // an empty folder only
+}
+
+void KittiResultsWriter::write(std::size_t i, const SequenceTracks& sequence) {
+  fmt::memory_buffer buf;
+  format_into(buf, sequence, classes_);
+  auto file = std::make_unique<io::AtomicFileWriter>(data_dir_ / (sequence.name + ".txt"));
+  file->write(std::string_view(buf.data(), buf.size()));
+  file->close();
+  files_.at(i) = std::move(file);
+}
+
+void KittiResultsWriter::commit() {
+  for (std::unique_ptr<io::AtomicFileWriter>& f : files_) {
+    if (f) f->commit();
+  }
+  committed_ = true;
 }
 
 void write_kitti_results(const TrackRunResult& result,

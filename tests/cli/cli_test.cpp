@@ -57,6 +57,16 @@ TEST(Cli, BadInputExitsTwoNamingFileAndLineAndWritesNothing) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("0001.txt:2:37: x must be finite, got \"nan\""), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir / "out")) << "a failed run must not leave results";
+  // Sequence 0000 is tracked and its file written aside before 0001 is read: a results folder given deeper
+  // is still not made, and one that holds results keeps them as they were.
+  EXPECT_EQ(run_command(kCli + " track " + (dir / "dets").string() + " --out " + (dir / "a/b/out").string()).status, 2);
+  EXPECT_FALSE(fs::exists(dir / "a"));
+  write_text(dir / "old/data/0000.txt", "old\n");
+  EXPECT_EQ(run_command(kCli + " track " + (dir / "dets").string() + " --out " + (dir / "old").string()).status, 2);
+  EXPECT_EQ(read_text(dir / "old/data/0000.txt"), "old\n");
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : fs::recursive_directory_iterator(dir / "old")) ++files;
+  EXPECT_EQ(files, 2) << "data/ and its one file: no temporary left";
 }
 
 TEST(Cli, EveryKindOfBadInputIsReported) {

@@ -1,5 +1,8 @@
 #include "mot3d/io/atomic_file.hpp"
 
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "test_support.hpp"
@@ -68,6 +71,41 @@ TEST(AtomicFile, AWriterInPiecesReplacesTheFileOnlyOnCommit) {
   }
   EXPECT_EQ(testing::read_text(p), "abcd");
   EXPECT_EQ(files(), 1);  // the temporary is gone
+}
+
+TEST(AtomicFile, AClosedWriterHoldsItsFileAsideUntilCommitAndRemovesItWithout) {
+  testing::TempDir dir;
+  const auto p = dir / "out.txt";
+  testing::write_text(p, "old");
+  const auto temporaries = [&] {
+    std::vector<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
+      if (e.path() != p) names.push_back(e.path().string());
+    }
+    return names;
+  };
+  {
+    AtomicFileWriter w(p);
+    w.write("new");
+    w.close();
+    EXPECT_THROW(w.write("more"), std::logic_error);
+    EXPECT_THROW(w.close(), std::logic_error);
+    const std::vector<std::string> held = temporaries();
+    ASSERT_EQ(held.size(), 1u);
+    EXPECT_EQ(testing::read_text(held[0]), "new");  // complete, and closed
+    EXPECT_EQ(testing::read_text(p), "old");
+    w.commit();
+    EXPECT_THROW(w.commit(), std::logic_error);
+  }
+  EXPECT_EQ(testing::read_text(p), "new");
+  EXPECT_TRUE(temporaries().empty());
+  {
+    AtomicFileWriter w(p);
+    w.write("lost");
+    w.close();  // closed, then a later error: destroyed without a commit
+  }
+  EXPECT_EQ(testing::read_text(p), "new");
+  EXPECT_TRUE(temporaries().empty());
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "mot3d/io/parse_error.hpp"
+#include "mot3d/pipeline/track_run.hpp"
 #include "test_support.hpp"
 
 namespace mot3d {
@@ -71,6 +72,84 @@ TEST(TrackSequences, TheReleasingRunFreesEachSequencesDetectionsAndTracksTheSame
           << kept[i].name;
     }
   }
+}
+
+TEST(TrackSequences, TheRunThatReadsAsItTracksTracksAndTalliesTheSame) {
+  // KITTI val Car, every sequence read on the worker that tracks it, on one thread and on two: the rows and
+  // IDs of track_sequences over the folder read first, each sequence seen once, and a tally whose warnings
+  // are setting_warnings' over all the detections (a score_floor below every score: "drops none", with the
+  // count and the score range of them all).
+  MOT3D_REQUIRE_DATA(data);
+  const std::vector<fs::path> folders = {data / "kitti/detection/pointrcnn_Car_val"};
+  const std::vector<SequenceDetections> all = read_detection_folders(folders, kitti_dataset(), std::nullopt);
+  const Preset& preset = *find_preset("kitti-2020");
+  TrackRunOptions options;
+  options.classes = {*preset.find("Car")};
+  options.classes[0].config.score_floor = -1000.0;
+  const TrackRunResult expected = track_sequences(all, options);
+  const std::vector<std::string> warnings = setting_warnings(all, options.classes, preset);
+  ASSERT_FALSE(warnings.empty());
+  const std::vector<DetectionSource> sources = list_detection_folders(folders, std::nullopt);
+  ASSERT_EQ(sources.size(), all.size());
+  std::vector<std::uintmax_t> bytes;
+  for (const DetectionSource& d : sources) bytes.push_back(d.bytes);
+  for (const int threads : {1, 2}) {
+    options.threads = threads;
+    std::vector<DetectionTally> tallies(sources.size());
+    std::vector<int> seen(sources.size(), 0);
+    const TrackRunResult got = track_sequences_as_read(
+        sources.size(), bytes, [&](std::size_t i) { return read_detection_source(sources[i], kitti_dataset()); },
+        [&](std::size_t i, const SequenceDetections& s) {
+          ++seen[i];
+          EXPECT_EQ(s.detections.size(), all[i].detections.size());
+          tallies[i].add(s, options.classes);
+        },
+        options);
+    EXPECT_EQ(seen, std::vector<int>(sources.size(), 1));
+    ASSERT_EQ(got.sequences.size(), expected.sequences.size());
+    EXPECT_EQ(got.tracks, expected.tracks);
+    EXPECT_EQ(got.frames, expected.frames);
+    EXPECT_GT(got.tracking_seconds, 0.0);
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      EXPECT_EQ(format_kitti_results(got.sequences[i], options.classes),
+                format_kitti_results(expected.sequences[i], options.classes))
+          << all[i].name;
+    }
+    DetectionTally tally;
+    for (std::size_t i = tallies.size(); i-- > 0;) tally.merge(tallies[i]);  // any order
+    EXPECT_EQ(setting_warnings(tally, options.classes, preset), warnings) << threads;
+  }
+}
+
+TEST(TrackSequences, TheRunThatReadsAsItTracksReportsTheFirstSequencesError) {
+  // Sequences 0001 and 0003 hold bad lines; 0002 is fine. Whatever the thread count and the order of work
+  // (the bad files are the largest), the error is 0001's, and nothing of the run is returned.
+  TempDir dir;
+  write_text(dir / "d/0001.txt", det_line(0, 2, 0, 10) + "0,2,bad\n" + det_line(1, 2, 0, 10) + det_line(2, 2, 0, 10));
+  write_text(dir / "d/0002.txt", det_line(0, 2, 0, 10));
+  write_text(dir / "d/0003.txt", det_line(3, 2, 0, 10) + det_line(1, 2, 0, 10) + det_line(4, 2, 0, 10));
+  const std::vector<DetectionSource> sources = list_detection_folders({dir / "d"}, std::nullopt);
+  ASSERT_EQ(sources.size(), 3u);
+  std::vector<std::uintmax_t> bytes;
+  for (const DetectionSource& d : sources) bytes.push_back(d.bytes);
+  TrackRunOptions options;
+  options.classes = {*find_preset("kitti-2020")->find("Car")};
+  for (const int threads : {1, 2}) {
+    options.threads = threads;
+    try {
+      (void)track_sequences_as_read(
+          sources.size(), bytes, [&](std::size_t i) { return read_detection_source(sources[i], kitti_dataset()); },
+          [](std::size_t, const SequenceDetections&) {}, options);
+      FAIL() << "no error";
+    } catch (const io::ParseError& e) {
+      EXPECT_EQ(e.file(), (dir / "d/0001.txt").string());
+      EXPECT_EQ(e.line(), 2);
+    }
+  }
+  EXPECT_THROW((void)track_sequences_as_read(
+                   2, bytes, [](std::size_t) { return SequenceDetections(); },
+                   [](std::size_t, const SequenceDetections&) {}, options),
+               std::invalid_argument);  // two sequences, three weights
 }
 
 TEST(TrackSequences, FramesWithoutDetectionsAreTracked) {

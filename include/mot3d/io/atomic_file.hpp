@@ -25,7 +25,10 @@ class AtomicFileWriter {
   AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
 
   void write(std::string_view piece);
-  /// Closes the file and renames it into place; the writer takes no more pieces.
+  /// Closes the temporary file, complete, without putting it in place yet (a run that writes many files and
+  /// puts them in place together holds no open file a file); the writer takes no more pieces.
+  void close();
+  /// Closes the file (unless closed) and renames it into place.
   void commit();
 
  private:

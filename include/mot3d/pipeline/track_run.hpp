@@ -5,6 +5,7 @@
 /// sum it up. Both front ends call this, so every check is made by one rule.
 
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -60,6 +61,24 @@ inline constexpr std::string_view kTrackCompatModes[] = {"ab3dmot-2022"};
 /// than the sequence has frames.
 void attach_poses(std::vector<SequenceDetections>& sequences, const TrackRequest& request);
 
+/// attach_poses() of one sequence, the request's pose arguments checked first (std::invalid_argument).
+void attach_poses(SequenceDetections& sequence, const TrackRequest& request);
+
+/// What setting_warnings() needs of a run's detections, gathered sequence by sequence (add) and merged in any
+/// order: the counts add up and the score ranges join, so the warnings do not depend on it.
+struct DetectionTally {
+  struct Class {
+    std::size_t n = 0, below_floor = 0, below_stage = 0, with_velocity = 0;
+    double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  };
+  std::vector<Class> per_class;  ///< one a class of the run, in its order
+  bool timestamps = false;       ///< a sequence has timestamps
+
+  /// Counts the detections of `sequence` of each of `classes` (the run's: the same list on every call).
+  void add(const SequenceDetections& sequence, const std::vector<ClassConfig>& classes);
+  void merge(const DetectionTally& other);
+};
+
 /// Settings that the detections make pointless, one sentence each, for the user to see: a score rule
 /// (score_floor, two_stage_score) that puts every detection of a class on one side (a preset's score
 /// rules assume its detector's score scale: Preset::score_scale), time_aware without timestamps,
@@ -68,8 +87,15 @@ void attach_poses(std::vector<SequenceDetections>& sequences, const TrackRequest
                                                         const std::vector<ClassConfig>& classes,
                                                         const Preset& preset);
 
+/// setting_warnings() from a tally of the run's detections over `classes`.
+[[nodiscard]] std::vector<std::string> setting_warnings(const DetectionTally& tally,
+                                                        const std::vector<ClassConfig>& classes,
+                                                        const Preset& preset);
+
 /// What a run did: the tracks and the figures `mot3d track --json` writes.
 struct TrackSummary {
+  /// The run's counts and each sequence's; run_tracking() writes each sequence's rows to its file as soon as
+  /// they are final and keeps none of them (SequenceTracks::objects empty).
   TrackRunResult result;
   std::string preset;                ///< the preset's name (the config's path for a config)
   std::vector<ClassConfig> classes;  ///< the classes tracked, in order
@@ -99,7 +125,8 @@ struct TrackSummary {
                                             std::string_view default_preset,
                                             std::string_view dataset_title);
 
-/// Resolves, selects, reads (every input checked before anything is written), tracks and writes.
+/// Resolves, selects, reads, tracks and writes: each sequence read, tracked and written aside in turn (on
+/// `threads` workers), and every file put in place once all are tracked, so a bad input replaces no file.
 [[nodiscard]] TrackSummary run_tracking(const TrackRequest& request);
 
 }  // namespace mot3d

@@ -5,7 +5,10 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -16,6 +19,10 @@
 #include "mot3d/track/tracker.hpp"
 
 namespace mot3d {
+
+namespace io {
+class AtomicFileWriter;
+}
 
 /// All detections of one sequence, frames non-decreasing, with what its frames bring besides.
 struct SequenceDetections {
@@ -46,6 +53,23 @@ struct SequenceDetections {
     const Dataset& dataset,
     const std::optional<std::vector<io::SeqmapEntry>>& seqmap,
     int threads = 1);
+
+/// A sequence of detection folders, found but not yet read: its files, in folder order, and its seqmap range.
+struct DetectionSource {
+  std::string name;
+  std::vector<std::filesystem::path> files;
+  std::optional<io::SeqmapEntry> range;  ///< the seqmap's entry, when there is a seqmap
+  std::uintmax_t bytes = 0;              ///< the files' size (the order of work: largest first)
+};
+
+/// read_detection_folders() before it reads: the sequences, sorted by name, with the same checks of the folders
+/// and the seqmap (a file's own lines are read_detection_source's).
+[[nodiscard]] std::vector<DetectionSource> list_detection_folders(
+    const std::vector<std::filesystem::path>& folders, const std::optional<std::vector<io::SeqmapEntry>>& seqmap);
+
+/// Reads one sequence of list_detection_folders(): its files merged frame by frame, each frame checked against
+/// its range. ParseError for a bad line or a frame outside the range.
+[[nodiscard]] SequenceDetections read_detection_source(const DetectionSource& source, const Dataset& dataset);
 
 /// One reported track in one frame, with its run-wide ID: what the writers need of the Track that
 /// Tracker::update reported, in half its size (a run holds every row of every sequence until they are
@@ -139,8 +163,50 @@ struct TrackRunResult {
 [[nodiscard]] TrackRunResult track_sequences_releasing(std::vector<SequenceDetections>& sequences,
                                                        const TrackRunOptions& options);
 
+/// track_sequences() over `count` sequences that are read as they are tracked: the worker that takes sequence i
+/// (heaviest `weight` first) gets it from load(i), hands it to seen(i, sequence) (a tally for the run's
+/// warnings, say) and drops its detections once tracked, so that a run holds one sequence's detections a worker
+/// rather than all of them, and reading overlaps tracking on several threads. `final(i, tracks)`, when given,
+/// is called once for each sequence as soon as its rows carry their run-wide IDs (with IdOrder::kSequenceMajor
+/// once every sequence before it is tracked, so its rows can be written and dropped while the run goes on;
+/// with kClassMajor once all are); it may empty the rows (the result then keeps the sequence's counts). The
+/// result equals track_sequences() over the loaded sequences; an error (of load, seen, final or the tracking)
+/// is that of the lowest index. tracking_seconds is the busiest worker's time in the trackers alone.
+[[nodiscard]] TrackRunResult track_sequences_as_read(
+    std::size_t count,
+    std::span<const std::uintmax_t> weight,
+    const std::function<SequenceDetections(std::size_t)>& load,
+    const std::function<void(std::size_t, const SequenceDetections&)>& seen,
+    const TrackRunOptions& options,
+    const std::function<void(std::size_t, SequenceTracks&)>& final = {});
+
 /// The KITTI tracking result file of one sequence (io::append_kitti_result rows).
 [[nodiscard]] std::string format_kitti_results(const SequenceTracks& sequence, const std::vector<ClassConfig>& classes);
+
+/// The KITTI result files of a run, written one sequence at a time (say as track_sequences_as_read's `final`):
+/// each `<out_dir>/data/<sequence>.txt` is written aside, complete, and commit() puts them all in place.
+/// Destroyed without a commit (an error on the way), it removes what it wrote, the folders it made included,
+/// and replaces nothing.
+class KittiResultsWriter {
+ public:
+  KittiResultsWriter(std::filesystem::path out_dir, std::vector<ClassConfig> classes, std::size_t count);
+  ~KittiResultsWriter();
+  KittiResultsWriter(const KittiResultsWriter&) = delete;
+  KittiResultsWriter& operator=(const KittiResultsWriter&) = delete;
+
+  /// Writes sequence i's file aside (std::runtime_error naming it on failure). Distinct i may be written from
+  /// several threads at once.
+  void write(std::size_t i, const SequenceTracks& sequence);
+  /// Puts every file written in place, in index order.
+  void commit();
+
+ private:
+  std::filesystem::path data_dir_;
+  std::vector<ClassConfig> classes_;
+  std::vector<std::unique_ptr<io::AtomicFileWriter>> files_;
+  std::vector<std::filesystem::path> created_;  ///< the folders that were not there, innermost first
+  bool committed_ = false;
+};
 
 /// Writes `<out_dir>/data/<sequence>.txt` for every sequence, each atomically, on `threads` workers.
 void write_kitti_results(const TrackRunResult& result,
