@@ -32,8 +32,15 @@ int finish(int code) {
 /// page-faulted and zeroed again and again. Blocks up to glibc's largest mmap threshold (32 MB) are served
 /// from the heap instead, where freed memory is reused: a validation-sized Waymo run takes 116,700 page
 /// faults instead of 311,600 and about a second less system time, for a higher peak (471 MB against 411;
-/// a 150-scene nuScenes evaluation on two threads 180 MB against 160). The library leaves malloc alone.
-void keep_freed_memory() noexcept { (void)mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024); }
+/// a 150-scene nuScenes evaluation on two threads 180 MB against 160). Up to as much free memory at the
+/// heap's top is kept rather than given back: `mot3d track` frees each KITTI sequence's detections and rows
+/// before the next is read, and the next would fault the given-back pages in again (KITTI val Car: 1,670
+/// faults instead of 4,210). The library leaves malloc alone.
+void keep_freed_memory() noexcept {
+  constexpr int kBlock = 32 * 1024 * 1024;
+  (void)mallopt(M_MMAP_THRESHOLD, kBlock);
+  (void)mallopt(M_TRIM_THRESHOLD, kBlock);
+}
 
 }  // namespace
 
