@@ -274,18 +274,33 @@ void Motion<N>::reverse_direction(Filter& kf) const {
 
 template <int N>
 void Motion<N>::predict(TrackSet<N>& set, double step) {
+  constexpr int kNone = TrackSet<N>::kNone;
   const typename Filter::Transition& transition = transition_for(step);
   for (std::size_t t = 0; t < set.size();) {
-    Filter& kf = set.filters[t];
-    if (motion_model_ == MotionModel::kConstantTurnRate) {
-      predict_ctrv(kf, step);
-    } else if (along_heading_) {
-      predict_along_heading(kf, step);
+    int& node = set.nodes[t];
+    if (node != kNone && step == 1.0) {
+      // A shared covariance (a linear model's) steps to its node's successor under transition_: the bits
+      // that kf.predict(transition) would compute.
+      const int next = set.covariances.predicted(node, transition);
+      if (next != kNone) {
+        Filter::predict_state(transition, set.filters[t].x());
+        node = next;
+      } else {
+        set.own(t).predict(transition);
+      }
     } else {
-      kf.predict(transition);
+      Filter& kf = set.own(t);
+      if (motion_model_ == MotionModel::kConstantTurnRate) {
+        predict_ctrv(kf, step);
+      } else if (along_heading_) {
+        predict_along_heading(kf, step);
+      } else {
+        kf.predict(transition);
+      }
     }
-    wrap_yaw(kf.x()(3));
-    if (!kf.x().allFinite()) {
+    typename Filter::State& x = set.filters[t].x();
+    wrap_yaw(x(3));
+    if (!x.allFinite()) {
       set.erase(t);
       continue;
     }
@@ -301,7 +316,7 @@ namespace {
 /// that stays. A filter with the same noise on the three axes keeps its covariance so (AB3DMOT's P0, Q and
 /// R: each axis's position and velocity evolve alike and apart), and then the product's rounding would
 /// only scatter noise of 1e-17 over the zeros, breaking the position-velocity pattern that
-/// structured_gain() and the GainMemo serve: the exact value is P itself.
+/// structured_gain() and the shared covariances serve: the exact value is P itself.
 template <int N>
 bool turns_into_itself(const Eigen::Matrix<double, N, N>& p, const std::array<int, 3>& blocks) noexcept {
   std::array<bool, N> turned{};
@@ -372,14 +387,17 @@ void Motion<N>::change_frame(TrackSet<N>& set, const RigidTransform& m) const {
   if (!along_heading_) blocks[1] = 7;
   if constexpr (N == 13) blocks[2] = 10;
   for (std::size_t t = 0; t < set.size(); ++t) {
-    const Filter& kf = set.filters[t];
-    typename Filter::State x = kf.x();
+    typename Filter::State& x = set.filters[t].x();
     x.template head<3>() = m.apply(x.template head<3>());
     x(3) = rotate_yaw(m.rotation, x(3));
     wrap_yaw(x(3));
     if (!along_heading_) x.template segment<3>(7) = m.rotation * x.template segment<3>(7);
     if constexpr (N == 13) x.template segment<3>(10) = m.rotation * x.template segment<3>(10);
-    set.filters[t] = Filter(x, rotate_blocks(kf.p(), m.rotation, blocks));
+    // A covariance that turns into itself stays as it is, on its node if it has one.
+    if (!turns_into_itself(set.covariance(t), blocks)) {
+      Filter& kf = set.own(t);
+      kf = Filter(kf.x(), rotate_blocks(kf.p(), m.rotation, blocks));
+    }
     set.sync(t);
   }
 }
@@ -405,15 +423,30 @@ void Motion<N>::fuse_velocity(Filter& kf, const Eigen::Vector2d& v) {
 
 template <int N>
 void Motion<N>::correct(TrackSet<N>& set, std::size_t t, const Detection& det) {
-  Filter& kf = set.filters[t];
+  constexpr int kNone = TrackSet<N>::kNone;
   BoxMeasurement z = to_measurement(det.box);
-  const bool flipped = correct_orientation(kf.x()(3), z(3), orientation_correction_, yaw_unwrap_);
-  if (along_heading_ && flipped) reverse_direction(kf);
-  // kf.update(z, sensor_) with the gain looked up by covariance (GainMemo): the same bits. S = HPH^T + R is
-  // positive definite (R is), so the gain exists.
-  if (const typename Filter::Gain* g = gains_.find(kf.p(), sensor_)) kf.apply(z, sensor_, *g);
-  wrap_yaw(kf.x()(3));
-  if (detection_velocity_ && det.velocity) fuse_velocity(kf, velocity_per_step(*det.velocity));
+  const bool flipped = correct_orientation(set.filters[t].x()(3), z(3), orientation_correction_, yaw_unwrap_);
+  if (along_heading_ && flipped) reverse_direction(set.own(t));
+  // A linear model's covariance joins the store's node of its bits, if it is not on one (a time step other
+  // than one, a change of frame that turned it, a detector velocity fused, or a full store).
+  int& node = set.nodes[t];
+  if (node == kNone && set.shares_covariances()) node = set.covariances.intern(set.filters[t].p());
+  if (node != kNone) {
+    // kf.update(z, sensor_) by the node's gain and successor: the same bits. S = HPH^T + R is positive
+    // definite (R is), so the gain exists.
+    const typename TrackSet<N>::Store::Update u = set.covariances.updated(node, sensor_);
+    if (u.gain != nullptr) {
+      if (u.next != kNone) {
+        if (Filter::corrected_state(set.filters[t].x(), z, sensor_, *u.gain)) node = u.next;
+      } else {
+        set.own(t).update(z, sensor_);  // the covariance after is not held: computed here
+      }
+    }
+  } else {
+    set.filters[t].update(z, sensor_);
+  }
+  wrap_yaw(set.filters[t].x()(3));
+  if (detection_velocity_ && det.velocity) fuse_velocity(set.own(t), velocity_per_step(*det.velocity));
   set.sync(t);
 }
 
@@ -434,8 +467,8 @@ typename Motion<N>::Filter Motion<N>::start(const Detection& det) const {
 }
 
 template <int N>
-MeasurementPrediction Motion<N>::measurement_prediction(const Filter& kf) const {
-  return {model_.h * kf.x(), kf.innovation_covariance(sensor_)};
+MeasurementPrediction Motion<N>::measurement_prediction(const TrackSet<N>& set, std::size_t t) const {
+  return {model_.h * set.filters[t].x(), Filter::innovation_covariance(set.covariance(t), sensor_)};
 }
 
 template class Motion<10>;

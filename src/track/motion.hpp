@@ -6,7 +6,6 @@
 
 #include <Eigen/Core>
 
-#include "gain_memo.hpp"
 #include "mot3d/filter/kalman_filter.hpp"
 #include "mot3d/filter/motion_model.hpp"
 #include "mot3d/geometry/rigid_transform.hpp"
@@ -52,8 +51,8 @@ class Motion {
   void correct(TrackSet<N>& set, std::size_t t, const Detection& det);
   /// The filter a track born of `det` starts with.
   [[nodiscard]] Filter start(const Detection& det) const;
-  /// Hx and S of `kf` under the box sensor.
-  [[nodiscard]] MeasurementPrediction measurement_prediction(const Filter& kf) const;
+  /// Hx and S of track t under the box sensor.
+  [[nodiscard]] MeasurementPrediction measurement_prediction(const TrackSet<N>& set, std::size_t t) const;
 
   void reset() noexcept { last_timestamp_.reset(); }
 
@@ -80,7 +79,6 @@ class Motion {
   std::optional<typename Filter::Transition> stepped_;   // the transition of a time step other than one
   double stepped_step_ = 0.0;
   std::optional<double> last_timestamp_;
-  GainMemo<Filter> gains_;
 };
 
 extern template class Motion<10>;

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "covariance_store.hpp"
 #include "mot3d/filter/kalman_filter.hpp"
 #include "mot3d/filter/motion_model.hpp"
 #include "mot3d/track/tracker.hpp"
@@ -28,20 +29,43 @@ template <typename T>
 /// w, h) and then either the constant-velocity model's velocity (vx, vy, vz and, with N = 11, the yaw rate)
 /// or, for the models along the heading (moves_along_heading), the speed along the heading, the climb, the
 /// turn rate (ctrv, ctra) or steering angle (bicycle) and, with N = 11, the acceleration along the heading.
+///
+/// Invariant: track i's covariance is covariances.p(nodes[i]) when nodes[i] is a node, and filters[i].p()
+/// only when nodes[i] is kNone (a node's track leaves its filter's P stale: read it through covariance(),
+/// change it through own()). Under the linear models (shares_covariances) tracks start on a node.
 template <int N>
 struct TrackSet {
   using Filter = KalmanFilter<N, 7>;
+  using Store = CovarianceStore<Filter>;
+  static constexpr int kNone = Store::kNone;
 
   std::vector<Track> tracks;
   std::vector<Filter> filters;
+  std::vector<int> nodes;  ///< each track's covariance in `covariances`, or kNone
+  Store covariances;
   /// With TrackerConfig::size_window or heading_window > 1, each track's recent boxes (else empty).
   std::vector<SizeWindow> sizes;
   MotionModel motion_model = MotionModel::kConstantVelocity;
   int size_window = 1;
   int heading_window = 1;
   [[nodiscard]] bool smoothing() const noexcept { return size_window > 1 || heading_window > 1; }
+  /// Whether a covariance's evolution is the same for every track: a linear motion model (the extended
+  /// filters' Jacobians depend on the state).
+  [[nodiscard]] bool shares_covariances() const noexcept { return !moves_along_heading(motion_model); }
 
   [[nodiscard]] std::size_t size() const noexcept { return tracks.size(); }
+
+  [[nodiscard]] const typename Filter::StateCov& covariance(std::size_t t) const noexcept {
+    return nodes[t] == kNone ? filters[t].p() : covariances.p(nodes[t]);
+  }
+  /// Track t's filter with its own covariance, for a change other than the shared steps.
+  Filter& own(std::size_t t) {
+    if (nodes[t] != kNone) {
+      filters[t] = Filter(filters[t].x(), covariances.p(nodes[t]));
+      nodes[t] = kNone;
+    }
+    return filters[t];
+  }
 
   /// Writes track t's box and velocity from its filter's state.
   void sync(std::size_t t) noexcept {
@@ -59,6 +83,7 @@ struct TrackSet {
 
   void add(const Track& track, const Filter& filter) {
     filters.push_back(filter);
+    nodes.push_back(shares_covariances() ? covariances.intern(filter.p()) : kNone);
     tracks.push_back(track);
     if (smoothing()) {
       sizes.emplace_back();
@@ -80,6 +105,7 @@ struct TrackSet {
   void erase(std::size_t t) {
     tracks.erase(tracks.begin() + static_cast<std::ptrdiff_t>(t));
     filters.erase(filters.begin() + static_cast<std::ptrdiff_t>(t));
+    nodes.erase(nodes.begin() + static_cast<std::ptrdiff_t>(t));
     if (!sizes.empty()) sizes.erase(sizes.begin() + static_cast<std::ptrdiff_t>(t));
   }
 
@@ -93,18 +119,22 @@ struct TrackSet {
       if (kept != k) {
         tracks[kept] = std::move(tracks[k]);
         filters[kept] = std::move(filters[k]);
+        nodes[kept] = nodes[k];
         if (!sizes.empty()) sizes[kept] = sizes[k];
       }
       ++kept;
     }
     tracks.resize(kept);
     filters.resize(kept);
+    nodes.resize(kept);
     if (!sizes.empty()) sizes.resize(kept);
   }
 
   void clear() noexcept {
     tracks.clear();
     filters.clear();
+    nodes.clear();
+    covariances.clear();
     sizes.clear();
   }
 };

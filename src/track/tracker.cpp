@@ -71,7 +71,7 @@ class Core {
     const std::span<const Detection> dets = selection.detections;
     predictions_.clear();
     if (affinities_.needs_predictions()) {
-      for (const auto& kf : set_.filters) predictions_.push_back(motion_.measurement_prediction(kf));
+      for (std::size_t t = 0; t < set_.size(); ++t) predictions_.push_back(motion_.measurement_prediction(set_, t));
     }
     affinities_.prepare(dets, set_.tracks, predictions_, step);
     associator_.match(affinities_, selection.first_stage);
@@ -104,12 +104,20 @@ class Core {
   }
 
   std::span<const Track> live() const noexcept { return set_.tracks; }
-  const typename TrackSet<N>::Filter& filter(std::size_t i) const { return set_.filters.at(i); }
+  const typename TrackSet<N>::Filter::State& state(std::size_t i) const { return set_.filters[live_index(i)].x(); }
+  const typename TrackSet<N>::Filter::StateCov& covariance(std::size_t i) const {
+    return set_.covariance(live_index(i));
+  }
   std::int64_t next_id() const noexcept { return life_.next_id(); }
   int frame_count() const noexcept { return frame_count_; }
   const TrackerConfig& config() const noexcept { return config_; }
 
  private:
+  std::size_t live_index(std::size_t i) const {
+    if (i >= set_.size()) throw std::out_of_range(fmt::format("live track {} of {}", i, set_.size()));
+    return i;
+  }
+
   TrackerConfig config_;
   Prefilter prefilter_;
   Motion<N> motion_;
@@ -235,12 +243,12 @@ std::span<const Track> Tracker::live_tracks() const noexcept {
 
 Eigen::VectorXd Tracker::state(std::size_t i) const {
   if (!impl_) moved_from();
-  return std::visit([&](const auto& core) -> Eigen::VectorXd { return core.filter(i).x(); }, impl_->core);
+  return std::visit([&](const auto& core) -> Eigen::VectorXd { return core.state(i); }, impl_->core);
 }
 
 Eigen::MatrixXd Tracker::covariance(std::size_t i) const {
   if (!impl_) moved_from();
-  return std::visit([&](const auto& core) -> Eigen::MatrixXd { return core.filter(i).p(); }, impl_->core);
+  return std::visit([&](const auto& core) -> Eigen::MatrixXd { return core.covariance(i); }, impl_->core);
 }
 
 std::int64_t Tracker::next_id() const noexcept {

@@ -4,15 +4,20 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <set>
 #include <stdexcept>
+#include <string>
+#include <unordered_set>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
 #include "alloc_counter.hpp"
+#include "mot3d/filter/kalman_filter.hpp"
+#include "mot3d/filter/motion_model.hpp"
 #include "mot3d/geometry/overlap.hpp"
 #include "mot3d/track/tracker.hpp"
 
@@ -958,6 +963,95 @@ TEST(Extensions, OffByDefaultAndValidated) {
     edit(k);
     EXPECT_THROW(validate(k), std::invalid_argument);
   }
+}
+
+/// Each track's covariance, replayed by a KalmanFilter of its own through the track's hits and misses:
+/// the tracker holds one covariance for the tracks whose histories give the same bits, and steps it
+/// by its cached successors, so this is the property it rests on. Standing cars 10 m apart, each detected with
+/// probability 0.6, give the histories a random shape, and enough of them that the tracker's store of
+/// shared covariances (4,096) fills and later ones are computed per track: the test counts the distinct
+/// covariances to show it. With time_aware, gaps of two frame periods step some frames by 2, which
+/// the shared steps do not cover.
+template <int N>
+void expect_covariances_of_own_filters(TrackerConfig c, bool gaps) {
+  using Filter = KalmanFilter<N, 7>;
+  constexpr int kCars = 300, kFrames = 120;
+  c.max_age = 60;  // no track dies: a car's track is its history from its first detection
+  c.time_aware = gaps;
+  c.frame_period = 0.125;  // binary: the timestamps' differences over it are the steps exactly
+  const ConstantVelocityModel<N> model(c.noise);
+  const typename Filter::Sensor sensor(model.h, model.r);
+  const auto transition = [&](double step) {
+    typename Filter::StateCov f = model.f;
+    for (int i = 0; i < 3; ++i) f(i, 7 + i) = step;
+    if constexpr (N == 13) {
+      for (int i = 0; i < 3; ++i) {
+        f(i, 10 + i) = 0.5 * step * step;
+        f(7 + i, 10 + i) = step;
+      }
+    }
+    return typename Filter::Transition(f, model.q * step);
+  };
+  Tracker tracker(c);
+  std::vector<std::optional<Filter>> own(kCars);
+  std::unordered_set<std::string> distinct;  // the covariances' bytes
+  const auto remember = [&](const typename Filter::StateCov& p) {
+    distinct.emplace(reinterpret_cast<const char*>(p.data()), sizeof(double) * N * N);
+  };
+  std::mt19937 rng(29);
+  std::bernoulli_distribution detected(0.6), gap(0.3);
+  double time = 0.0;
+  for (int f = 0; f < kFrames; ++f) {
+    const double step = gaps && f > 0 && gap(rng) ? 2.0 : 1.0;
+    time += step * c.frame_period;
+    std::vector<Detection> dets;
+    std::vector<int> seen;
+    for (int k = 0; k < kCars; ++k) {
+      if (!detected(rng)) continue;
+      dets.push_back(car_at(10.0 * k, 20.0));  // standing: every detection matches its car's track
+      seen.push_back(k);
+    }
+    FrameContext context;
+    context.timestamp = time;
+    tracker.update(dets, context);
+    std::vector<bool> hit(kCars, false);
+    for (const int k : seen) hit[static_cast<std::size_t>(k)] = true;
+    for (int k = 0; k < kCars; ++k) {
+      std::optional<Filter>& kf = own[static_cast<std::size_t>(k)];
+      if (kf) {
+        kf->predict(transition(step));
+        remember(kf->p());
+        if (hit[static_cast<std::size_t>(k)]) {
+          kf->update(to_measurement(car_at(0, 0).box), sensor);  // P does not depend on z
+          remember(kf->p());
+        }
+      } else if (hit[static_cast<std::size_t>(k)]) {
+        kf.emplace(Filter::State::Zero(), model.p0);
+      }
+    }
+    const std::span<const Track> live = tracker.live_tracks();
+    ASSERT_EQ(static_cast<int>(live.size()),
+              static_cast<int>(std::count_if(own.begin(), own.end(), [](const auto& o) { return o.has_value(); })));
+    for (std::size_t i = 0; i < live.size(); ++i) {
+      const auto k = static_cast<std::size_t>(std::lround(live[i].box.x / 10.0));
+      ASSERT_LT(k, own.size());
+      ASSERT_TRUE(own[k].has_value());
+      const Eigen::MatrixXd expected = own[k]->p();
+      ASSERT_TRUE(tracker.covariance(i) == expected) << "frame " << f << ", car " << k;
+    }
+  }
+  EXPECT_GT(distinct.size(), 4096u) << "the scene no longer fills the tracker's store";
+}
+
+TEST(TrackerCovariances, SharedCovariancesAreEachTracksOwnToTheBit) {
+  expect_covariances_of_own_filters<10>(TrackerConfig{}, false);
+  TrackerConfig ca;
+  ca.motion_model = MotionModel::kConstantAcceleration;
+  expect_covariances_of_own_filters<13>(ca, false);
+}
+
+TEST(TrackerCovariances, StepsOtherThanOneAreTheTracksOwnAndRejoin) {
+  expect_covariances_of_own_filters<10>(TrackerConfig{}, true);
 }
 
 }  // namespace

@@ -70,20 +70,30 @@ class KalmanFilter {
   void predict(const StateCov& f, const StateCov& q) noexcept { predict(Transition(f, q)); }
 
   void predict(const Transition& t) noexcept {
+    predict_state(t, x_);
+    predict_covariance(t, p_);
+  }
+
+  /// The two halves of predict(), for a caller that keeps covariances apart from states (the tracker shares
+  /// one P among the tracks whose covariances are equal bit for bit): x <- F x and P <- F P F^T + Q.
+  static void predict_state(const Transition& t, State& x) noexcept {
     if (t.coupled < 0) {  // a general F
-      x_ = t.f * x_;
-      p_ = t.f * p_ * t.f.transpose() + t.q;
+      x = t.f * x;
       return;
     }
     // F = I + unit couplings (entry i gains entry j, j never itself coupled): each entry of F x, F P and
     // (F P) F^T is one sum of two exact products, a + b, the dense products' value in any order.
-    const auto& couplings = t.couplings;
-    const int n = t.coupled;
-    for (int c = 0; c < n; ++c) x_(couplings[c].first) += x_(couplings[c].second);
-    x_.array() += 0.0;  // -0 -> +0, as the dense sums' +0 products make it (x + 0.0 is no identity)
-    for (int c = 0; c < n; ++c) p_.row(couplings[c].first) += p_.row(couplings[c].second);
-    for (int c = 0; c < n; ++c) p_.col(couplings[c].first) += p_.col(couplings[c].second);
-    p_ += t.q;  // Q's +0 entries do the same for P
+    for (int c = 0; c < t.coupled; ++c) x(t.couplings[c].first) += x(t.couplings[c].second);
+    x.array() += 0.0;  // -0 -> +0, as the dense sums' +0 products make it (x + 0.0 is no identity)
+  }
+  static void predict_covariance(const Transition& t, StateCov& p) noexcept {
+    if (t.coupled < 0) {
+      p = t.f * p * t.f.transpose() + t.q;
+      return;
+    }
+    for (int c = 0; c < t.coupled; ++c) p.row(t.couplings[c].first) += p.row(t.couplings[c].second);
+    for (int c = 0; c < t.coupled; ++c) p.col(t.couplings[c].first) += p.col(t.couplings[c].second);
+    p += t.q;  // Q's +0 entries do the same for P
   }
 
   /// Innovation covariance S = H P H^T + R of the current state.
@@ -92,8 +102,12 @@ class KalmanFilter {
   }
 
   [[nodiscard]] MeasurementCov innovation_covariance(const Sensor& o) const noexcept {
-    if (o.leading) return p_.template topLeftCorner<M, M>() + o.r;
-    return o.h * p_ * o.h.transpose() + o.r;
+    return innovation_covariance(p_, o);
+  }
+  /// S = H P H^T + R of covariance p.
+  [[nodiscard]] static MeasurementCov innovation_covariance(const StateCov& p, const Sensor& o) noexcept {
+    if (o.leading) return p.template topLeftCorner<M, M>() + o.r;
+    return o.h * p * o.h.transpose() + o.r;
   }
 
   /// Fuses measurement z (model H, noise R). Returns false, leaving the filter unchanged, when the
@@ -263,12 +277,22 @@ class KalmanFilter {
   /// The state half of an update with a Gain computed for this filter's covariance (by gain(p(), ...)):
   /// x <- x + K (z - H x), P <- the Gain's. False, leaving the filter unchanged, when x would not be finite.
   bool apply(const Measurement& z, const Sensor& o, const Gain& g) noexcept {
-    const Measurement y =
-        o.leading ? Measurement(z - (x_.template head<M>().array() + 0.0).matrix()) : Measurement(z - o.h * x_);
-    const State x_new = x_ + g.k * y;
-    if (!x_new.allFinite()) return false;
-    x_ = x_new;
+    if (!corrected_state(x_, z, o, g.k)) return false;
     p_ = g.p;
+    return true;
+  }
+
+  /// apply()'s state half with the gain K alone: x <- x + K (z - H x). False, leaving x unchanged, when the
+  /// result would not be finite.
+  static bool corrected_state(State& x,
+                              const Measurement& z,
+                              const Sensor& o,
+                              const Eigen::Matrix<double, N, M>& k) noexcept {
+    const Measurement y =
+        o.leading ? Measurement(z - (x.template head<M>().array() + 0.0).matrix()) : Measurement(z - o.h * x);
+    const State x_new = x + k * y;
+    if (!x_new.allFinite()) return false;
+    x = x_new;
     return true;
   }
 

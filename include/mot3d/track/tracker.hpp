@@ -136,9 +136,10 @@ class Tracker {
 
   /// All live tracks, reported or not, oldest first. Valid until the next update() or reset().
   [[nodiscard]] std::span<const Track> live_tracks() const noexcept;
-  /// Kalman state (10 or 11 entries, see ConstantVelocityModel) of live track i.
+  /// Kalman state (10 or 11 entries, see ConstantVelocityModel) of live track i (std::out_of_range for i
+  /// past live_tracks()).
   [[nodiscard]] Eigen::VectorXd state(std::size_t i) const;
-  /// Kalman state covariance of live track i.
+  /// Kalman state covariance of live track i (std::out_of_range for i past live_tracks()).
   [[nodiscard]] Eigen::MatrixXd covariance(std::size_t i) const;
 
   [[nodiscard]] std::int64_t next_id() const noexcept;
