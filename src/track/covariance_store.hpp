@@ -20,9 +20,12 @@ namespace mot3d::track_detail {
 /// predecessor's bits, so the covariances are the ones each track would compute. New covariances are
 /// looked up by their bits first (hash-consing), so histories that meet share one node from there on.
 ///
-/// Bounded (a tracker is made per sequence, and a large table costs more in fresh pages than it saves):
-/// beyond kCapacity nodes no covariance is added, and a track whose next covariance is not held keeps a
-/// private one (kNone) until an update meets a covariance that is.
+/// Bounded (a large table costs more in fresh pages than it saves): beyond kCapacity nodes no covariance
+/// is added, and a track whose next covariance is not held keeps a private one (kNone) until an update
+/// meets a covariance that is. The nodes outlive Tracker::reset: a pipeline's tracker reset for its next
+/// sequence meets the young histories' covariances, the most shared, again (on KITTI val Car through the
+/// CLI that beat both a store cleared at each reset and larger stores, whose fresh pages cost more than
+/// their hits saved).
 ///
 /// Contract: successors are only asked for under one transition and one sensor, the owner's (a node's
 /// cached successors are theirs).
@@ -98,7 +101,7 @@ class CovarianceStore {
   }
 
  private:
-  static constexpr std::size_t kCapacity = 1024;  // nodes of 0.8 KB; KITTI val Car adds up to about 3,000 a sequence
+  static constexpr std::size_t kCapacity = 1024;  // nodes of 0.8 KB: about the memory of the gain memo it replaced
   static constexpr std::size_t kSlots = 2048;     // a power of two, at least twice kCapacity
   static constexpr int kUnknown = -2;             // a successor not computed yet
   static constexpr int kFailed = -3;              // Node::gain: Filter::gain failed

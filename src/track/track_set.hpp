@@ -130,11 +130,12 @@ struct TrackSet {
     if (!sizes.empty()) sizes.resize(kept);
   }
 
+  /// Forgets every track. The shared covariances stay: they depend on the configuration alone, and a
+  /// tracker reset for the next sequence meets the young tracks' covariances again.
   void clear() noexcept {
     tracks.clear();
     filters.clear();
     nodes.clear();
-    covariances.clear();
     sizes.clear();
   }
 };

@@ -969,9 +969,10 @@ TEST(Extensions, OffByDefaultAndValidated) {
 /// the tracker holds one covariance for the tracks whose histories give the same bits, and steps it
 /// by its cached successors, so this is the property it rests on. Standing cars 10 m apart, each detected with
 /// probability 0.6, give the histories a random shape, and enough of them that the tracker's store of
-/// shared covariances (4,096) fills and later ones are computed per track: the test counts the distinct
-/// covariances to show it. With time_aware, gaps of two frame periods step some frames by 2, which
-/// the shared steps do not cover.
+/// shared covariances (1,024 nodes) fills and later ones are computed per track: the test counts the
+/// distinct covariances to show it. A second sequence follows on the tracker reset, whose store stays
+/// full. With time_aware, gaps of two frame periods step some frames by 2, which the shared steps do not
+/// cover.
 template <int N>
 void expect_covariances_of_own_filters(TrackerConfig c, bool gaps) {
   using Filter = KalmanFilter<N, 7>;
@@ -1001,7 +1002,11 @@ void expect_covariances_of_own_filters(TrackerConfig c, bool gaps) {
   std::mt19937 rng(29);
   std::bernoulli_distribution detected(0.6), gap(0.3);
   double time = 0.0;
-  for (int f = 0; f < kFrames; ++f) {
+  for (int f = 0; f < 2 * kFrames; ++f) {
+    if (f == kFrames) {  // a second sequence on the tracker reset: the store's nodes stay
+      tracker.reset();
+      own.assign(kCars, std::nullopt);
+    }
     const double step = gaps && f > 0 && gap(rng) ? 2.0 : 1.0;
     time += step * c.frame_period;
     std::vector<Detection> dets;
@@ -1040,7 +1045,7 @@ void expect_covariances_of_own_filters(TrackerConfig c, bool gaps) {
       ASSERT_TRUE(tracker.covariance(i) == expected) << "frame " << f << ", car " << k;
     }
   }
-  EXPECT_GT(distinct.size(), 4096u) << "the scene no longer fills the tracker's store";
+  EXPECT_GT(distinct.size(), 4u * 1024u) << "the scene no longer fills the tracker's store";
 }
 
 TEST(TrackerCovariances, SharedCovariancesAreEachTracksOwnToTheBit) {
