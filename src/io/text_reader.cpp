@@ -55,7 +55,7 @@ std::string read_file(const std::string& path) {
 LineScanner::LineScanner(std::string file, std::string_view text, char delimiter)
     : file_(std::move(file)), text_(text), limit_(text.data() + text.size()), delimiter_(delimiter) {}
 
-bool LineScanner::next() {
+bool LineScanner::next_line() {
   while (pos_ < text_.size()) {
     const char* const begin = text_.data() + pos_;
     const void* newline = std::memchr(begin, '\n', static_cast<std::size_t>(limit_ - begin));
@@ -64,33 +64,67 @@ bool LineScanner::next() {
     pos_ = static_cast<std::size_t>(end - text_.data()) + 1;
     ++line_no_;
     if ((line.empty() || is_blank(line.front())) && trim(line).empty()) continue;
+    line_ = begin;
+    line_end_ = end;
+    split_ = false;
     fields_.clear();
-    if (delimiter_ == ' ') {
-      if (line.find('\0') != std::string_view::npos) fail("binary data (NUL byte) in a text file");
-      std::size_t i = 0;
-      while (i < line.size()) {
-        while (i < line.size() && is_blank(line[i])) ++i;
-        if (i >= line.size()) break;
-        const std::size_t start = i;
-        while (i < line.size() && !is_blank(line[i])) ++i;
-        fields_.push_back({line.substr(start, i - start), static_cast<int>(start + 1)});
-      }
-    } else {
-      split_delimited(begin, end);
-    }
     return true;
   }
   return false;
 }
 
-void LineScanner::add_field(const char* line, const char* first, const char* last) {
+void LineScanner::split_line() const {
+  split_ = true;  // before splitting: a NUL byte fails from inside it, with the fields found so far
+  fields_.clear();
+  const std::string_view line(line_, static_cast<std::size_t>(line_end_ - line_));
+  if (delimiter_ == ' ') {
+    if (line.find('\0') != std::string_view::npos) fail("binary data (NUL byte) in a text file");
+    std::size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && is_blank(line[i])) ++i;
+      if (i >= line.size()) break;
+      const std::size_t start = i;
+      while (i < line.size() && !is_blank(line[i])) ++i;
+      fields_.push_back({line.substr(start, i - start), static_cast<int>(start + 1)});
+    }
+  } else {
+    split_delimited(line_, line_end_);
+  }
+}
+
+bool LineScanner::numbers(std::span<long long> ints, std::span<double> decimals) const noexcept {
+  const char* p = line_;
+  const char* end = line_end_;
+  if (end != p && end[-1] == '\r') --end;  // a "\r\n" line's CR, which splitting trims as a blank
+  // short_decimal reads 8 bytes past each field, and a field ends at `end` at the latest.
+  if (limit_ - end < 8 || delimiter_ == ' ') return false;
+  const std::size_t n = ints.size() + decimals.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const char* stop = p;
+    if (k < ints.size()) {
+      const std::uint64_t w = load8(p);
+      const int digits = digit_run(w);
+      if (digits == 0 || digits > end - p) return false;
+      ints[k] = static_cast<long long>(digits_value(w, digits));
+      stop = p + digits;
+    } else {
+      stop = p == end ? nullptr : short_decimal_prefix(p, end, decimals[k - ints.size()]);
+      if (stop == nullptr) return false;
+    }
+    if (k + 1 < n ? stop == end || *stop != delimiter_ : stop != end) return false;
+    p = stop + 1;
+  }
+  return true;
+}
+
+void LineScanner::add_field(const char* line, const char* first, const char* last) const {
   while (first != last && is_blank(*first)) ++first;
   while (last != first && is_blank(last[-1])) --last;
   fields_.push_back(
       {std::string_view(first, static_cast<std::size_t>(last - first)), static_cast<int>(first - line + 1)});
 }
 
-void LineScanner::split_delimited(const char* line, const char* end) {
+void LineScanner::split_delimited(const char* line, const char* end) const {
   // Eight bytes at a time: each word's delimiters found at once, and its NUL bytes gathered; the tail a byte
   // at a time.
   const std::uint64_t delimiters = 0x0101010101010101ULL * static_cast<unsigned char>(delimiter_);
@@ -118,6 +152,7 @@ void LineScanner::split_delimited(const char* line, const char* end) {
 }
 
 void LineScanner::fail(const std::string& message, std::size_t i) const {
+  if (i != static_cast<std::size_t>(-1)) split();
   const int column = i < fields_.size() ? fields_[i].column : 0;
   throw ParseError(file_, line_no_, column, message);
 }

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -54,30 +55,38 @@ inline std::uint64_t digits_value(std::uint64_t w, int n) noexcept {
   return ((w & 0x0000FFFF0000FFFFULL) * 42949672960001ULL) >> 32;  // eight
 }
 
-/// Reads [p, end) as a plain decimal of 1 to 7 digits before an optional point and 1 to 7 after it, with an
-/// optional minus, into v, and returns true; false for anything else. Reads 8 bytes past each digit run, so
-/// `end + 8` must be readable. The value is m / 10^k with m < 10^16 < 2^53: both exact doubles, so the quotient
-/// is the correctly rounded double std::from_chars gives (Clinger's fast path). KITTI's and AB3DMOT's numbers are
+/// Reads a plain decimal of 1 to 7 digits before an optional point and 1 to 7 after it, with an optional
+/// minus, from the start of [p, end) into v, and returns where it stops; nullptr when [p, end) does not
+/// start with one, or its digits run on past that form. Reads 8 bytes past each digit run, so `end + 8`
+/// must be readable. The value is m / 10^k with m < 10^16 < 2^53: both exact doubles, so the quotient is the
+/// correctly rounded double std::from_chars gives (Clinger's fast path). KITTI's and AB3DMOT's numbers are
 /// all of this form; the rest goes to the general reader.
-inline bool short_decimal(const char* p, const char* end, double& v) noexcept {
+inline const char* short_decimal_prefix(const char* p, const char* end, double& v) noexcept {
   static constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8};
   const bool negative = *p == '-';
   p += negative;
   const int whole = digit_run(load8(p));
-  if (whole == 0 || whole == 8 || whole > end - p) return false;
+  if (whole == 0 || whole == 8 || whole > end - p) return nullptr;
   std::uint64_t m = digits_value(load8(p), whole);
   p += whole;
   int fraction = 0;
   if (p != end && *p == '.') {
     const std::uint64_t w = load8(p + 1);
     fraction = digit_run(w);
-    if (fraction == 0 || fraction == 8 || fraction > end - p - 1) return false;
+    if (fraction == 0 || fraction == 8 || fraction > end - p - 1) return nullptr;
     m = m * static_cast<std::uint64_t>(kPow10[fraction]) + digits_value(w, fraction);
     p += 1 + fraction;
   }
-  if (p != end) return false;
   const double r = static_cast<double>(m) / kPow10[fraction];
   v = negative ? -r : r;
+  return p;
+}
+
+/// short_decimal_prefix() over all of [p, end): true when the whole range is one such decimal.
+inline bool short_decimal(const char* p, const char* end, double& v) noexcept {
+  double r = 0.0;
+  if (short_decimal_prefix(p, end, r) != end) return false;
+  v = r;
   return true;
 }
 
@@ -89,7 +98,23 @@ class LineScanner {
   LineScanner(std::string file, std::string_view text, char delimiter);
 
   /// Advances to the next non-blank line and splits it; false at the end.
-  bool next();
+  bool next() {
+    if (!next_line()) return false;
+    split();
+    return true;
+  }
+  /// Advances to the next non-blank line without splitting it (numbers() may read it whole); false at the
+  /// end. split() before the field functions; fail() splits by itself, for its column.
+  bool next_line();
+  /// Splits the current line into fields (once).
+  void split() const {
+    if (!split_) split_line();
+  }
+  /// The current line read in one pass when it is exactly ints.size() + decimals.size() fields apart by
+  /// the delimiter, with no blanks: first the integers, each 1 to 8 digits, then the decimals, each the form
+  /// short_decimal() reads. The values are the ones integer() and number() give for those fields. False,
+  /// with nothing read, for any other line (split() and read it by field: it may be bad input).
+  bool numbers(std::span<long long> ints, std::span<double> decimals) const noexcept;
   [[nodiscard]] int line() const noexcept { return line_no_; }
   [[nodiscard]] const std::vector<Field>& fields() const noexcept { return fields_; }
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
@@ -118,10 +143,12 @@ class LineScanner {
   [[noreturn]] void fail(const std::string& message, std::size_t i = static_cast<std::size_t>(-1)) const;
 
  private:
+  /// Splits [line_, line_end_) into fields_.
+  void split_line() const;
   /// Appends the field [first, last) of the line starting at `line`, blanks trimmed.
-  void add_field(const char* line, const char* first, const char* last);
+  void add_field(const char* line, const char* first, const char* last) const;
   /// Splits [line, end) at delimiter_ into fields_ (a delimiter other than ' ').
-  void split_delimited(const char* line, const char* end);
+  void split_delimited(const char* line, const char* end) const;
   [[nodiscard]] double parse_number(std::size_t i, std::string_view what) const;
   [[nodiscard]] long long parse_integer(std::size_t i, std::string_view what) const;
 
@@ -131,7 +158,11 @@ class LineScanner {
   std::size_t pos_ = 0;
   char delimiter_;
   int line_no_ = 0;
-  std::vector<Field> fields_;
+  const char* line_ = nullptr;  ///< the current line, without its "\n"
+  const char* line_end_ = nullptr;
+  // The current line's fields, split on demand (by split() or by fail(), for its column).
+  mutable bool split_ = false;
+  mutable std::vector<Field> fields_;
 };
 
 }  // namespace mot3d::io::detail

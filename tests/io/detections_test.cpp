@@ -4,6 +4,9 @@
 #include <charconv>
 #include <cstdint>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -147,6 +150,118 @@ TEST(Detections, NumbersReadAsFromCharsReadsThem) {
 // ends and bad fields fall against those words. Random lines of kLine's fields, each padded with blanks and
 // tabs, in files of one to three lines (the last with or without its newline): every value as in kLine, and a
 // field made bad named at its own column.
+/// A line read in one pass (LineScanner::numbers) gives what its fields read one by one give: the same bits
+/// for every value (-0 included), and for a bad line the same message. The second reading is forced by a
+/// tab after each field, which the one-pass reader does not take. Fields are drawn from the forms that
+/// pass takes and from those it leaves to the field reader (8 or more digits, exponents, "5.", "+5", "-3" as
+/// a frame, junk, empty fields).
+TEST(Detections, ALineReadWholeGivesWhatItsFieldsReadOneByOneGive) {
+  std::mt19937 rng(29);
+  const auto digits = [&](int n) {
+    std::string d;
+    for (int i = 0; i < n; ++i) d += static_cast<char>('0' + rng() % 10);
+    return d;
+  };
+  // Built with fmt::format: GCC 12 warns falsely (-Wrestrict) on chains of std::string operator+.
+  const auto integer = [&]() -> std::string {
+    switch (rng() % 8) {
+      case 0:
+        return fmt::format("-{}", digits(1));
+      case 1:
+        return digits(9);
+      case 2:
+        return fmt::format("+{}", digits(1));
+      case 3:
+        return "2";  // a known class
+      default:
+        return digits(1 + static_cast<int>(rng() % 4));
+    }
+  };
+  const auto decimal = [&]() -> std::string {
+    const char* sign = rng() % 3 == 0 ? "-" : "";
+    const auto some = [&](int most) { return digits(1 + static_cast<int>(rng() % static_cast<unsigned>(most))); };
+    switch (rng() % 12) {
+      case 0:
+        return fmt::format("{}{}.{}", sign, digits(8), digits(2));
+      case 1:
+        return fmt::format("{}{}.{}", sign, digits(2), digits(8));
+      case 2:
+        return fmt::format("{}{}e{}", sign, digits(1), digits(1));
+      case 3:
+        return fmt::format("{}{}.", sign, digits(2));
+      case 4:
+        return fmt::format("+{}.{}", digits(2), digits(3));
+      case 5:
+        return rng() % 2 == 0 ? "x" : "";
+      case 6:
+        return fmt::format("{}0.0000", sign);
+      case 7:
+        return fmt::format("{}{}", sign, some(7));
+      default:
+        return fmt::format("{}{}.{}", sign, some(7), some(7));
+    }
+  };
+  struct Reading {
+    std::vector<FrameDetection> dets;
+    std::string error;
+  };
+  const auto read = [](const std::string& text) {
+    Reading r;
+    try {
+      r.dets = parse_ab3dmot_detections(text, "d", kitti_dataset());
+    } catch (const ParseError& e) {
+      r.error = fmt::format("line {}: {}", e.line(), e.message());
+    }
+    return r;
+  };
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  int whole_lines = 0;
+  for (int k = 0; k < 20000; ++k) {
+    std::vector<std::string> fields;
+    for (int f = 0; f < 15; ++f) {
+      const bool clean = rng() % 10 != 0;  // most fields are well formed, as in real files
+      if (f < 2) {
+        fields.push_back(clean ? (f == 1 ? std::string("2") : digits(1 + static_cast<int>(rng() % 3))) : integer());
+      } else {
+        fields.push_back(clean ? fmt::format("{}.{}", digits(1 + static_cast<int>(rng() % 3)), digits(4)) : decimal());
+      }
+    }
+    if (rng() % 20 == 0) fields.pop_back();
+    std::string a, b;
+    for (std::size_t f = 0; f < fields.size(); ++f) {
+      a += fmt::format("{}{}", f > 0 ? "," : "", fields[f]);
+      b += fmt::format("{}{}\t", f > 0 ? "," : "", fields[f]);
+    }
+    const std::string eol = rng() % 2 == 0 ? "\n" : "\r\n";
+    constexpr const char* kNext = "        ";  // a blank line: 8 readable bytes after the line
+    const Reading ra = read(fmt::format("{}{}{}{}", a, eol, kNext, eol));
+    const Reading rb = read(fmt::format("{}{}{}{}", b, eol, kNext, eol));
+    if (ra.error.empty() && rb.error.empty()) {
+      ASSERT_EQ(ra.dets.size(), rb.dets.size()) << a;
+      const Detection& x = ra.dets[0].detection;
+      const Detection& y = rb.dets[0].detection;
+      ASSERT_EQ(ra.dets[0].frame, rb.dets[0].frame) << a;
+      ASSERT_EQ(x.class_id, y.class_id) << a;
+      for (int i = 0; i < 4; ++i) ASSERT_EQ(bits(x.bbox_2d[i]), bits(y.bbox_2d[i])) << a;
+      for (const auto& [u, v] : {std::pair{x.score, y.score},
+                                 {x.box.h, y.box.h},
+                                 {x.box.w, y.box.w},
+                                 {x.box.l, y.box.l},
+                                 {x.box.x, y.box.x},
+                                 {x.box.y, y.box.y},
+                                 {x.box.z, y.box.z},
+                                 {x.box.yaw, y.box.yaw},
+                                 {x.alpha, y.alpha}}) {
+        ASSERT_EQ(bits(u), bits(v)) << a;
+      }
+      ++whole_lines;
+    } else {
+      ASSERT_EQ(ra.error, rb.error) << a;
+    }
+  }
+  EXPECT_GT(whole_lines, 2000);  // the draw reaches the one-pass reader often
+}
+
 TEST(Detections, FieldsSplitTheSameWhereverTheyFallInTheLine) {
   std::vector<std::string> fields;
   for (std::size_t start = 0;;) {
