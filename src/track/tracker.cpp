@@ -34,10 +34,19 @@ using track_detail::Motion;
 using track_detail::Prefilter;
 using track_detail::TrackSet;
 
+/// detection_error(d) is empty: the usual answer, found without building a string (every tracked frame
+/// checks every detection).
+bool usable(const Detection& d) noexcept {
+  const Box3D& b = d.box;
+  const bool finite = std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.z) && std::isfinite(b.yaw) &&
+                      std::isfinite(b.l) && std::isfinite(b.w) && std::isfinite(b.h) && std::isfinite(d.score);
+  return finite && b.l > 0.0 && b.w > 0.0 && b.h > 0.0 && (!d.velocity || d.velocity->allFinite());
+}
+
 void check_detections(std::span<const Detection> detections) {
   for (std::size_t i = 0; i < detections.size(); ++i) {
-    const std::string problem = detection_error(detections[i]);
-    if (!problem.empty()) throw std::invalid_argument(fmt::format("detection {}: {}", i, problem));
+    if (usable(detections[i])) continue;
+    throw std::invalid_argument(fmt::format("detection {}: {}", i, detection_error(detections[i])));
   }
 }
 
@@ -160,11 +169,8 @@ const TrackerConfig kEmptyConfig{};
 }  // namespace
 
 std::string detection_error(const Detection& d) {
+  if (usable(d)) return {};
   const Box3D& b = d.box;
-  // The usual answer first: every tracked frame checks every detection.
-  const bool finite = std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.z) && std::isfinite(b.yaw) &&
-                      std::isfinite(b.l) && std::isfinite(b.w) && std::isfinite(b.h) && std::isfinite(d.score);
-  if (finite && b.l > 0.0 && b.w > 0.0 && b.h > 0.0 && (!d.velocity || d.velocity->allFinite())) return {};
   for (const auto& [name, v] : {std::pair{"x", b.x},
                                 {"y", b.y},
                                 {"z", b.z},
