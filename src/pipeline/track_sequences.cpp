@@ -126,6 +126,18 @@ struct ClassCounts {
   std::vector<std::int64_t> reported;
 };
 
+/// A sequence's per-class ID offsets when IDs run sequence-major: from `offset` (the tracks started in the
+/// sequences before it) class after class; `offset` moves past the sequence's. The one rule both the
+/// frontier of track_sequences_as_read and the numbering after the tracking follow.
+std::vector<std::int64_t> sequence_major_offsets(const ClassCounts& counts, std::int64_t& offset) {
+  std::vector<std::int64_t> base(counts.started.size());
+  for (std::size_t c = 0; c < base.size(); ++c) {
+    base[c] = offset;
+    offset += counts.started[c];
+  }
+  return base;
+}
+
 ClassCounts track_one(const SequenceDetections& in,
                       const TrackRunOptions& options,
                       std::vector<Tracker>& trackers,
@@ -312,12 +324,7 @@ TrackRunResult track_all(std::size_t count,
       const std::lock_guard lock(frontier_mutex);
       tracked[i] = 1;
       for (; frontier < count && tracked[frontier] != 0; ++frontier) {
-        std::vector<std::int64_t> base(options.classes.size());
-        for (std::size_t c = 0; c < base.size(); ++c) {
-          base[c] = frontier_offset;
-          frontier_offset += counts[frontier].started[c];
-        }
-        ready.emplace_back(frontier, std::move(base));
+        ready.emplace_back(frontier, sequence_major_offsets(counts[frontier], frontier_offset));
       }
     }
     // Outside the lock: each sequence is made final by the one worker that moved the frontier past it.
@@ -351,19 +358,20 @@ TrackRunResult track_all(std::size_t count,
   // The blocks' IDs are disjoint, so the distinct tracks of the run are the sum of each block's.
   std::int64_t offset = 0;
   std::vector<std::vector<std::int64_t>> base(count, std::vector<std::int64_t>(options.classes.size()));
-  const auto number = [&](std::size_t i, std::size_t c) {
-    base[i][c] = offset;
-    offset += counts[i].started[c];
-    result.sequences[i].ids_used += counts[i].started[c];
-    result.tracks += counts[i].reported[c];
-  };
   if (options.id_order == IdOrder::kClassMajor) {
     for (std::size_t c = 0; c < options.classes.size(); ++c) {
-      for (std::size_t i = 0; i < count; ++i) number(i, c);
+      for (std::size_t i = 0; i < count; ++i) {
+        base[i][c] = offset;
+        offset += counts[i].started[c];
+      }
     }
   } else {
-    for (std::size_t i = 0; i < count; ++i) {
-      for (std::size_t c = 0; c < options.classes.size(); ++c) number(i, c);
+    for (std::size_t i = 0; i < count; ++i) base[i] = sequence_major_offsets(counts[i], offset);
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    for (std::size_t c = 0; c < options.classes.size(); ++c) {
+      result.sequences[i].ids_used += counts[i].started[c];
+      result.tracks += counts[i].reported[c];
     }
   }
   for (const SequenceTracks& s : result.sequences) result.frames += s.frames;

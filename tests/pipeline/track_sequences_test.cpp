@@ -1,5 +1,6 @@
 #include "mot3d/pipeline/track_sequences.hpp"
 
+#include <mutex>
 #include <set>
 
 #include <fmt/format.h>
@@ -118,6 +119,62 @@ TEST(TrackSequences, TheRunThatReadsAsItTracksTracksAndTalliesTheSame) {
     DetectionTally tally;
     for (std::size_t i = tallies.size(); i-- > 0;) tally.merge(tallies[i]);  // any order
     EXPECT_EQ(setting_warnings(tally, options.classes, preset), warnings) << threads;
+  }
+}
+
+TEST(TrackSequences, FinalGetsEachSequenceOnceWithItsRunWideIds) {
+  // KITTI val Car and Pedestrian, in both ID orders, on one thread and on two: `final` sees each sequence
+  // once, its rows already numbered as track_sequences numbers them, and (sequence-major) only once every
+  // sequence before it is tracked, which a sequence's final finds by its `seen` having been called for
+  // all of them. Emptying the rows in `final` keeps the run's counts.
+  MOT3D_REQUIRE_DATA(data);
+  const std::vector<fs::path> folders = {data / "kitti/detection/pointrcnn_Car_val",
+                                         data / "kitti/detection/pointrcnn_Pedestrian_val"};
+  const std::vector<SequenceDetections> all = read_detection_folders(folders, kitti_dataset(), std::nullopt);
+  const std::vector<DetectionSource> sources = list_detection_folders(folders, std::nullopt);
+  ASSERT_EQ(sources.size(), all.size());
+  std::vector<std::uintmax_t> bytes;
+  for (const DetectionSource& d : sources) bytes.push_back(d.bytes);
+  const Preset& preset = *find_preset("kitti-2020");
+  TrackRunOptions options;
+  options.classes = {*preset.find("Car"), *preset.find("Pedestrian")};
+  for (const IdOrder order : {IdOrder::kSequenceMajor, IdOrder::kClassMajor}) {
+    options.id_order = order;
+    options.threads = 1;
+    const TrackRunResult expected = track_sequences(all, options);
+    for (const int threads : {1, 2}) {
+      options.threads = threads;
+      std::mutex mutex;
+      std::vector<int> seen(all.size(), 0), finals(all.size(), 0);
+      std::vector<std::string> texts(all.size());
+      std::vector<int> early_finals(all.size(), 0);  // finals called before some earlier sequence was read
+      const TrackRunResult got = track_sequences_as_read(
+          sources.size(), bytes, [&](std::size_t i) { return read_detection_source(sources[i], kitti_dataset()); },
+          [&](std::size_t i, const SequenceDetections&) {
+            const std::lock_guard lock(mutex);
+            ++seen[i];
+          },
+          options,
+          [&](std::size_t i, SequenceTracks& tracks) {
+            const std::string text = format_kitti_results(tracks, options.classes);
+            const std::lock_guard lock(mutex);
+            ++finals[i];
+            texts[i] = text;
+            for (std::size_t j = 0; j <= i; ++j) early_finals[i] += seen[j] == 0 ? 1 : 0;
+            if (i % 2 == 1) tracks.objects.clear();  // written and dropped, as the CLI's writer does
+          });
+      const std::string what =
+          fmt::format("{} thread(s), {}", threads, order == IdOrder::kClassMajor ? "class-major" : "sequence-major");
+      EXPECT_EQ(finals, std::vector<int>(all.size(), 1)) << what;
+      EXPECT_EQ(early_finals, std::vector<int>(all.size(), 0)) << what;
+      EXPECT_EQ(got.tracks, expected.tracks) << what;
+      EXPECT_EQ(got.frames, expected.frames) << what;
+      for (std::size_t i = 0; i < all.size(); ++i) {
+        EXPECT_EQ(texts[i], format_kitti_results(expected.sequences[i], options.classes)) << what << " " << all[i].name;
+        EXPECT_EQ(got.sequences[i].ids_used, expected.sequences[i].ids_used) << what << " " << all[i].name;
+        EXPECT_EQ(got.sequences[i].objects.empty(), i % 2 == 1 || expected.sequences[i].objects.empty()) << what;
+      }
+    }
   }
 }
 
