@@ -94,12 +94,6 @@ class CovarianceStore {
     return {&gains_[static_cast<std::size_t>(m.gain)], m.updated};
   }
 
-  void clear() noexcept {
-    nodes_.clear();
-    gains_.clear();
-    if (!slots_.empty()) slots_.assign(kSlots, kNone);
-  }
-
  private:
   static constexpr std::size_t kCapacity = 1024;  // nodes of 0.8 KB: about the memory of the gain memo it replaced
   static constexpr std::size_t kSlots = 2048;     // a power of two, at least twice kCapacity

@@ -345,12 +345,12 @@ bool turns_into_itself(const Eigen::Matrix<double, N, N>& p, const std::array<in
 
 /// J P J^T for a J that is the identity but for `r` on the diagonal 3x3 blocks at `blocks` (-1: none): the
 /// terms of the dense product that are not exact zeros, added in the dense product's order (k ascending),
-/// so the same bits at a tenth of the work; P itself when it turns into itself.
+/// so the same bits at a tenth of the work. For a P that does not turn into itself (the caller keeps one
+/// that does as it is).
 template <int N>
 Eigen::Matrix<double, N, N> rotate_blocks(const Eigen::Matrix<double, N, N>& p,
                                           const Eigen::Matrix3d& r,
                                           const std::array<int, 3>& blocks) {
-  if (turns_into_itself(p, blocks)) return p;
   Eigen::Matrix<double, N, N> a = p;  // J P: the rows of each block rotated
   for (const int b : blocks) {
     if (b < 0) continue;
