@@ -59,10 +59,10 @@ double hull_not_below(double hull, double uni) noexcept {
   return hull - uni <= 1e-12 * std::max(hull, uni) ? uni : hull;
 }
 
-/// 0.5 hypot(l, w): may_overlap_bev's circumradius.
-double footprint_radius(const Box3D& b) noexcept { return 0.5 * std::hypot(b.l, b.w); }
-
 }  // namespace
+
+/// 0.5 hypot(l, w): may_overlap_bev's circumradius.
+double bev_footprint_radius(const Box3D& b) noexcept { return 0.5 * std::hypot(b.l, b.w); }
 
 bool may_overlap_bev(const Box3D& a, const Box3D& b) noexcept {
   const double dx = a.x - b.x;
@@ -76,14 +76,18 @@ bool may_overlap_bev(const Box3D& a, const Box3D& b) noexcept {
   if (d2 > hi * hi * (1.0 + 1e-9)) return false;
   const double lo = 0.5 * (std::max(a.l, a.w) + std::max(b.l, b.w));
   if (d2 < lo * lo * (1.0 - 1e-9)) return true;
-  const double r = footprint_radius(a) + footprint_radius(b);
+  const double r = bev_footprint_radius(a) + bev_footprint_radius(b);
   return d2 <= r * r;
 }
 
-BevFootprint bev_footprint(const Box3D& box) noexcept { return {corners_bev(box), footprint_radius(box)}; }
+BevFootprint bev_footprint(const Box3D& box) noexcept {
+  const BevCorners corners = corners_bev(box);
+  return {corners, bev_footprint_radius(box), hull_corners(corners)};
+}
 
 BevFootprint bev_footprint(const Box3D& box, const BevRect& rect) noexcept {
-  return {corners_bev(rect), footprint_radius(box)};
+  const BevCorners corners = corners_bev(rect);
+  return {corners, bev_footprint_radius(box), hull_corners(corners)};
 }
 
 bool may_overlap_bev(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept {
@@ -139,32 +143,29 @@ double hull_area_bev(const Box3D& a, const Box3D& b) noexcept { return hull_area
 
 namespace {
 
-/// The convex hull of both rectangles' corners, counter-clockwise, into `hull` (its size is the return
-/// value; the point after the last repeats the first).
-int hull_of(const BevCorners& ca, const BevCorners& cb, std::array<PointBev, 17>& hull) noexcept {
-  // Each rectangle's corners sorted by (x, y) with a 5-comparator network, then merged: fewer comparisons
-  // and moves than sorting all 8. Points that compare equal are equal (up to the sign of a zero), so every
-  // sorting order gives the same hull and the same area bits.
-  const auto less = [](const PointBev& p, const PointBev& q) {
-    return p.x() < q.x() || (p.x() == q.x() && p.y() < q.y());
-  };
-  const auto sort4 = [&](const BevCorners& c) {
-    BevCorners s = c;
-    const auto cmp_swap = [&](int i, int j) {
-      if (less(s[j], s[i])) std::swap(s[i], s[j]);
-    };
-    cmp_swap(0, 1);
-    cmp_swap(2, 3);
-    cmp_swap(0, 2);
-    cmp_swap(1, 3);
-    cmp_swap(1, 2);
-    return s;
-  };
-  const BevCorners sa = sort4(ca), sb = sort4(cb);
+bool lexicographic_less(const PointBev& p, const PointBev& q) noexcept {
+  return p.x() < q.x() || (p.x() == q.x() && p.y() < q.y());
+}
+
+/// cross(o, a, b) with its sign known exactly: false when the value is within a relative 1e-12 of the two
+/// products' sizes (far above the rounding of corners given exactly, 3.4e-16 by Shewchuk's orient2d bound),
+/// or not finite. The corners are points given exactly, so a clear sign is the sign of exact arithmetic.
+bool clear_cross(const PointBev& o, const PointBev& a, const PointBev& b, double& value) noexcept {
+  const double left = (a.x() - o.x()) * (b.y() - o.y());
+  const double right = (a.y() - o.y()) * (b.x() - o.x());
+  value = left - right;
+  return std::abs(value) > 1e-12 * (std::abs(left) + std::abs(right)) + 1e-300;
+}
+
+/// Andrew's monotone chain over both rectangles' corners, sorted by (x, y): each rectangle's corners
+/// merged (fewer comparisons and moves than sorting all eight). Points that compare equal are equal (up to
+/// the sign of a zero), so every sorting order gives the same hull and the same area bits.
+int monotone_chain(const BevCorners& sa, const BevCorners& sb, std::array<PointBev, 17>& hull) noexcept {
   std::array<PointBev, 8> pts;
-  for (int i = 0, j = 0, k = 0; k < 8; ++k) pts[k] = (j == 4 || (i < 4 && !less(sb[j], sa[i]))) ? sa[i++] : sb[j++];
-  // Andrew's monotone chain; the hull has at most 8 vertices (+1 for the closing duplicate).
-  int k = 0;
+  for (int i = 0, j = 0, k = 0; k < 8; ++k) {
+    pts[k] = (j == 4 || (i < 4 && !lexicographic_less(sb[j], sa[i]))) ? sa[i++] : sb[j++];
+  }
+  int k = 0;  // the hull has at most 8 vertices (+1 for the closing duplicate)
   for (int i = 0; i < 8; ++i) {
     while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0) --k;
     hull[k++] = pts[i];
@@ -176,20 +177,68 @@ int hull_of(const BevCorners& ca, const BevCorners& cb, std::array<PointBev, 17>
   return k - 1;  // the last point repeats the first
 }
 
-}  // namespace
+/// The monotone chain over three corners of each rectangle a pass: a rectangle's corner left of its
+/// diagonal from the lowest corner to the highest is not on the lower hull of the pair (that hull runs on
+/// or below the rectangle's lower chain, which runs below the diagonal), nor its corner right of it on the
+/// upper hull. With every turn clear of rounding that is the exact hull, vertex for vertex in the order of
+/// the monotone chain over all eight corners (which gives the exact hull too whenever its own turns are
+/// clear); -1 when a turn is not clear (equal or collinear corners), for the chain over all eight.
+int chains_hull(const BevHullCorners& a, const BevHullCorners& b, std::array<PointBev, 17>& hull) noexcept {
+  const auto merge = [](const BevHullCorners& p, const BevHullCorners& q, int p_mid, int q_mid, PointBev* out) {
+    const PointBev* x[3] = {&p.sorted[0], &p.sorted[p_mid], &p.sorted[3]};
+    const PointBev* y[3] = {&q.sorted[0], &q.sorted[q_mid], &q.sorted[3]};
+    for (int i = 0, j = 0, k = 0; k < 6; ++k) {
+      out[k] = (j == 3 || (i < 3 && !lexicographic_less(*y[j], *x[i]))) ? *x[i++] : *y[j++];
+    }
+  };
+  PointBev lower[6], upper[6];
+  merge(a, b, a.below, b.below, lower);
+  merge(a, b, 3 - a.below, 3 - b.below, upper);
+  bool clear = true;
+  const auto turns_right = [&clear](const PointBev& o, const PointBev& p, const PointBev& q) {
+    double value = 0.0;
+    clear &= clear_cross(o, p, q, value);
+    return value <= 0.0;
+  };
+  int k = 0;
+  for (int i = 0; i < 6; ++i) {
+    while (k >= 2 && turns_right(hull[k - 2], hull[k - 1], lower[i])) --k;
+    hull[k++] = lower[i];
+  }
+  for (int i = 4, bottom = k + 1; i >= 0; --i) {  // upper[5] is lower[5], the highest corner
+    while (k >= bottom && turns_right(hull[k - 2], hull[k - 1], upper[i])) --k;
+    hull[k++] = upper[i];
+  }
+  return clear ? k - 1 : -1;
+}
 
-double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept {
+/// The convex hull of both rectangles, counter-clockwise from the lowest corner, into `hull` (its size is
+/// the return value; the point after the last repeats the first).
+int hull_of(const BevHullCorners& a, const BevHullCorners& b, std::array<PointBev, 17>& hull) noexcept {
+  if (a.clear && b.clear) {
+    if (const int n = chains_hull(a, b, hull); n >= 0) return n;
+  }
+  return monotone_chain(a.sorted, b.sorted, hull);
+}
+
+const BevHullCorners& hull_corners_of(const BevFootprint& f, BevHullCorners& scratch) noexcept {
+  if (f.hull) return *f.hull;
+  scratch = hull_corners(f.corners);
+  return scratch;
+}
+
+double hull_area(const BevHullCorners& a, const BevHullCorners& b) noexcept {
   std::array<PointBev, 17> hull;
-  const int n = hull_of(ca, cb, hull);
+  const int n = hull_of(a, b, hull);
   if (n < 3) return 0.0;
   return std::max(0.0, signed_area(hull.data(), n));
 }
 
-EnclosingRect min_enclosing_rect_bev(const BevCorners& ca, const BevCorners& cb) noexcept {
+EnclosingRect min_enclosing_rect(const BevHullCorners& a, const BevHullCorners& b) noexcept {
   // The smallest rectangle around a convex polygon has a side on one of its edges: try each edge's
   // direction, the extents of the hull's vertices along it and across it.
   std::array<PointBev, 17> hull;
-  const int n = hull_of(ca, cb, hull);
+  const int n = hull_of(a, b, hull);
   EnclosingRect best{std::numeric_limits<double>::infinity(), 0.0};
   for (int e = 0; e < n; ++e) {
     const PointBev d = hull[e + 1] - hull[e];
@@ -210,6 +259,49 @@ EnclosingRect min_enclosing_rect_bev(const BevCorners& ca, const BevCorners& cb)
   return best;
 }
 
+}  // namespace
+
+BevHullCorners hull_corners(const BevCorners& corners) noexcept {
+  // Sorted with a 5-comparator network.
+  BevHullCorners h;
+  BevCorners& s = h.sorted;
+  s = corners;
+  const auto cmp_swap = [&](int i, int j) {
+    if (lexicographic_less(s[j], s[i])) std::swap(s[i], s[j]);
+  };
+  cmp_swap(0, 1);
+  cmp_swap(2, 3);
+  cmp_swap(0, 2);
+  cmp_swap(1, 3);
+  cmp_swap(1, 2);
+  // The middle two on opposite sides of the diagonal, each clearly (the lowest and highest corners are
+  // opposite ones but for rounding in near ties).
+  double side1 = 0.0, side2 = 0.0;
+  const bool clear1 = clear_cross(s[0], s[3], s[1], side1);
+  const bool clear2 = clear_cross(s[0], s[3], s[2], side2);
+  h.below = side1 < 0.0 ? 1 : 2;
+  h.clear = clear1 && clear2 && (side1 < 0.0) != (side2 < 0.0);
+  return h;
+}
+
+double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept {
+  return hull_area(hull_corners(ca), hull_corners(cb));
+}
+
+double hull_area_bev(const BevFootprint& fa, const BevFootprint& fb) noexcept {
+  BevHullCorners sa, sb;
+  return hull_area(hull_corners_of(fa, sa), hull_corners_of(fb, sb));
+}
+
+EnclosingRect min_enclosing_rect_bev(const BevCorners& ca, const BevCorners& cb) noexcept {
+  return min_enclosing_rect(hull_corners(ca), hull_corners(cb));
+}
+
+EnclosingRect min_enclosing_rect_bev(const BevFootprint& fa, const BevFootprint& fb) noexcept {
+  BevHullCorners sa, sb;
+  return min_enclosing_rect(hull_corners_of(fa, sa), hull_corners_of(fb, sb));
+}
+
 double ro_gdiou_bev(const Box3D& a,
                     const Box3D& b,
                     const BevFootprint& fa,
@@ -218,7 +310,7 @@ double ro_gdiou_bev(const Box3D& a,
                     double centre_weight) noexcept {
   const double inter = intersection_area_bev(a, b, fa, fb);
   const double uni = a.l * a.w + b.l * b.w - inter;
-  const EnclosingRect r = min_enclosing_rect_bev(fa.corners, fb.corners);
+  const EnclosingRect r = min_enclosing_rect_bev(fa, fb);
   const double dx = a.x - b.x, dz = a.z - b.z;
   return inter / uni - area_weight * std::max(0.0, r.area - uni) / r.area -
          centre_weight * (dx * dx + dz * dz) / r.diagonal2;
@@ -313,11 +405,11 @@ double iou_3d(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevF
 }
 double giou_bev(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept {
   return giou_bev_of(
-      a, b, [&] { return intersection_area_bev(a, b, fa, fb); }, [&] { return hull_area_bev(fa.corners, fb.corners); });
+      a, b, [&] { return intersection_area_bev(a, b, fa, fb); }, [&] { return hull_area_bev(fa, fb); });
 }
 double giou_3d(const Box3D& a, const Box3D& b, const BevFootprint& fa, const BevFootprint& fb) noexcept {
   return giou_3d_of(
-      a, b, [&] { return intersection_area_bev(a, b, fa, fb); }, [&] { return hull_area_bev(fa.corners, fb.corners); });
+      a, b, [&] { return intersection_area_bev(a, b, fa, fb); }, [&] { return hull_area_bev(fa, fb); });
 }
 
 double centre_distance_3d(const Box3D& a, const Box3D& b) noexcept { return (a.centre() - b.centre()).norm(); }

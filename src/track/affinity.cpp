@@ -87,13 +87,18 @@ void Affinities::prepare_corners() {
   // The circles' radii (a hypot each) pay in a dense frame, where many neighbours fall between
   // may_overlap_bev's cheap bounds.
   const bool dense = dets_.size() + tracks_.size() >= 64;
-  const auto fill = [dense](auto&& box_at, std::size_t n, std::vector<BevRect>& rects,
-                            std::vector<BevFootprint>& shapes) {
+  // The hull's corners for the metrics with a hull (sorted once a box, not once a pair).
+  const bool hulls = is_giou() || metric_ == AffinityMetric::kRoGdiouBev;
+  const auto fill = [dense, hulls](auto&& box_at, std::size_t n, std::vector<BevRect>& rects,
+                                   std::vector<BevFootprint>& shapes) {
     rects.resize(n);
     shapes.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       rects[i] = bev_rect(box_at(i));
-      shapes[i] = dense ? bev_footprint(box_at(i), rects[i]) : BevFootprint{corners_bev(rects[i])};
+      BevFootprint& f = shapes[i];
+      f = BevFootprint{corners_bev(rects[i])};
+      if (dense) f.radius = bev_footprint_radius(box_at(i));
+      if (hulls) f.hull = hull_corners(f.corners);
     }
   };
   fill([&](std::size_t i) -> const Box3D& { return dets_[i].box; }, dets_.size(), det_rects_, det_shapes_);

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <utility>
@@ -401,9 +402,10 @@ double reference_hull_area(const BevCorners& ca, const BevCorners& cb) {
   return std::max(0.0, 0.5 * twice);
 }
 
-// hull_area_bev sorts each rectangle's corners and merges them rather than sorting all eight: the same
-// bits as the textbook order on random pairs, axis-aligned ones (equal coordinates), identical and
-// touching boxes, zero sizes and corners at -0.0.
+// hull_area_bev sorts each rectangle's corners and merges them, and takes three of each rectangle's
+// corners a chain where every turn is clear of rounding, rather than sorting all eight: the same bits as
+// the textbook monotone chain on random pairs, axis-aligned ones (equal coordinates, collinear corners),
+// identical and touching boxes, zero sizes and corners at -0.0.
 TEST(OverlapProperties, HullAreaEqualsTheTextbookMonotoneChainBitForBit) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> pos(-6, 6), size(0, 5), yaw(-4, 4);
@@ -420,6 +422,57 @@ TEST(OverlapProperties, HullAreaEqualsTheTextbookMonotoneChainBitForBit) {
     if (k % 13 == 0) ca[0].x() = -0.0, cb[1].x() = 0.0, cb[2].y() = -0.0;
     ASSERT_EQ(bits(hull_area_bev(ca, cb)), bits(reference_hull_area(ca, cb))) << k;
   }
+}
+
+// The tracker's pairs in a dense scene: cars nose to tail and side by side in lanes, headings a few
+// hundredths of a radian apart (near-parallel edges: the chains' turns closest to straight), their hull
+// from the chains of corners (bev_footprint's) against the textbook chain over all eight corners.
+TEST(OverlapProperties, HullOfNeighbouringCarsEqualsTheTextbookMonotoneChainBitForBit) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(0, 1);
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  int chained = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double road = 2 * kPi * unit(rng);
+    const double along = k % 2 == 0 ? 0.0 : kPi / 2;  // behind or beside
+    const double d = 8 * unit(rng), turn = road + along + 0.3 * (unit(rng) - 0.5);
+    const Box3D a{400 * unit(rng) - 200, 0,  400 * unit(rng) - 200, road + 0.04 * (unit(rng) - 0.5), 3.5 + unit(rng),
+                  1.5 + 0.4 * unit(rng), 1.5};
+    Box3D b{a.x + d * std::cos(turn), 0,  a.z + d * std::sin(turn), road + 0.04 * (unit(rng) - 0.5), 3.5 + unit(rng),
+            1.5 + 0.4 * unit(rng),    1.5};
+    if (k % 10 == 0) b.yaw = a.yaw;  // parallel: collinear edges within rounding
+    const BevFootprint fa = bev_footprint(a), fb = bev_footprint(b);
+    chained += fa.hull->clear && fb.hull->clear ? 1 : 0;
+    ASSERT_EQ(bits(hull_area_bev(fa, fb)), bits(reference_hull_area(fa.corners, fb.corners))) << k;
+    ASSERT_EQ(bits(hull_area_bev(fa, fb)), bits(hull_area_bev(a, b))) << k;
+  }
+  EXPECT_GT(chained, 190000);  // the chains, not the fallback, were tested
+}
+
+// hull_corners: the corners sorted, the middle two on either side of the diagonal, and a rectangle of no
+// area (or with a corner not finite) left to the chain over all eight corners.
+TEST(OverlapProperties, HullCornersSplitARectangleAtItsDiagonal) {
+  const BevHullCorners h = hull_corners(corners_bev(Box3D{0, 0, 0, 0.3, 4, 2, 1}));
+  ASSERT_TRUE(h.clear);
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(h.sorted[i].x() <= h.sorted[i + 1].x()) << i;
+  const auto side = [&](int i) {
+    const PointBev& o = h.sorted[0];
+    const PointBev& e = h.sorted[3];
+    const PointBev& p = h.sorted[i];
+    return (e.x() - o.x()) * (p.y() - o.y()) - (e.y() - o.y()) * (p.x() - o.x());
+  };
+  EXPECT_LT(side(h.below), 0.0);
+  EXPECT_GT(side(3 - h.below), 0.0);
+  EXPECT_FALSE(hull_corners(corners_bev(Box3D{0, 0, 0, 0.3, 4, 0, 1})).clear);  // a segment
+  EXPECT_FALSE(hull_corners(corners_bev(Box3D{1, 0, 1, 0.0, 0, 0, 1})).clear);  // a point
+  BevCorners inf = corners_bev(Box3D{0, 0, 0, 0.3, 4, 2, 1});
+  inf[2].x() = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(hull_corners(inf).clear);
+  // Footprints without their hull corners (BevFootprint{corners}) give the same hull.
+  const Box3D a{0, 0, 0, 0.3, 4, 2, 1}, b{3, 0, 1, -0.2, 4.2, 1.8, 1};
+  EXPECT_EQ(hull_area_bev(BevFootprint{corners_bev(a)}, bev_footprint(b)), hull_area_bev(a, b));
+  EXPECT_EQ(min_enclosing_rect_bev(BevFootprint{corners_bev(a)}, bev_footprint(b)).area,
+            min_enclosing_rect_bev(corners_bev(a), corners_bev(b)).area);
 }
 
 /// The textbook intersection of two footprints: Sutherland-Hodgman, clipping a's corners by each of b's

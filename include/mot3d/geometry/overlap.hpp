@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "mot3d/geometry/box3d.hpp"
 
@@ -47,17 +48,36 @@ namespace mot3d {
 /// A box's corners_bev(), computed once for the many pairs it takes part in.
 using BevCorners = std::array<PointBev, 4>;
 
+/// A rectangle's corners as the convex hull of two rectangles reads them: sorted by (x, y), and which of
+/// the middle two lies right of the diagonal from the first to the last (on the lower chain) and which
+/// left (on the upper chain). `clear` says both sides were told apart with room to spare for rounding
+/// (false for a rectangle of no area): then the hull of a pair takes each rectangle's three corners of a
+/// chain instead of all four.
+struct BevHullCorners {
+  BevCorners sorted{};
+  int below = 1;  ///< 1 or 2: sorted[below] is right of sorted[0] -> sorted[3], sorted[3 - below] left of it
+  bool clear = false;
+};
+
+[[nodiscard]] BevHullCorners hull_corners(const BevCorners& corners) noexcept;
+
 /// What the pair measures need of a box's footprint, computed once for the many pairs it takes part in
-/// (a tracker does it once a box a frame): its corners_bev() and the radius of its circumscribed circle
+/// (a tracker does it once a box a frame): its corners_bev(), the radius of its circumscribed circle
 /// exactly as may_overlap_bev computes it, 0.5 hypot(l, w), or NaN to leave that to may_overlap_bev
 /// (whose cheap bounds settle most pairs of a sparse scene: there a hypot per box costs more than it
-/// saves). Make it with bev_footprint(), or as BevFootprint{corners} without the radius.
+/// saves), and hull_corners(corners), or nothing to have the hull measures find them pair by pair (the
+/// same values; IoU needs no hull). Make it with bev_footprint(), or as BevFootprint{corners} without the
+/// radius and the hull corners.
 struct BevFootprint {
   BevCorners corners{};
   double radius = std::numeric_limits<double>::quiet_NaN();
+  std::optional<BevHullCorners> hull{};
 };
 
 [[nodiscard]] BevFootprint bev_footprint(const Box3D& box) noexcept;
+
+/// BevFootprint::radius of a box: 0.5 hypot(l, w).
+[[nodiscard]] double bev_footprint_radius(const Box3D& box) noexcept;
 
 /// may_overlap_bev(a, b) from the boxes' footprints (`fa` of `a`, `fb` of `b`): the same answer, without
 /// its hypot when both radii are given.
@@ -73,6 +93,7 @@ struct BevFootprint {
                                            const BevFootprint& fa,
                                            const BevFootprint& fb) noexcept;
 [[nodiscard]] double hull_area_bev(const BevCorners& ca, const BevCorners& cb) noexcept;
+[[nodiscard]] double hull_area_bev(const BevFootprint& fa, const BevFootprint& fb) noexcept;
 
 /// The smallest rectangle, at any angle, holding both footprints: its area and its squared diagonal.
 struct EnclosingRect {
@@ -80,6 +101,7 @@ struct EnclosingRect {
   double diagonal2 = 0.0;
 };
 [[nodiscard]] EnclosingRect min_enclosing_rect_bev(const BevCorners& ca, const BevCorners& cb) noexcept;
+[[nodiscard]] EnclosingRect min_enclosing_rect_bev(const BevFootprint& fa, const BevFootprint& fb) noexcept;
 
 /// MCTrack's Ro-GDIoU in the ground plane: IoU_bev - area_weight (E - U) / E - centre_weight c^2 / d^2, with
 /// U the footprints' union, E the area of min_enclosing_rect_bev and d its diagonal, c the distance between
