@@ -167,9 +167,10 @@ class KalmanFilter {
       }
     }
     if ((p.array() != 0.0).count() != (p.diagonal().array() != 0.0).count() + paired) return false;
-    // K: column j is (P(:, j) + 0.0) / S(j, j), +0 where P is zero.
+    // K: column j is (P(:, j) + 0.0) / S(j, j), +0 where P is zero. (Zeroed a column at a time: one zeroing
+    // of the whole matrix becomes a `rep stos`, whose start-up costs more than the column stores.)
     Eigen::Matrix<double, N, M>& k = out.k;
-    k.setZero();
+    for (int j = 0; j < M; ++j) k.col(j).setZero();
     for (int j = 0; j < M; ++j) {
       const double s = p(j, j) + o.r(j, j);
       if (!(s > std::numeric_limits<double>::min()) || !std::isfinite(s)) return false;  // as the solve takes D
@@ -180,22 +181,23 @@ class KalmanFilter {
     // Row i of I - K H: (i, 1 - K(i, i)) for a measured i; (i, 1) and (partner, 0 - K(i, partner)) for an
     // unmeasured one. measured[i]: the column of K's one non-zero in row i, or -1.
     struct Term {
-      int col = -1;
-      double value = 0.0;
+      int col;  ///< -1: no term
+      double value;
     };
-    std::array<std::array<Term, 2>, N> ikh;
+    constexpr Term kNoTerm{-1, 0.0};
+    std::array<std::array<Term, 2>, N> ikh;  // every entry written below, none defaulted first
     std::array<int, N> measured;
     for (int i = 0; i < N; ++i) {
       if (i < M) {
-        ikh[i] = {Term{i, 1.0 - k(i, i)}, Term{}};
+        ikh[i] = {Term{i, 1.0 - k(i, i)}, kNoTerm};
         measured[i] = i;
       } else {
-        ikh[i] = {Term{i, 1.0}, partner[i] >= 0 ? Term{partner[i], 0.0 - k(i, partner[i])} : Term{}};
+        ikh[i] = {Term{i, 1.0}, partner[i] >= 0 ? Term{partner[i], 0.0 - k(i, partner[i])} : kNoTerm};
         measured[i] = partner[i];
       }
     }
     // (I - K H) P, whose row i is non-zero at i and partner(i) only.
-    std::array<std::array<double, 2>, N> ip{};  // (i, i) and (i, partner(i))
+    std::array<std::array<double, 2>, N> ip;  // (i, i) and (i, partner(i)); only those are written and read
     for (int i = 0; i < N; ++i) {
       for (int e = 0; e < 2; ++e) {
         const int j = e == 0 ? i : partner[i];
@@ -211,7 +213,7 @@ class KalmanFilter {
     const auto ip_at = [&](int i, int q) { return q == i ? ip[i][0] : q == partner[i] ? ip[i][1] : 0.0; };
     // That times (I - K H)^T, plus K R K^T.
     StateCov& p_new = out.p;
-    p_new.setZero();
+    for (int j = 0; j < N; ++j) p_new.col(j).setZero();
     for (int i = 0; i < N; ++i) {
       for (const int j : {i, partner[i]}) {
         if (j < 0) continue;
