@@ -109,6 +109,7 @@ add_library(mot3d
   src/report/waymo_report.cpp
   src/render/projection.cpp
   src/render/canvas.cpp
+  src/render/graphics_libs.cpp
   src/render/draw.cpp
   src/render/video.cpp
   src/pipeline/render_run.cpp
@@ -135,8 +136,11 @@ set_target_properties(mot3d PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_C
 target_include_directories(mot3d PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# cairo and libpng are loaded when the first picture is drawn (src/render/graphics_libs.hpp): their headers
+# only, not their libraries.
+target_include_directories(mot3d SYSTEM PRIVATE ${CAIRO_INCLUDE_DIRS} ${PNG_INCLUDE_DIRS})
 target_link_libraries(mot3d PUBLIC Eigen3::Eigen PRIVATE fmt::fmt yaml-cpp Threads::Threads
-                      nlohmann_json::nlohmann_json simdjson::simdjson protobuf::libprotobuf PkgConfig::CAIRO PkgConfig::PNG
+                      nlohmann_json::nlohmann_json simdjson::simdjson protobuf::libprotobuf ${CMAKE_DL_LIBS}
                       $<BUILD_INTERFACE:mot3d_warnings>)
 
 # ---- the CLI ----------------------------------------------------------------------------------------

@@ -4,35 +4,37 @@
 #include <cmath>
 #include <numbers>
 
-#include <cairo.h>
 #include <fmt/format.h>
+
+#include "graphics_libs.hpp"
 
 namespace mot3d::render {
 namespace {
 
 void set_colour(cairo_t* cr, unsigned rgb, double alpha = 1.0) {
-  cairo_set_source_rgba(cr, ((rgb >> 16) & 0xFF) / 255.0, ((rgb >> 8) & 0xFF) / 255.0, (rgb & 0xFF) / 255.0, alpha);
+  gfx::cairo_set_source_rgba(cr, ((rgb >> 16) & 0xFF) / 255.0, ((rgb >> 8) & 0xFF) / 255.0, (rgb & 0xFF) / 255.0,
+                             alpha);
 }
 
 void set_font(cairo_t* cr, double size, bool bold = false) {
-  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
-                         bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_font_size(cr, size);
+  gfx::cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
+                              bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+  gfx::cairo_set_font_size(cr, size);
 }
 
 /// A label on a filled tag (the track's colour), its bottom-left corner at (x, y), kept inside the picture.
 void tag(cairo_t* cr, const std::string& text, double x, double y, unsigned rgb, double width, double height) {
   cairo_text_extents_t e;
-  cairo_text_extents(cr, text.c_str(), &e);
+  gfx::cairo_text_extents(cr, text.c_str(), &e);
   const double pad = 2.0, w = e.x_advance + 2 * pad, h = e.height + 2 * pad;
   x = std::clamp(x, 0.0, std::max(0.0, width - w));
   y = std::clamp(y, h, height);
   set_colour(cr, rgb, 0.85);
-  cairo_rectangle(cr, x, y - h, w, h);
-  cairo_fill(cr);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_move_to(cr, x + pad - e.x_bearing, y - pad);
-  cairo_show_text(cr, text.c_str());
+  gfx::cairo_rectangle(cr, x, y - h, w, h);
+  gfx::cairo_fill(cr);
+  gfx::cairo_set_source_rgb(cr, 1, 1, 1);
+  gfx::cairo_move_to(cr, x + pad - e.x_bearing, y - pad);
+  gfx::cairo_show_text(cr, text.c_str());
 }
 
 constexpr unsigned kDetection = 0x8A8F98;  // neutral grey
@@ -43,58 +45,58 @@ void footprint(cairo_t* cr, const BevView& v, const Box3D& b) {
   for (std::size_t i = 0; i < 4; ++i) {
     const Eigen::Vector2d p = v.to_pixel(c[i].x(), c[i].y());
     if (i == 0) {
-      cairo_move_to(cr, p.x(), p.y());
+      gfx::cairo_move_to(cr, p.x(), p.y());
     } else {
-      cairo_line_to(cr, p.x(), p.y());
+      gfx::cairo_line_to(cr, p.x(), p.y());
     }
   }
-  cairo_close_path(cr);
+  gfx::cairo_close_path(cr);
 }
 
 void draw_grid(cairo_t* cr, const BevView& v) {
   // Metric grid every 10 m, range rings every 10 m around the ego, labelled along the forward axis.
-  cairo_set_line_width(cr, 1.0);
+  gfx::cairo_set_line_width(cr, 1.0);
   set_colour(cr, 0xE4E7EB);
   for (double x = std::ceil(v.x_min / 10.0) * 10.0; x <= v.x_max; x += 10.0) {
     const Eigen::Vector2d a = v.to_pixel(x, v.z_min), b = v.to_pixel(x, v.z_max);
-    cairo_move_to(cr, a.x(), a.y());
-    cairo_line_to(cr, b.x(), b.y());
+    gfx::cairo_move_to(cr, a.x(), a.y());
+    gfx::cairo_line_to(cr, b.x(), b.y());
   }
   for (double z = std::ceil(v.z_min / 10.0) * 10.0; z <= v.z_max; z += 10.0) {
     const Eigen::Vector2d a = v.to_pixel(v.x_min, z), b = v.to_pixel(v.x_max, z);
-    cairo_move_to(cr, a.x(), a.y());
-    cairo_line_to(cr, b.x(), b.y());
+    gfx::cairo_move_to(cr, a.x(), a.y());
+    gfx::cairo_line_to(cr, b.x(), b.y());
   }
-  cairo_stroke(cr);
+  gfx::cairo_stroke(cr);
   const Eigen::Vector2d o = v.to_pixel(0, 0);
   const double reach = std::hypot(std::max(-v.x_min, v.x_max), std::max(-v.z_min, v.z_max));
   set_colour(cr, 0xB8C0CA);
   for (double r = 10.0; r <= reach; r += 10.0) {
-    cairo_new_sub_path(cr);
-    cairo_arc(cr, o.x(), o.y(), r * v.scale(), 0, 2 * std::numbers::pi);
+    gfx::cairo_new_sub_path(cr);
+    gfx::cairo_arc(cr, o.x(), o.y(), r * v.scale(), 0, 2 * std::numbers::pi);
   }
-  cairo_stroke(cr);
+  gfx::cairo_stroke(cr);
   set_font(cr, 11);
   set_colour(cr, 0x6B7480);
   for (double r = 10.0; r <= reach; r += 10.0) {
     if (r > v.z_max) break;
     const Eigen::Vector2d p = v.to_pixel(0, r);
-    cairo_move_to(cr, p.x() + 3, p.y() - 3);
-    cairo_show_text(cr, fmt::format("{:.0f} m", r).c_str());
+    gfx::cairo_move_to(cr, p.x() + 3, p.y() - 3);
+    gfx::cairo_show_text(cr, fmt::format("{:.0f} m", r).c_str());
   }
   // The ego vehicle: a car-sized wedge at the origin, pointing forward.
   const double s = v.scale();
   set_colour(cr, 0x222222);
-  cairo_move_to(cr, o.x(), o.y() - 2.4 * s);
-  cairo_line_to(cr, o.x() + 0.9 * s, o.y() + 1.6 * s);
-  cairo_line_to(cr, o.x() - 0.9 * s, o.y() + 1.6 * s);
-  cairo_close_path(cr);
-  cairo_fill(cr);
+  gfx::cairo_move_to(cr, o.x(), o.y() - 2.4 * s);
+  gfx::cairo_line_to(cr, o.x() + 0.9 * s, o.y() + 1.6 * s);
+  gfx::cairo_line_to(cr, o.x() - 0.9 * s, o.y() + 1.6 * s);
+  gfx::cairo_close_path(cr);
+  gfx::cairo_fill(cr);
   // Scale and axes note.
   set_font(cr, 12);
   set_colour(cr, 0x4A525C);
-  cairo_move_to(cr, 8, v.height - 8);
-  cairo_show_text(cr, "bird's-eye view, 10 m grid");
+  gfx::cairo_move_to(cr, 8, v.height - 8);
+  gfx::cairo_show_text(cr, "bird's-eye view, 10 m grid");
 }
 
 /// The four error marks with this frame's count of each, in a box at the top left.
@@ -103,48 +105,48 @@ void legend(cairo_t* cr, const FrameScene& scene) {
   for (const SceneError& e : scene.errors) ++n[static_cast<std::size_t>(e.kind)];
   set_font(cr, 12, true);
   const double x0 = 8, y0 = 8, row = 17, w = 118;
-  cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
-  cairo_rectangle(cr, x0, y0, w, 4 * row + 8);
-  cairo_fill(cr);
+  gfx::cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+  gfx::cairo_rectangle(cr, x0, y0, w, 4 * row + 8);
+  gfx::cairo_fill(cr);
   for (std::size_t k = 0; k < 4; ++k) {
     const auto kind = static_cast<ErrorMark>(k);
     const double y = y0 + 4 + row * static_cast<double>(k);
     set_colour(cr, error_colour(kind));
-    cairo_rectangle(cr, x0 + 6, y + 3, 12, 10);
-    cairo_fill(cr);
-    cairo_set_source_rgb(cr, 0.12, 0.14, 0.16);
-    cairo_move_to(cr, x0 + 24, y + 13);
-    cairo_show_text(cr, fmt::format("{} {}", error_name(kind), n[k]).c_str());
+    gfx::cairo_rectangle(cr, x0 + 6, y + 3, 12, 10);
+    gfx::cairo_fill(cr);
+    gfx::cairo_set_source_rgb(cr, 0.12, 0.14, 0.16);
+    gfx::cairo_move_to(cr, x0 + 24, y + 13);
+    gfx::cairo_show_text(cr, fmt::format("{} {}", error_name(kind), n[k]).c_str());
   }
 }
 
 /// A mark centred on (x, y), `r` pixels across: an X for a false positive, a ring for a miss... as the legend.
 void error_glyph(cairo_t* cr, ErrorMark kind, double x, double y, double r) {
   set_colour(cr, error_colour(kind));
-  cairo_set_line_width(cr, 2.5);
+  gfx::cairo_set_line_width(cr, 2.5);
   switch (kind) {
     case ErrorMark::kFalsePositive:
-      cairo_move_to(cr, x - r, y - r);
-      cairo_line_to(cr, x + r, y + r);
-      cairo_move_to(cr, x + r, y - r);
-      cairo_line_to(cr, x - r, y + r);
+      gfx::cairo_move_to(cr, x - r, y - r);
+      gfx::cairo_line_to(cr, x + r, y + r);
+      gfx::cairo_move_to(cr, x + r, y - r);
+      gfx::cairo_line_to(cr, x - r, y + r);
       break;
     case ErrorMark::kMiss:
-      cairo_new_sub_path(cr);
-      cairo_arc(cr, x, y, r, 0, 2 * std::numbers::pi);
+      gfx::cairo_new_sub_path(cr);
+      gfx::cairo_arc(cr, x, y, r, 0, 2 * std::numbers::pi);
       break;
     case ErrorMark::kIdSwitch:  // two arrows swapping: a square rotated, with its centre crossed
-      cairo_rectangle(cr, x - r, y - r, 2 * r, 2 * r);
+      gfx::cairo_rectangle(cr, x - r, y - r, 2 * r, 2 * r);
       break;
     case ErrorMark::kFragmentation:
-      cairo_move_to(cr, x, y - r);
-      cairo_line_to(cr, x + r, y);
-      cairo_line_to(cr, x, y + r);
-      cairo_line_to(cr, x - r, y);
-      cairo_close_path(cr);
+      gfx::cairo_move_to(cr, x, y - r);
+      gfx::cairo_line_to(cr, x + r, y);
+      gfx::cairo_line_to(cr, x, y + r);
+      gfx::cairo_line_to(cr, x - r, y);
+      gfx::cairo_close_path(cr);
       break;
   }
-  cairo_stroke(cr);
+  gfx::cairo_stroke(cr);
 }
 
 }  // namespace
@@ -244,38 +246,38 @@ void BevRenderer::draw(const FrameScene& scene, const Trails& trails, const Laye
   }
   out.paste(background_, 0, 0);
   cairo_t* cr = out.context();
-  cairo_save(cr);
-  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  gfx::cairo_save(cr);
+  gfx::cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   if (layers.ground_truth) {
     static const double dash[] = {5.0, 3.0};
-    cairo_set_dash(cr, dash, 2, 0);
-    cairo_set_line_width(cr, 1.5);
+    gfx::cairo_set_dash(cr, dash, 2, 0);
+    gfx::cairo_set_line_width(cr, 1.5);
     set_colour(cr, kTruth);
     for (const SceneBox& g : scene.ground_truth) footprint(cr, view_, g.box);
-    cairo_stroke(cr);
-    cairo_set_dash(cr, nullptr, 0, 0);
+    gfx::cairo_stroke(cr);
+    gfx::cairo_set_dash(cr, nullptr, 0, 0);
   }
   if (layers.detections) {
-    cairo_set_line_width(cr, 1.0);
+    gfx::cairo_set_line_width(cr, 1.0);
     set_colour(cr, kDetection);
     for (const SceneBox& d : scene.detections) footprint(cr, view_, d.box);
-    cairo_stroke(cr);
+    gfx::cairo_stroke(cr);
   }
   if (layers.trails) {
-    cairo_set_line_width(cr, 2.0);
-    cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+    gfx::cairo_set_line_width(cr, 2.0);
+    gfx::cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
     for (const auto& [id, path] : trails.paths()) {
       if (path.size() < 2) continue;
       set_colour(cr, colour_of(id), 0.55);
       for (std::size_t i = 0; i < path.size(); ++i) {
         const Eigen::Vector2d p = view_.to_pixel(path[i].x(), path[i].y());
         if (i == 0) {
-          cairo_move_to(cr, p.x(), p.y());
+          gfx::cairo_move_to(cr, p.x(), p.y());
         } else {
-          cairo_line_to(cr, p.x(), p.y());
+          gfx::cairo_line_to(cr, p.x(), p.y());
         }
       }
-      cairo_stroke(cr);
+      gfx::cairo_stroke(cr);
     }
   }
   if (layers.tracks) {
@@ -284,20 +286,20 @@ void BevRenderer::draw(const FrameScene& scene, const Trails& trails, const Laye
       const unsigned c = colour_of(t.id);
       footprint(cr, view_, t.box);
       set_colour(cr, c, 0.35);
-      cairo_fill_preserve(cr);
+      gfx::cairo_fill_preserve(cr);
       set_colour(cr, c);
-      cairo_set_line_width(cr, 2.0);
-      cairo_stroke(cr);
+      gfx::cairo_set_line_width(cr, 2.0);
+      gfx::cairo_stroke(cr);
       // Heading: from the centre to the middle of the front edge (the box's +x side).
       const Eigen::Vector2d centre = view_.to_pixel(t.box.x, t.box.z);
       const double hx = t.box.x + 0.5 * t.box.l * std::cos(t.box.yaw);
       const double hz = t.box.z - 0.5 * t.box.l * std::sin(t.box.yaw);
       const Eigen::Vector2d head = view_.to_pixel(hx, hz);
-      cairo_move_to(cr, centre.x(), centre.y());
-      cairo_line_to(cr, head.x(), head.y());
+      gfx::cairo_move_to(cr, centre.x(), centre.y());
+      gfx::cairo_line_to(cr, head.x(), head.y());
       set_colour(cr, 0x1F2328, 0.9);  // dark on the light fill: which way it faces
-      cairo_set_line_width(cr, 1.5);
-      cairo_stroke(cr);
+      gfx::cairo_set_line_width(cr, 1.5);
+      gfx::cairo_stroke(cr);
       tag(cr, fmt::format("{}", t.id), centre.x() + 6, centre.y() - 6, c, view_.width, view_.height);
     }
   }
@@ -305,14 +307,14 @@ void BevRenderer::draw(const FrameScene& scene, const Trails& trails, const Laye
     for (const SceneError& e : scene.errors) {
       footprint(cr, view_, e.box);
       set_colour(cr, error_colour(e.kind));
-      cairo_set_line_width(cr, 3.0);
-      cairo_stroke(cr);
+      gfx::cairo_set_line_width(cr, 3.0);
+      gfx::cairo_stroke(cr);
       const Eigen::Vector2d c = view_.to_pixel(e.box.x, e.box.z);
       error_glyph(cr, e.kind, c.x(), c.y(), std::max(7.0, 0.5 * e.box.l * view_.scale() + 4.0));
     }
   }
   if (layers.errors) legend(cr, scene);
-  cairo_restore(cr);
+  gfx::cairo_restore(cr);
 }
 
 void draw_camera(Canvas& image, const Eigen::Matrix<double, 3, 4>& P, const FrameScene& scene, const Layers& layers) {
@@ -322,50 +324,50 @@ void draw_camera(Canvas& image, const Eigen::Matrix<double, 3, 4>& P, const Fram
   const auto stroke_box = [&](const Box3D& b) {
     const int n = project_box(b, P, w, h, seg);
     for (int i = 0; i < n; ++i) {
-      cairo_move_to(cr, seg[static_cast<std::size_t>(i)].a.x(), seg[static_cast<std::size_t>(i)].a.y());
-      cairo_line_to(cr, seg[static_cast<std::size_t>(i)].b.x(), seg[static_cast<std::size_t>(i)].b.y());
+      gfx::cairo_move_to(cr, seg[static_cast<std::size_t>(i)].a.x(), seg[static_cast<std::size_t>(i)].a.y());
+      gfx::cairo_line_to(cr, seg[static_cast<std::size_t>(i)].b.x(), seg[static_cast<std::size_t>(i)].b.y());
     }
     return n;
   };
-  cairo_save(cr);
-  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  gfx::cairo_save(cr);
+  gfx::cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
   if (layers.detections) {
-    cairo_set_line_width(cr, 1.0);
+    gfx::cairo_set_line_width(cr, 1.0);
     set_colour(cr, 0xE8EAED, 0.8);
     for (const SceneBox& d : scene.detections) stroke_box(d.box);
-    cairo_stroke(cr);
+    gfx::cairo_stroke(cr);
   }
   if (layers.ground_truth) {
     static const double dash[] = {6.0, 4.0};
-    cairo_set_dash(cr, dash, 2, 0);
-    cairo_set_line_width(cr, 1.5);
+    gfx::cairo_set_dash(cr, dash, 2, 0);
+    gfx::cairo_set_line_width(cr, 1.5);
     set_colour(cr, 0xFFFFFF);
     for (const SceneBox& g : scene.ground_truth) stroke_box(g.box);
-    cairo_stroke(cr);
-    cairo_set_dash(cr, nullptr, 0, 0);
+    gfx::cairo_stroke(cr);
+    gfx::cairo_set_dash(cr, nullptr, 0, 0);
   }
   if (layers.tracks) {
     set_font(cr, 12, true);
     for (const SceneBox& t : scene.tracks) {
       const unsigned c = colour_of(t.id);
       set_colour(cr, c);
-      cairo_set_line_width(cr, 2.0);
+      gfx::cairo_set_line_width(cr, 2.0);
       const int n = stroke_box(t.box);  // `seg` keeps these edges for the label below
       if (n == 0) continue;
-      cairo_stroke(cr);
+      gfx::cairo_stroke(cr);
       // The front face crossed (corners 0, 1, 5, 4 lie at +l/2): which way the box faces.
       const std::array<Eigen::Vector3d, 8> k = corners_3d(t.box);
-      cairo_set_line_width(cr, 1.0);
+      gfx::cairo_set_line_width(cr, 1.0);
       Segment s;
       if (project_segment(k[0], k[5], P, w, h, s)) {
-        cairo_move_to(cr, s.a.x(), s.a.y());
-        cairo_line_to(cr, s.b.x(), s.b.y());
+        gfx::cairo_move_to(cr, s.a.x(), s.a.y());
+        gfx::cairo_line_to(cr, s.b.x(), s.b.y());
       }
       if (project_segment(k[1], k[4], P, w, h, s)) {
-        cairo_move_to(cr, s.a.x(), s.a.y());
-        cairo_line_to(cr, s.b.x(), s.b.y());
+        gfx::cairo_move_to(cr, s.a.x(), s.a.y());
+        gfx::cairo_line_to(cr, s.b.x(), s.b.y());
       }
-      cairo_stroke(cr);
+      gfx::cairo_stroke(cr);
       // The label above the box's highest seen point.
       double top = h, left = w;
       for (int i = 0; i < n; ++i) {
@@ -379,9 +381,9 @@ void draw_camera(Canvas& image, const Eigen::Matrix<double, 3, 4>& P, const Fram
   if (layers.errors) {
     for (const SceneError& e : scene.errors) {
       set_colour(cr, error_colour(e.kind));
-      cairo_set_line_width(cr, 3.5);
+      gfx::cairo_set_line_width(cr, 3.5);
       const int n = stroke_box(e.box);
-      cairo_stroke(cr);
+      gfx::cairo_stroke(cr);
       if (n == 0) continue;
       // The mark at the centre of the box's seen edges, sized by their extent.
       Eigen::Vector2d lo(w, h), hi(0, 0);
@@ -396,7 +398,7 @@ void draw_camera(Canvas& image, const Eigen::Matrix<double, 3, 4>& P, const Fram
     }
     legend(cr, scene);
   }
-  cairo_restore(cr);
+  gfx::cairo_restore(cr);
 }
 
 }  // namespace mot3d::render

@@ -272,5 +272,23 @@ TEST(CliContracts, ThreadsAreRefusedWhereTheyWouldBeIgnored) {
   EXPECT_NE(r.out.find("--threads is for --format nuscenes"), std::string::npos) << r.out;
 }
 
+// cairo and libpng (and the 17 libraries cairo brings) are loaded when the first picture is drawn, not at
+// start: a command that draws nothing never maps them, one that draws does. The dynamic loader's own log
+// (LD_DEBUG=libs, on standard error) names every library it initialises.
+TEST(CliContracts, OnlyACommandThatDrawsLoadsTheGraphicsLibraries) {
+  const auto loads_cairo = [](const testing::CommandResult& r) {
+    return r.out.find("calling init: ") != std::string::npos && r.out.find("libcairo.so") != std::string::npos;
+  };
+  const auto presets = run_command("LD_DEBUG=libs " + kCli + " presets");
+  ASSERT_EQ(presets.status, 0) << presets.out;
+  ASSERT_NE(presets.out.find("calling init: "), std::string::npos) << "no loader log: " << presets.out;
+  EXPECT_FALSE(loads_cairo(presets)) << presets.out;
+  TempDir dir;
+  const auto demo =
+      run_command("LD_DEBUG=libs " + kCli + " demo --out " + dir.path().string() + " --sequences 1 --frames 20");
+  ASSERT_EQ(demo.status, 0) << demo.out;
+  EXPECT_TRUE(loads_cairo(demo)) << "the demo's report draws its plots";
+}
+
 }  // namespace
 }  // namespace mot3d
